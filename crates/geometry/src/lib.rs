@@ -1,0 +1,20 @@
+//! dexplan-geometry: the geometric ground floor of dexplan.
+//!
+//! Point clouds and meshes with their file formats, KD-tree queries and the
+//! filtered correspondences of surface fitting (thesis ch. 2), cloud
+//! processing (normals, downsampling, outlier removal, RANSAC plane
+//! segmentation, k-means++, DBSCAN), oriented boxes for collision penalties
+//! (ch. 5-6), procedural objects at grasping scale, and a simulated depth
+//! camera. All units are SI (metres); the world frame has z up.
+#![warn(missing_docs)]
+
+pub mod bounds;
+pub mod cloud;
+pub mod error;
+pub mod mesh;
+pub mod random;
+
+pub use bounds::Aabb;
+pub use cloud::PointCloud;
+pub use error::{GeometryError, Origin, Result};
+pub use mesh::Mesh;
