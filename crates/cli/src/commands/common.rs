@@ -1,0 +1,129 @@
+//! Arguments and helpers shared by several commands.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use dexplan_geometry::PointCloud;
+use dexplan_geometry::io::{self, CloudFormat, PcdEncoding, PlyEncoding, StlEncoding, WriteOptions};
+use nalgebra::Point3;
+use serde_json::{Value, json};
+
+use super::cloud::FormatArg;
+use crate::failure::input_error;
+use crate::output::check_writable;
+
+/// An input cloud file with an optional format override.
+#[derive(Debug, Args)]
+pub(crate) struct InputCloud {
+    /// Input cloud (PLY, PCD, XYZ, CSV; OBJ/STL/PLY meshes give their vertices).
+    pub(crate) path: PathBuf,
+    /// Input format, when the extension does not tell.
+    #[arg(long, value_enum)]
+    pub(crate) format: Option<FormatArg>,
+}
+
+impl InputCloud {
+    /// Reads the cloud; refuses an empty one.
+    pub(crate) fn load(&self) -> anyhow::Result<PointCloud> {
+        let cloud = match self.format {
+            Some(f) => io::read_cloud_as(&self.path, f.format())?,
+            None => io::read_cloud(&self.path)?,
+        };
+        if cloud.is_empty() {
+            return Err(input_error(format!("{}: the cloud has no points", self.path.display())));
+        }
+        Ok(cloud)
+    }
+}
+
+/// An output file: `--out PATH` and `--force`.
+#[derive(Debug, Args)]
+pub(crate) struct OutputFile {
+    /// Output file; its extension chooses the format.
+    #[arg(long, short = 'o')]
+    pub(crate) out: PathBuf,
+    /// Overwrite the output file if it exists.
+    #[arg(long)]
+    pub(crate) force: bool,
+}
+
+impl OutputFile {
+    /// Writes `cloud` in `format` (binary unless `ascii`), after the overwrite checks.
+    pub(crate) fn write_cloud(
+        &self,
+        cloud: &PointCloud,
+        format: CloudFormat,
+        ascii: bool,
+        inputs: &[&Path],
+    ) -> anyhow::Result<()> {
+        check_writable(&self.out, self.force, inputs)?;
+        let options = if ascii {
+            WriteOptions { ply: PlyEncoding::Ascii, pcd: PcdEncoding::Ascii, stl: StlEncoding::Ascii, ..Default::default() }
+        } else {
+            WriteOptions::default()
+        };
+        io::write_cloud_as(&self.out, cloud, format, &options)?;
+        Ok(())
+    }
+
+    /// Writes `cloud` in the format of the output's extension.
+    pub(crate) fn write_cloud_by_extension(&self, cloud: &PointCloud, inputs: &[&Path]) -> anyhow::Result<()> {
+        let format = CloudFormat::from_path(&self.out)?;
+        self.write_cloud(cloud, format, false, inputs)
+    }
+
+    /// Checks the output may be written (for writers other than clouds).
+    pub(crate) fn check(&self, inputs: &[&Path]) -> anyhow::Result<()> {
+        check_writable(&self.out, self.force, inputs)
+    }
+}
+
+/// Parses `x,y,z`.
+pub(crate) fn parse_point3(text: &str, what: &str) -> anyhow::Result<Point3<f64>> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| input_error(format!("{what}: expected x,y,z numbers, got {text:?}")))?;
+    match values[..] {
+        [x, y, z] if values.iter().all(|v| v.is_finite()) => Ok(Point3::new(x, y, z)),
+        _ => Err(input_error(format!("{what}: expected three finite numbers x,y,z, got {text:?}"))),
+    }
+}
+
+/// A JSON summary of a cloud: counts, bounds, extent.
+pub(crate) fn cloud_summary(cloud: &PointCloud) -> Value {
+    let bounds = cloud.aabb().map(|b| {
+        json!({
+            "min": [b.min.x, b.min.y, b.min.z],
+            "max": [b.max.x, b.max.y, b.max.z],
+            "extent": [b.extent().x, b.extent().y, b.extent().z],
+        })
+    });
+    json!({
+        "schema": "dexplan.cloud-info/1",
+        "points": cloud.len(),
+        "normals": cloud.has_normals(),
+        "bounds": bounds,
+        "unit_warning": unit_hint(cloud),
+    })
+}
+
+/// Largest object extent (m) that still looks like metres at grasping scale.
+const MAX_PLAUSIBLE_EXTENT_M: f64 = 10.0;
+/// Smallest.
+const MIN_PLAUSIBLE_EXTENT_M: f64 = 0.001;
+
+/// A warning when the cloud's size suggests it is not in metres.
+pub(crate) fn unit_hint(cloud: &PointCloud) -> Option<String> {
+    let extent = cloud.aabb()?.extent().max();
+    if extent > MAX_PLAUSIBLE_EXTENT_M {
+        Some(format!(
+            "the cloud is {extent:.1} units wide; dexplan works in metres — if it is in millimetres, use --scale 0.001"
+        ))
+    } else if extent > 0.0 && extent < MIN_PLAUSIBLE_EXTENT_M {
+        Some(format!("the cloud is only {extent:.2e} m wide; check its unit (see --scale)"))
+    } else {
+        None
+    }
+}

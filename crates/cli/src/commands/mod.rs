@@ -1,0 +1,32 @@
+//! The subcommands of `dexplan`, one module each.
+
+mod cloud;
+mod common;
+mod demo;
+mod object;
+mod scan;
+
+use clap::Subcommand;
+
+/// Top-level commands.
+#[derive(Debug, Subcommand)]
+pub(crate) enum Command {
+    /// Run the whole pipeline on an embedded default object and hand (no arguments needed).
+    Demo(demo::DemoArgs),
+    /// Inspect, convert and process point clouds.
+    Cloud(cloud::CloudArgs),
+    /// Generate procedural objects as meshes.
+    Object(object::ObjectArgs),
+    /// Simulate a depth camera looking at a mesh.
+    Scan(scan::ScanArgs),
+}
+
+/// Runs a parsed command.
+pub(crate) fn run(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::Demo(a) => demo::run(a),
+        Command::Cloud(a) => cloud::run(a),
+        Command::Object(a) => object::run(a),
+        Command::Scan(a) => scan::run(a),
+    }
+}
