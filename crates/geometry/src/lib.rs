@@ -11,6 +11,7 @@
 pub mod bounds;
 pub mod cloud;
 pub mod error;
+pub mod io;
 pub mod mesh;
 pub mod random;
 
