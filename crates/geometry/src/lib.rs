@@ -10,11 +10,15 @@
 
 pub mod bounds;
 pub mod cloud;
+pub mod cluster;
 pub mod error;
+pub mod kdtree;
 pub mod mesh;
+pub mod process;
 pub mod random;
 
 pub use bounds::Aabb;
 pub use cloud::PointCloud;
 pub use error::{GeometryError, Origin, Result};
+pub use kdtree::{Correspondence, CorrespondenceFilter, Correspondences, KdTree, NormalAgreement};
 pub use mesh::Mesh;

@@ -1,0 +1,81 @@
+#!/usr/bin/env python3
+"""Nearest-neighbour queries: dexplan's KdTree (kiddo) versus scipy.spatial.cKDTree.
+
+Both sides use the same seeded random cloud (10k points in the unit cube) and
+the same 100k query points, written once to raw float64 files that the Rust
+timing example reads. scipy queries run with workers=1 (single thread), as
+does dexplan. Prints per-query times and the ratio, and checks that both
+found the same nearest distances.
+
+Usage: bench/kdtree_vs_scipy.py [--points N] [--queries M] [--seed S] [--repeats R]
+Run from the workspace root; needs numpy and scipy (e.g. in .venv-bench).
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", type=int, default=10_000)
+    ap.add_argument("--queries", type=int, default=100_000)
+    ap.add_argument("--seed", type=int, default=42)
+    ap.add_argument("--repeats", type=int, default=7)
+    args = ap.parse_args()
+
+    rng = np.random.default_rng(args.seed)
+    points = rng.random((args.points, 3))
+    queries = rng.random((args.queries, 3))
+
+    with tempfile.TemporaryDirectory() as tmp:
+        pts_path = os.path.join(tmp, "points.f64")
+        q_path = os.path.join(tmp, "queries.f64")
+        idx_path = os.path.join(tmp, "indices.u32")
+        points.astype("<f8").tofile(pts_path)
+        queries.astype("<f8").tofile(q_path)
+
+        # scipy: build once, time the whole batch query, best and median of repeats.
+        t = time.perf_counter()
+        tree = cKDTree(points)
+        scipy_build = time.perf_counter() - t
+        rounds = []
+        for _ in range(args.repeats):
+            t = time.perf_counter()
+            dist, idx = tree.query(queries, k=1, workers=1)
+            rounds.append((time.perf_counter() - t) / args.queries)
+        rounds.sort()
+        scipy_best, scipy_median = rounds[0], rounds[len(rounds) // 2]
+
+        cmd = [
+            "cargo", "run", "--quiet", "--release", "-p", "dexplan-geometry", "--example", "kdtree_timing",
+            "--", pts_path, q_path, idx_path, str(args.repeats),
+        ]
+        out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+        dex = json.loads(out.strip().splitlines()[-1])
+        dex_idx = np.fromfile(idx_path, dtype="<u4").astype(np.int64)
+
+    dex_dist = np.linalg.norm(points[dex_idx] - queries, axis=1)
+    same_dist = np.allclose(dex_dist, dist, rtol=0, atol=1e-12)
+    same_idx = float(np.mean(dex_idx == idx))
+
+    print(f"cloud: {args.points} points, {args.queries} nearest queries, seed {args.seed}, "
+          f"best/median of {args.repeats} rounds, single thread")
+    print(f"build     scipy cKDTree {scipy_build * 1e3:8.3f} ms   dexplan {dex['build_s'] * 1e3:8.3f} ms")
+    print(f"query     scipy cKDTree {scipy_best * 1e9:8.1f} ns   dexplan {dex['query_best_s'] * 1e9:8.1f} ns  (best)")
+    print(f"query     scipy cKDTree {scipy_median * 1e9:8.1f} ns   dexplan {dex['query_median_s'] * 1e9:8.1f} ns  (median)")
+    print(f"ratio     scipy / dexplan per query: {scipy_median / dex['query_median_s']:.2f}x (median), "
+          f"{scipy_best / dex['query_best_s']:.2f}x (best)")
+    print(f"agreement nearest distances equal: {same_dist}; identical indices: {same_idx * 100:.3f}%")
+    return 0 if same_dist else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
