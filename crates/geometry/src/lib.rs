@@ -9,10 +9,12 @@
 #![warn(missing_docs)]
 
 pub mod bounds;
+pub mod camera;
 pub mod cloud;
 pub mod error;
 pub mod mesh;
 pub mod random;
+pub mod shapes;
 
 pub use bounds::Aabb;
 pub use cloud::PointCloud;
