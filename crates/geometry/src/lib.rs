@@ -9,6 +9,7 @@
 #![warn(missing_docs)]
 
 pub mod bounds;
+pub mod camera;
 pub mod cloud;
 pub mod cluster;
 pub mod error;
@@ -17,6 +18,7 @@ pub mod kdtree;
 pub mod mesh;
 pub mod process;
 pub mod random;
+pub mod shapes;
 
 pub use bounds::Aabb;
 pub use cloud::PointCloud;
