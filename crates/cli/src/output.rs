@@ -16,15 +16,10 @@ pub(crate) fn check_writable(out: &Path, force: bool, inputs: &[&Path]) -> anyho
         }
     }
     if out.exists() && !force {
-        return Err(input_error(format!(
-            "{}: file exists; pass --force to overwrite it",
-            out.display()
-        )));
+        return Err(input_error(format!("{}: file exists; pass --force to overwrite it", out.display())));
     }
-    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        if !parent.is_dir() {
-            return Err(input_error(format!("{}: folder {} does not exist", out.display(), parent.display())));
-        }
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty() && !p.is_dir()) {
+        return Err(input_error(format!("{}: folder {} does not exist", out.display(), parent.display())));
     }
     Ok(())
 }

@@ -22,9 +22,9 @@ pub(crate) fn rows3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f64; 3]
         .call((obj,), None)
         .and_then(|a| a.call_method("astype", (), Some(&kwargs)))
         .map_err(|e| invalid(format!("{what}: cannot be read as a float64 array ({})", e.value(py))))?;
-    let array = as_float
-        .cast::<PyArray2<f64>>()
-        .map_err(|_| invalid(format!("{what}: expected an array of shape (N, 3), got {}", shape_of(&as_float))))?;
+    let array = as_float.cast::<PyArray2<f64>>().map_err(|_| {
+        invalid(format!("{what}: expected an array of shape (N, 3), got {}", shape_of(&as_float)))
+    })?;
     let shape = array.shape();
     if shape[1] != 3 {
         return Err(invalid(format!("{what}: expected shape (N, 3), got ({}, {})", shape[0], shape[1])));
@@ -63,7 +63,8 @@ pub(crate) fn array_from_rows<'py>(
 ) -> Bound<'py, PyArray2<f64>> {
     let n = rows.len();
     let flat: Vec<f64> = rows.flat_map(|r| r.into_iter()).collect();
-    let array = numpy::ndarray::Array2::from_shape_vec((n, 3), flat).expect("length is 3 * n by construction");
+    let array =
+        numpy::ndarray::Array2::from_shape_vec((n, 3), flat).expect("length is 3 * n by construction");
     PyArray2::from_owned_array(py, array)
 }
 

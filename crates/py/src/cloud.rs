@@ -168,7 +168,8 @@ fn triangles_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[u32; 3]>> {
         .into_iter()
         .enumerate()
         .map(|(i, r)| {
-            let idx = |v: i64| u32::try_from(v).map_err(|_| invalid(format!("triangles: row {i} has index {v}")));
+            let idx =
+                |v: i64| u32::try_from(v).map_err(|_| invalid(format!("triangles: row {i} has index {v}")));
             Ok([idx(r[0])?, idx(r[1])?, idx(r[2])?])
         })
         .collect()

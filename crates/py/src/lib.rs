@@ -5,6 +5,7 @@
 mod arrays;
 mod cloud;
 mod errors;
+mod geometry_fns;
 mod pose;
 
 use pyo3::prelude::*;
@@ -16,5 +17,19 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<cloud::PyPointCloud>()?;
     m.add_class::<cloud::PyMesh>()?;
+    use geometry_fns as g;
+    m.add_function(wrap_pyfunction!(g::read_cloud, m)?)?;
+    m.add_function(wrap_pyfunction!(g::write_cloud, m)?)?;
+    m.add_function(wrap_pyfunction!(g::read_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(g::write_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(g::estimate_normals, m)?)?;
+    m.add_function(wrap_pyfunction!(g::voxel_downsample, m)?)?;
+    m.add_function(wrap_pyfunction!(g::remove_outliers, m)?)?;
+    m.add_function(wrap_pyfunction!(g::segment_plane, m)?)?;
+    m.add_function(wrap_pyfunction!(g::kmeans, m)?)?;
+    m.add_function(wrap_pyfunction!(g::dbscan, m)?)?;
+    m.add_function(wrap_pyfunction!(g::object_names, m)?)?;
+    m.add_function(wrap_pyfunction!(g::make_object, m)?)?;
+    m.add_function(wrap_pyfunction!(g::scan, m)?)?;
     Ok(())
 }

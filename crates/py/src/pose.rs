@@ -18,7 +18,8 @@ pub(crate) fn isometry_from_py(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<I
         .call1((obj,))
         .and_then(|a| a.call_method1("astype", ("float64",)))
         .map_err(|e| invalid(format!("{what}: cannot be read as a float64 array ({})", e.value(py))))?;
-    let array = array.cast::<PyArray2<f64>>().map_err(|_| invalid(format!("{what}: expected a 4x4 matrix")))?;
+    let array =
+        array.cast::<PyArray2<f64>>().map_err(|_| invalid(format!("{what}: expected a 4x4 matrix")))?;
     if array.shape() != [4, 4] {
         return Err(invalid(format!("{what}: expected a 4x4 matrix, got {:?}", array.shape())));
     }
@@ -30,16 +31,15 @@ pub(crate) fn isometry_from_py(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<I
     }
     let r: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
     let orthonormal = (r.transpose() * r - Matrix3::identity()).abs().max() < ROTATION_TOLERANCE;
-    if !orthonormal || r.determinant() < 0.0 || (m.fixed_view::<1, 4>(3, 0) - nalgebra::RowVector4::new(0.0, 0.0, 0.0, 1.0)).abs().max() > ROTATION_TOLERANCE {
-        return Err(invalid(format!("{what}: not a rigid transform (rotation must be orthonormal, det +1, last row 0 0 0 1)")));
+    if !orthonormal
+        || r.determinant() < 0.0
+        || (m.fixed_view::<1, 4>(3, 0) - nalgebra::RowVector4::new(0.0, 0.0, 0.0, 1.0)).abs().max()
+            > ROTATION_TOLERANCE
+    {
+        return Err(invalid(format!(
+            "{what}: not a rigid transform (rotation must be orthonormal, det +1, last row 0 0 0 1)"
+        )));
     }
     let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
     Ok(Isometry3::from_parts(Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]), rotation))
-}
-
-/// A rigid transform as a 4x4 homogeneous matrix.
-pub(crate) fn isometry_to_py<'py>(py: Python<'py>, iso: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
-    let m = iso.to_homogeneous();
-    let array = numpy::ndarray::Array2::from_shape_fn((4, 4), |(r, c)| m[(r, c)]);
-    PyArray2::from_owned_array(py, array)
 }

@@ -4,13 +4,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 use clap::{Args, Subcommand, ValueEnum};
+use dexplan_geometry::PointCloud;
 use dexplan_geometry::cluster::dbscan;
 use dexplan_geometry::io::{self, CloudFormat, MeshFormat};
 use dexplan_geometry::process::{
     NormalOrientation, RansacSettings, estimate_normals, segment_plane, statistical_outlier_removal,
     voxel_downsample,
 };
-use dexplan_geometry::PointCloud;
 use serde_json::json;
 
 use super::common::{InputCloud, OutputFile, parse_point3};
@@ -153,7 +153,12 @@ fn sample(a: SampleArgs) -> anyhow::Result<()> {
     let mesh = read_mesh(&a.mesh)?;
     let cloud = mesh.sample_surface(a.points, a.seed).with_context(|| a.mesh.display().to_string())?;
     a.out.write_cloud_by_extension(&cloud, &[&a.mesh])?;
-    eprintln!("sampled {} points from {} triangles into {}", cloud.len(), mesh.num_triangles(), a.out.out.display());
+    eprintln!(
+        "sampled {} points from {} triangles into {}",
+        cloud.len(),
+        mesh.num_triangles(),
+        a.out.out.display()
+    );
     Ok(())
 }
 
@@ -183,7 +188,8 @@ fn normals(a: NormalsArgs) -> anyhow::Result<()> {
         other => NormalOrientation::TowardViewpoint(parse_point3(other, "--orient")?),
     };
     let cloud = a.input.load()?;
-    let with_normals = estimate_normals(&cloud, a.k, orientation).context(a.input.path.display().to_string())?;
+    let with_normals =
+        estimate_normals(&cloud, a.k, orientation).context(a.input.path.display().to_string())?;
     a.out.write_cloud_by_extension(&with_normals, &[&a.input.path])?;
     eprintln!("estimated {} normals into {}", with_normals.len(), a.out.out.display());
     Ok(())
@@ -218,7 +224,9 @@ fn downsample(a: DownsampleArgs) -> anyhow::Result<()> {
 }
 
 fn parse_k_ratio(spec: &str) -> anyhow::Result<(usize, f64)> {
-    let bad = || crate::failure::input_error(format!("--remove-outliers: expected K,RATIO like 20,2.0, got {spec:?}"));
+    let bad = || {
+        crate::failure::input_error(format!("--remove-outliers: expected K,RATIO like 20,2.0, got {spec:?}"))
+    };
     let (k, r) = spec.split_once(',').ok_or_else(bad)?;
     Ok((k.trim().parse().map_err(|_| bad())?, r.trim().parse().map_err(|_| bad())?))
 }

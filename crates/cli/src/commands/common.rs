@@ -58,7 +58,12 @@ impl OutputFile {
     ) -> anyhow::Result<()> {
         check_writable(&self.out, self.force, inputs)?;
         let options = if ascii {
-            WriteOptions { ply: PlyEncoding::Ascii, pcd: PcdEncoding::Ascii, stl: StlEncoding::Ascii, ..Default::default() }
+            WriteOptions {
+                ply: PlyEncoding::Ascii,
+                pcd: PcdEncoding::Ascii,
+                stl: StlEncoding::Ascii,
+                ..Default::default()
+            }
         } else {
             WriteOptions::default()
         };
@@ -67,7 +72,11 @@ impl OutputFile {
     }
 
     /// Writes `cloud` in the format of the output's extension.
-    pub(crate) fn write_cloud_by_extension(&self, cloud: &PointCloud, inputs: &[&Path]) -> anyhow::Result<()> {
+    pub(crate) fn write_cloud_by_extension(
+        &self,
+        cloud: &PointCloud,
+        inputs: &[&Path],
+    ) -> anyhow::Result<()> {
         let format = CloudFormat::from_path(&self.out)?;
         self.write_cloud(cloud, format, false, inputs)
     }

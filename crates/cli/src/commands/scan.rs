@@ -116,6 +116,11 @@ pub(crate) fn run(a: ScanArgs) -> anyhow::Result<()> {
     if let Some(p) = &a.jet_png {
         image.write_png_jet(p)?;
     }
-    eprintln!("scanned {} points ({} valid pixels) into {}", cloud.len(), image.num_valid(), a.out.out.display());
+    eprintln!(
+        "scanned {} points ({} valid pixels) into {}",
+        cloud.len(),
+        image.num_valid(),
+        a.out.out.display()
+    );
     Ok(())
 }

@@ -1,0 +1,154 @@
+//! `dexplan demo`: the main job on an embedded default object, no arguments needed.
+//!
+//! Today it runs the perception half of the pipeline of DESIGN.md: a procedural
+//! mug on a table, a simulated depth scan, table removal by RANSAC, object
+//! clustering by DBSCAN, normal estimation, downsampling and the k-means
+//! sampling centres that grasp planning (thesis ch. 2, Alg. 3) starts from.
+//! Grasp planning and physical verification join it as those crates land.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::Args;
+use dexplan_geometry::camera::{DepthCamera, DepthNoise, Intrinsics, look_at};
+use dexplan_geometry::cluster::{KMeansSettings, dbscan, kmeans};
+use dexplan_geometry::io;
+use dexplan_geometry::process::{
+    NormalOrientation, RansacSettings, estimate_normals, segment_plane, voxel_downsample,
+};
+use dexplan_geometry::shapes::{BoxParams, ShapeSpec};
+use dexplan_geometry::{Mesh, PointCloud};
+use nalgebra::{Isometry3, Point3, Vector3};
+
+use crate::failure::input_error;
+
+/// Run the pipeline on an embedded default scene: a mug on a table seen by a depth camera.
+#[derive(Debug, Args)]
+pub(crate) struct DemoArgs {
+    /// Write the scene mesh, scanned cloud, segmented object and depth images into this folder
+    /// (created if missing; existing files are not overwritten without --force).
+    #[arg(long)]
+    out_dir: Option<PathBuf>,
+    /// Overwrite files in --out-dir.
+    #[arg(long)]
+    force: bool,
+    /// Random seed (depth noise, RANSAC, k-means).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+/// Voxel size of the object cloud (m): thesis-like 700-4000 points for a mug.
+const VOXEL: f64 = 0.003;
+/// Number of k-means sampling centres (thesis ch. 2: K = 6).
+const SAMPLING_CENTRES: usize = 6;
+
+struct Stage {
+    name: &'static str,
+    millis: f64,
+    detail: String,
+}
+
+pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
+    let mut stages = Vec::new();
+    let mut timed = |name: &'static str, start: Instant, detail: String| {
+        stages.push(Stage { name, millis: start.elapsed().as_secs_f64() * 1e3, detail });
+    };
+
+    let t = Instant::now();
+    let (object, scene) = default_scene()?;
+    timed("scene", t, format!("mug ({} triangles) on a table", object.num_triangles()));
+
+    let t = Instant::now();
+    let eye = Point3::new(0.35, 0.0, 0.30);
+    let camera = DepthCamera::new(
+        Intrinsics::from_hfov(640, 480, 60f64.to_radians())?,
+        look_at(eye, Point3::new(0.0, 0.0, 0.05), Vector3::z())?,
+    )?;
+    let noise = DepthNoise { sigma_base: 0.0005, sigma_quadratic: 0.001 };
+    let image = camera.render_noisy(&scene, &noise, a.seed)?;
+    let scan = image.to_cloud(camera.intrinsics(), camera.world_from_camera())?.without_normals();
+    timed("depth scan", t, format!("{} points from a 640x480 camera", scan.len()));
+
+    let t = Instant::now();
+    let settings = RansacSettings { distance_threshold: 0.004, seed: a.seed, ..RansacSettings::default() };
+    let seg = segment_plane(&scan, &settings)?;
+    let n = seg.plane.normal;
+    timed(
+        "table removal",
+        t,
+        format!("plane normal ({:.3}, {:.3}, {:.3}), {} table points", n.x, n.y, n.z, seg.inliers.len()),
+    );
+
+    let t = Instant::now();
+    let clusters = dbscan(&seg.rest, 0.01, 10)?;
+    let largest = (0..clusters.num_clusters)
+        .map(|c| clusters.members(c))
+        .max_by_key(|m| m.len())
+        .ok_or_else(|| input_error("demo: no object found above the table"))?;
+    let object_cloud = seg.rest.select(&largest)?;
+    timed(
+        "object clustering",
+        t,
+        format!("{} clusters; object has {} points", clusters.num_clusters, largest.len()),
+    );
+
+    let t = Instant::now();
+    let with_normals = estimate_normals(&object_cloud, 15, NormalOrientation::TowardViewpoint(eye))?;
+    let object_cloud = voxel_downsample(&with_normals, VOXEL)?;
+    timed("normals + downsampling", t, format!("{} points at {} mm voxels", object_cloud.len(), VOXEL * 1e3));
+
+    let t = Instant::now();
+    let km = kmeans(&object_cloud, SAMPLING_CENTRES, &KMeansSettings { seed: a.seed, ..Default::default() })?;
+    timed("sampling centres", t, format!("k-means K = {SAMPLING_CENTRES}, inertia {:.2e} m^2", km.inertia));
+
+    println!("dexplan demo: perception pipeline on the embedded mug scene (seed {})", a.seed);
+    for s in &stages {
+        println!("  {:<24} {:>8.2} ms  {}", s.name, s.millis, s.detail);
+    }
+    let total: f64 = stages.iter().map(|s| s.millis).sum();
+    println!("  {:<24} {:>8.2} ms", "total", total);
+    for (i, c) in km.centres.iter().enumerate() {
+        println!("  centre {i}: ({:.4}, {:.4}, {:.4}) m", c.x, c.y, c.z);
+    }
+    if let Some(dir) = &a.out_dir {
+        write_outputs(dir, a.force, &scene, &scan, &object_cloud, &image)?;
+        println!("  outputs written to {}", dir.display());
+    }
+    Ok(())
+}
+
+/// The default object (a mug standing on z = 0, centred at the origin) and the
+/// scene: that mug on a 40 x 40 cm table whose top is at z = 0.
+fn default_scene() -> anyhow::Result<(Mesh, Mesh)> {
+    let mug = ShapeSpec::from_name_and_params("mug", &[])?.mesh()?;
+    let b = mug.aabb().context("default mug has vertices")?;
+    let c = b.center();
+    let mug = mug.transformed(&Isometry3::translation(-c.x, -c.y, -b.min.z));
+    let table = ShapeSpec::Box(BoxParams { x: 0.4, y: 0.4, z: 0.02 }).mesh()?;
+    let tb = table.aabb().context("table has vertices")?;
+    let table = table.transformed(&Isometry3::translation(0.0, 0.0, -tb.max.z));
+    let scene = mug.merged(&table)?;
+    Ok((mug, scene))
+}
+
+fn write_outputs(
+    dir: &std::path::Path,
+    force: bool,
+    scene: &Mesh,
+    scan: &PointCloud,
+    object: &PointCloud,
+    image: &dexplan_geometry::camera::DepthImage,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create folder", dir.display()))?;
+    let files = ["scene.ply", "scan.ply", "object.ply", "depth.png", "depth-jet.png"].map(|f| dir.join(f));
+    for f in &files {
+        crate::output::check_writable(f, force, &[])?;
+    }
+    io::write_mesh(&files[0], scene)?;
+    io::write_cloud(&files[1], scan)?;
+    io::write_cloud(&files[2], object)?;
+    image.write_png16(&files[3], 1000.0)?;
+    image.write_png_jet(&files[4])?;
+    Ok(())
+}
