@@ -5,10 +5,10 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use crate::bounds::Aabb;
 use crate::error::{GeometryError, Result};
 
-/// Tolerance on |n| - 1 under which a given normal is accepted as unit length
-/// without renormalisation being reported as a problem. Normals are always
-/// renormalised; zero or non-finite normals are rejected.
+/// Normals shorter than this are rejected as zero.
 const MIN_NORMAL_NORM: f64 = 1e-12;
+/// Normals whose length is within this of 1 count as unit and are kept as given.
+const UNIT_TOLERANCE: f64 = 4.0 * f64::EPSILON;
 
 /// A point cloud: positions (m) and optional unit normals.
 ///
@@ -180,7 +180,11 @@ fn normalized(mut normals: Vec<Vector3<f64>>, expected: usize) -> Result<Vec<Vec
                 n.x, n.y, n.z
             )));
         }
-        *n /= norm;
+        // Leave normals that are unit to rounding untouched, so that stored
+        // clouds round-trip bit for bit.
+        if (norm - 1.0).abs() > UNIT_TOLERANCE {
+            *n /= norm;
+        }
     }
     Ok(normals)
 }

@@ -67,7 +67,11 @@ impl PyPointCloud {
     }
 
     fn __repr__(&self) -> String {
-        format!("PointCloud(n={}, normals={})", self.inner.len(), self.inner.has_normals())
+        format!(
+            "PointCloud(n={}, normals={})",
+            self.inner.len(),
+            if self.inner.has_normals() { "True" } else { "False" }
+        )
     }
 
     fn __eq__(&self, other: &Self) -> bool {

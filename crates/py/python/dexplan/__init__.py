@@ -1,7 +1,9 @@
 """dexplan: grasp planning on point clouds for grippers and multi-fingered hands.
 
-Clouds and meshes go in and out as numpy ``(N, 3)`` float64 arrays. Every error
-dexplan raises is a subclass of :class:`DexplanError`.
+Clouds and meshes go in and out as numpy ``(N, 3)`` float64 arrays (other
+numeric dtypes are cast safely; NaN, wrong shapes and unsafe casts raise
+:class:`InvalidInputError`). Every error dexplan raises is a subclass of
+:class:`DexplanError`. Long calls release the GIL, and result objects pickle.
 """
 
 from dexplan._dexplan import (
@@ -14,6 +16,19 @@ from dexplan._dexplan import (
     ParseError,
     PointCloud,
     UnsupportedFormatError,
+    dbscan,
+    estimate_normals,
+    kmeans,
+    make_object,
+    object_names,
+    read_cloud,
+    read_mesh,
+    remove_outliers,
+    scan,
+    segment_plane,
+    voxel_downsample,
+    write_cloud,
+    write_mesh,
     __version__,
 )
 
@@ -27,5 +42,18 @@ __all__ = [
     "ParseError",
     "PointCloud",
     "UnsupportedFormatError",
+    "dbscan",
+    "estimate_normals",
+    "kmeans",
+    "make_object",
+    "object_names",
+    "read_cloud",
+    "read_mesh",
+    "remove_outliers",
+    "scan",
+    "segment_plane",
+    "voxel_downsample",
+    "write_cloud",
+    "write_mesh",
     "__version__",
 ]
