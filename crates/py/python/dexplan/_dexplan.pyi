@@ -8,7 +8,6 @@ from typing_extensions import final
 import numpy.typing as npt
 
 __version__: str
-__all__: list[str]
 
 _Path = Union[str, PathLike[str]]
 _ArrayLike = npt.ArrayLike
