@@ -62,13 +62,13 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
     let t = Instant::now();
     let eye = Point3::new(0.35, 0.0, 0.30);
     let camera = DepthCamera::new(
-        Intrinsics::from_hfov(640, 480, 60f64.to_radians())?,
+        Intrinsics::from_hfov(320, 240, 60f64.to_radians())?,
         look_at(eye, Point3::new(0.0, 0.0, 0.05), Vector3::z())?,
     )?;
     let noise = DepthNoise { sigma_base: 0.0005, sigma_quadratic: 0.001 };
     let image = camera.render_noisy(&scene, &noise, a.seed)?;
     let scan = image.to_cloud(camera.intrinsics(), camera.world_from_camera())?.without_normals();
-    timed("depth scan", t, format!("{} points from a 640x480 camera", scan.len()));
+    timed("depth scan", t, format!("{} points from a 320x240 camera", scan.len()));
 
     let t = Instant::now();
     let settings = RansacSettings { distance_threshold: 0.004, seed: a.seed, ..RansacSettings::default() };

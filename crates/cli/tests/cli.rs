@@ -1,0 +1,148 @@
+//! End-to-end tests of the `dexplan` binary on real files.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn dexplan(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dexplan")).args(args).current_dir(dir).output().expect("binary runs")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn assert_ok(out: &Output) {
+    assert!(out.status.success(), "failed: {}", stderr(out));
+}
+
+/// A bad-input failure: exit code 2 and a single `error:` line mentioning `needle`.
+fn assert_input_error(out: &Output, needle: &str) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(err.lines().count(), 1, "one line expected: {err}");
+    assert!(err.starts_with("error: ") && err.contains(needle), "{needle:?} not in {err:?}");
+}
+
+#[test]
+fn object_sample_info_convert_pipeline() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    assert_ok(&dexplan(&["object", "gen", "cylinder", "--param", "radius=0.03", "--out", "cyl.stl"], d));
+    assert_ok(&dexplan(&["cloud", "sample", "cyl.stl", "-n", "3000", "--out", "cyl.ply"], d));
+    let info = dexplan(&["cloud", "info", "cyl.ply", "--json"], d);
+    assert_ok(&info);
+    let json: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert_eq!(json["points"], 3000);
+    assert_eq!(json["normals"], true);
+    let extent = json["bounds"]["extent"][0].as_f64().unwrap();
+    assert!((extent - 0.06).abs() < 1e-3, "extent {extent}");
+    for ext in ["pcd", "xyz", "csv"] {
+        let out = format!("cyl.{ext}");
+        assert_ok(&dexplan(&["cloud", "convert", "cyl.ply", "--out", &out], d));
+        let back = dexplan(&["cloud", "info", &out, "--json"], d);
+        let json: serde_json::Value = serde_json::from_slice(&back.stdout).unwrap();
+        assert_eq!(json["points"], 3000, "{ext}");
+    }
+}
+
+#[test]
+fn outputs_are_not_overwritten_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    assert_ok(&dexplan(&["object", "gen", "sphere", "--out", "s.obj"], d));
+    let before = std::fs::read(d.join("s.obj")).unwrap();
+    let again = dexplan(&["object", "gen", "sphere", "--param", "radius=0.05", "--out", "s.obj"], d);
+    assert_input_error(&again, "--force");
+    assert_eq!(std::fs::read(d.join("s.obj")).unwrap(), before, "file must be untouched");
+    assert_ok(&dexplan(
+        &["object", "gen", "sphere", "--param", "radius=0.05", "--out", "s.obj", "--force"],
+        d,
+    ));
+    assert_ok(&dexplan(&["cloud", "sample", "s.obj", "--out", "s.ply"], d));
+    assert_input_error(&dexplan(&["cloud", "convert", "s.ply", "--out", "s.ply", "--force"], d), "input");
+}
+
+#[test]
+fn bad_input_gives_exit_2_and_one_line_naming_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    assert_input_error(&dexplan(&["cloud", "info", "missing.ply"], d), "missing.ply");
+    std::fs::write(d.join("trunc.ply"), "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n").unwrap();
+    assert_input_error(&dexplan(&["cloud", "info", "trunc.ply"], d), "trunc.ply");
+    std::fs::write(d.join("nan.xyz"), "0 0 0\n1 nan 0\n").unwrap();
+    assert_input_error(&dexplan(&["cloud", "info", "nan.xyz"], d), "nan.xyz");
+    std::fs::write(d.join("empty.xyz"), "").unwrap();
+    assert_input_error(&dexplan(&["cloud", "info", "empty.xyz"], d), "no points");
+    std::fs::write(d.join("c.weird"), "0 0 0\n").unwrap();
+    assert_input_error(&dexplan(&["cloud", "info", "c.weird"], d), "c.weird");
+    assert_ok(&dexplan(&["cloud", "info", "c.weird", "--format", "xyz"], d));
+    assert_input_error(&dexplan(&["object", "gen", "blob", "--out", "b.obj"], d), "blob");
+    assert_input_error(
+        &dexplan(&["object", "gen", "sphere", "--param", "radius=-1", "--out", "b.obj"], d),
+        "radius",
+    );
+    assert_eq!(dexplan(&["cloud", "frobnicate"], d).status.code(), Some(2));
+}
+
+#[test]
+fn scan_normals_downsample_segment() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    assert_ok(&dexplan(&["object", "gen", "bottle", "--out", "bottle.ply"], d));
+    let scan = dexplan(
+        &[
+            "scan",
+            "bottle.ply",
+            "--width",
+            "160",
+            "--height",
+            "120",
+            "--out",
+            "view.ply",
+            "--depth-png",
+            "d.png",
+            "--jet-png",
+            "j.png",
+        ],
+        d,
+    );
+    assert_ok(&scan);
+    assert!(d.join("d.png").exists() && d.join("j.png").exists());
+    assert_ok(&dexplan(&["cloud", "normals", "view.ply", "--orient", "0.4,0,0.3", "--out", "n.ply"], d));
+    assert_ok(&dexplan(
+        &[
+            "cloud",
+            "downsample",
+            "n.ply",
+            "--voxel",
+            "0.004",
+            "--remove-outliers",
+            "10,2",
+            "--out",
+            "small.ply",
+        ],
+        d,
+    ));
+    let info = dexplan(&["cloud", "info", "small.ply", "--json"], d);
+    let json: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert!(json["points"].as_u64().unwrap() > 20);
+    assert_input_error(
+        &dexplan(&["cloud", "downsample", "n.ply", "--voxel=-1", "--out", "x.ply"], d),
+        "voxel",
+    );
+}
+
+#[test]
+fn demo_runs_with_no_arguments_and_writes_outputs_on_request() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let out = dexplan(&["demo"], d);
+    assert_ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("sampling centres") && text.contains("centre 5"), "{text}");
+    assert_ok(&dexplan(&["demo", "--out-dir", "demo-out"], d));
+    for f in ["scene.ply", "scan.ply", "object.ply", "depth.png", "depth-jet.png"] {
+        assert!(d.join("demo-out").join(f).exists(), "{f}");
+    }
+    assert_input_error(&dexplan(&["demo", "--out-dir", "demo-out"], d), "--force");
+}
