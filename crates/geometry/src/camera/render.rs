@@ -70,8 +70,9 @@ impl DepthNoise {
     }
 }
 
-/// A simulated depth camera: intrinsics, pose and working range.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// A simulated depth camera: intrinsics, pose and working range, validated
+/// on construction (so it is built with [`DepthCamera::new`], not deserialised).
+#[derive(Debug, Clone, PartialEq)]
 pub struct DepthCamera {
     intrinsics: Intrinsics,
     world_from_camera: Isometry3<f64>,
@@ -217,19 +218,37 @@ fn rasterise(k: &Intrinsics, p: [Point3<f64>; 3], t: u32, zbuf: &mut [f64], ids:
     }
 }
 
-/// A standard normal sample (Box-Muller).
-fn gaussian(rng: &mut DexRng) -> f64 {
-    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+/// Standard normal samples by the Box-Muller transform, using both values of
+/// each pair.
+struct Gaussian {
+    rng: DexRng,
+    spare: Option<f64>,
+}
+
+impl Gaussian {
+    fn new(seed: u64) -> Self {
+        Self { rng: rng_from_seed(seed), spare: None }
+    }
+
+    fn sample(&mut self) -> f64 {
+        if let Some(v) = self.spare.take() {
+            return v;
+        }
+        let u1: f64 = 1.0 - self.rng.random::<f64>(); // (0, 1]
+        let u2: f64 = self.rng.random::<f64>();
+        let radius = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+        self.spare = Some(radius * s);
+        radius * c
+    }
 }
 
 /// Adds noise to every valid pixel in row-major order; pixels pushed out of
 /// `[min, max]` become no-returns (their id is cleared).
 fn add_noise(image: &mut DepthImage, ids: &mut [u32], noise: &DepthNoise, range: (f64, f64), seed: u64) {
-    let mut rng = rng_from_seed(seed);
+    let mut gaussian = Gaussian::new(seed);
     image.map_valid(|i, z| {
-        let noisy = z + noise.sigma(z) * gaussian(&mut rng);
+        let noisy = z + noise.sigma(z) * gaussian.sample();
         if noisy >= range.0 && noisy <= range.1 {
             Some(noisy)
         } else {
@@ -306,10 +325,13 @@ mod tests {
 
     #[test]
     fn gaussian_has_unit_variance() {
-        let mut rng = rng_from_seed(3);
-        let xs: Vec<f64> = (0..20000).map(|_| gaussian(&mut rng)).collect();
+        let mut g = Gaussian::new(3);
+        let xs: Vec<f64> = (0..20000).map(|_| g.sample()).collect();
         let mean = xs.iter().sum::<f64>() / xs.len() as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
         assert!(mean.abs() < 0.03 && (var - 1.0).abs() < 0.05, "{mean} {var}");
+        // The two values of a pair are independent.
+        let lag1 = xs.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / (xs.len() - 1) as f64;
+        assert!(lag1.abs() < 0.03, "{lag1}");
     }
 }
