@@ -195,11 +195,25 @@ fn composite_objects_have_expected_extents_and_volumes() {
     let area = up.width * up.height - (up.width - 2.0 * up.thickness) * (up.height - up.thickness);
     assert_close("u volume", u_block(&up).unwrap().signed_volume(), area * up.depth, 1e-9);
 
+    let e = extent(&u_block(&up).unwrap());
+    assert_close("u x", e[0], up.width, 1e-9);
+    assert_close("u y", e[1], up.depth, 1e-9);
+    assert_close("u z", e[2], up.height, 1e-9);
+
     let cp = CrossParams::default();
+    let e = extent(&cross(&cp).unwrap());
+    assert_close("cross x", e[0], cp.span, 1e-9);
+    assert_close("cross y", e[1], cp.span, 1e-9);
+    assert_close("cross z", e[2], cp.thickness, 1e-9);
     let area = 2.0 * cp.span * cp.arm_width - cp.arm_width.powi(2);
     assert_close("cross volume", cross(&cp).unwrap().signed_volume(), area * cp.thickness, 1e-9);
 
     let sp = StarParams::default();
+    let e = extent(&star(&sp).unwrap());
+    // The first point is on +y, so the y extent runs from the notch-side tip to it.
+    let bottom = sp.outer_radius * (std::f64::consts::PI / sp.points as f64).cos();
+    assert_close("star y", e[1], sp.outer_radius + bottom, 1e-9);
+    assert_close("star z", e[2], sp.thickness, 1e-9);
     let tri = 0.5 * sp.outer_radius * sp.inner_radius * (PI / sp.points as f64).sin();
     let star_volume = 2.0 * sp.points as f64 * tri * sp.thickness;
     assert_close("star volume", star(&sp).unwrap().signed_volume(), star_volume, 1e-9);
