@@ -12,9 +12,12 @@ pub mod bounds;
 pub mod cloud;
 pub mod error;
 pub mod mesh;
+pub mod obb;
 pub mod random;
+pub mod robot;
 
 pub use bounds::Aabb;
 pub use cloud::PointCloud;
 pub use error::{GeometryError, Origin, Result};
 pub use mesh::Mesh;
+pub use obb::OrientedBox;

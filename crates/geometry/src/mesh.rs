@@ -177,7 +177,7 @@ impl Mesh {
             }
             cumulative.push(total);
         }
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return Err(GeometryError::invalid("cannot sample a mesh with zero surface area"));
         }
         let mut rng = rng_from_seed(seed);
