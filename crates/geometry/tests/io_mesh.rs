@@ -112,3 +112,13 @@ fn files_are_written_and_overwritten() {
     }
     assert!(read_mesh(&dir.path().join("missing.obj")).unwrap_err().to_string().contains("missing.obj"));
 }
+
+#[test]
+fn ply_vertex_index_alias_face_extras_and_uppercase_keywords() {
+    let ply = b"PLY\nFORMAT ascii 1.0\nCOMMENT exported\nELEMENT vertex 5\nPROPERTY double x\nPROPERTY double y\n\
+        PROPERTY double z\nELEMENT face 2\nPROPERTY uchar flags\nPROPERTY list int int vertex_index\n\
+        PROPERTY list uchar float texcoord\nELEMENT edge 1\nPROPERTY int vertex1\nPROPERTY int vertex2\nEND_HEADER\n\
+        0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 0.5 1\n7 4 0 1 2 3 2 0.5 0.5\n0 3 0 1 4 0\n0 1\n";
+    let m = read_mesh_bytes(ply, MeshFormat::Ply, "alias.ply").unwrap();
+    assert_eq!(m.triangles(), &[[0, 1, 2], [0, 2, 3], [0, 1, 4]]);
+}

@@ -322,7 +322,8 @@ pub fn read_mesh_bytes(bytes: &[u8], format: MeshFormat, name_for_errors: &str) 
     let Some(triangles) = raw.triangles else {
         return Err(GeometryError::parse(
             &origin,
-            "PLY file has no 'face' element: it is a point cloud, not a mesh (read it as a cloud)",
+            "PLY file has no 'face' element with a 'vertex_indices' list: it is a point cloud, not a mesh \
+             (read it as a cloud)",
         ));
     };
     Mesh::new(raw.points, triangles).map_err(|e| GeometryError::parse(&origin, e.to_string()))

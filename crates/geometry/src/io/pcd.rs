@@ -275,7 +275,7 @@ fn read_ascii(
     let mut points = Vec::with_capacity(cap);
     let mut normals = normal.map(|_| Vec::with_capacity(cap));
     let mut lines = Lines::new(body, h.body_line);
-    let mut tokens: Vec<&[u8]> = Vec::with_capacity(width);
+    let mut tokens: Vec<&[u8]> = Vec::new();
     for i in 0..h.points {
         let (n, line) = loop {
             match lines.next() {

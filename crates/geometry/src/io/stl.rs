@@ -49,7 +49,16 @@ pub(crate) fn read(bytes: &[u8], origin: &Origin) -> Result<RawGeometry> {
             ),
         ));
     }
-    read_ascii(bytes, origin)
+    read_ascii(bytes, origin).map_err(|e| match e {
+        GeometryError::Parse { origin, message } if bytes.len() >= HEADER + 4 => GeometryError::Parse {
+            origin,
+            message: format!(
+                "{message} (the file starts with 'solid' but is not valid ascii STL; read as binary, its size \
+                 does not match the triangle count at byte 80)"
+            ),
+        },
+        other => other,
+    })
 }
 
 fn starts_with_solid(bytes: &[u8]) -> bool {
