@@ -397,3 +397,18 @@ pub(crate) fn write(cloud: &PointCloud, encoding: PcdEncoding, precision: Precis
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_of_every_type_decode() {
+        assert_eq!(value(b'I', 1, &[0xfe]), -2.0);
+        assert_eq!(value(b'U', 1, &[0xfe]), 254.0);
+        assert_eq!(value(b'I', 2, &(-300i16).to_le_bytes()), -300.0);
+        assert_eq!(value(b'I', 8, &(-5i64).to_le_bytes()), -5.0);
+        assert_eq!(value(b'F', 4, &1.5f32.to_le_bytes()), 1.5);
+        assert_eq!(value(b'F', 8, &0.1f64.to_le_bytes()), 0.1);
+    }
+}

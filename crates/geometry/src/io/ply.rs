@@ -485,3 +485,29 @@ pub(crate) fn write(
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scalars_decode_in_both_byte_orders() {
+        assert_eq!(Scalar::I8.read(&[0xff], false), -1.0);
+        assert_eq!(Scalar::U16.read(&[1, 2], false), 513.0);
+        assert_eq!(Scalar::U16.read(&[1, 2], true), 258.0);
+        assert_eq!(Scalar::I32.read(&(-7i32).to_be_bytes(), true), -7.0);
+        assert_eq!(Scalar::F64.read(&0.1f64.to_le_bytes(), false), 0.1);
+        assert_eq!(Scalar::parse("FLOAT32"), Some(Scalar::F32));
+        assert_eq!(Scalar::parse("half"), None);
+    }
+
+    #[test]
+    fn fan_triangulation_and_index_checks() {
+        let o = Origin::file("f");
+        let mut tris = Vec::new();
+        push_polygon(&[0.0, 1.0, 2.0, 3.0, 4.0], 0, 5, &mut tris, &o).unwrap();
+        assert_eq!(tris, vec![[0, 1, 2], [0, 2, 3], [0, 3, 4]]);
+        assert!(push_polygon(&[0.0, 1.0, 5.0], 1, 5, &mut tris, &o).is_err());
+        assert!(push_polygon(&[0.0, 1.0, 1.5], 1, 5, &mut tris, &o).is_err());
+    }
+}
