@@ -316,11 +316,7 @@ fn resolve_mesh_path(filename: &str, base: Option<&Path>, options: &LoadOptions)
 }
 
 fn load_mesh(path: &Path) -> Result<Mesh> {
-    // MERGE-IO: replaced by crate::io::read_mesh once branch `io` is merged.
-    Err(GeometryError::UnsupportedFormat {
-        file: path.display().to_string(),
-        message: "mesh reading is not available in this build".into(),
-    })
+    crate::io::read_mesh(path)
 }
 
 #[cfg(test)]
