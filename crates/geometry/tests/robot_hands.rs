@@ -71,7 +71,12 @@ fn parallel_grippers_open_along_y_and_start_at_d0() {
     // left pad faces -y (towards the right finger) and the innermost ones are at y = +q.
     let s = HandSurface::sample(
         &hand,
-        &SurfaceOptions { count: SampleCount::Total(2000), seed: 1, contact_only: false },
+        &SurfaceOptions {
+            count: SampleCount::Total(2000),
+            seed: 1,
+            contact_only: false,
+            per_fingertip: None,
+        },
     )
     .unwrap();
     let config = hand.initial_config(Isometry3::identity());
@@ -126,7 +131,12 @@ fn surface_normals_point_outward_on_every_builtin_hand() {
         let hand = HandModel::builtin(name).unwrap();
         let s = HandSurface::sample(
             &hand,
-            &SurfaceOptions { count: SampleCount::Total(600), seed: 9, contact_only: false },
+            &SurfaceOptions {
+                count: SampleCount::Total(600),
+                seed: 9,
+                contact_only: false,
+                per_fingertip: None,
+            },
         )
         .unwrap();
         assert_eq!(s.len(), 600, "{name}");
@@ -155,7 +165,12 @@ fn barrett_surface_boxes_cover_the_points_in_any_configuration() {
     let hand = HandModel::builtin("barrett-bh8-282").unwrap();
     let s = HandSurface::sample(
         &hand,
-        &SurfaceOptions { count: SampleCount::Total(1798), seed: 3, contact_only: false },
+        &SurfaceOptions {
+            count: SampleCount::Total(1798),
+            seed: 3,
+            contact_only: false,
+            per_fingertip: Some(216),
+        },
     )
     .unwrap();
     assert_eq!(s.boxes().len(), 7); // N_b = 7 of thesis ch. 6
@@ -176,15 +191,19 @@ fn barrett_surface_boxes_cover_the_points_in_any_configuration() {
     assert!((posed.link_poses[palm].to_homogeneous() - config.palm.to_homogeneous()).abs().max() < 1e-12);
     // Regions and fingers.
     assert!(s.regions().contains(&Region::Palm) && s.regions().contains(&Region::Fingertip));
-    let tips = s.regions().iter().filter(|r| **r == Region::Fingertip).count();
-    assert!(tips > 100 && tips < 1000, "{tips}");
+    // Thesis ch. 5: 1798 points, 216 on each fingertip.
+    assert_eq!(s.len(), 1798);
+    for f in hand.fingers() {
+        assert_eq!(s.links().iter().filter(|&&l| l == f.tip).count(), 216);
+    }
     assert!(s.fingers().contains(&Some(2)));
 }
 
 #[test]
 fn contact_only_sampling_and_density_and_determinism() {
     let hand = HandModel::builtin("barrett-bh8-282").unwrap();
-    let opts = SurfaceOptions { count: SampleCount::Total(450), seed: 5, contact_only: true };
+    let opts =
+        SurfaceOptions { count: SampleCount::Total(450), seed: 5, contact_only: true, per_fingertip: None };
     let s = HandSurface::sample(&hand, &opts).unwrap();
     assert_eq!(s.len(), 450);
     assert!(s.contact_flags().iter().all(|&c| c));

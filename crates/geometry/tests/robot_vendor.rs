@@ -41,7 +41,7 @@ fn vendor_style_urdf_with_meshes_and_mimic_loads() {
     // Mesh surfaces sample with outward normals.
     let s = HandSurface::sample(
         &hand,
-        &SurfaceOptions { count: SampleCount::Total(300), seed: 2, contact_only: false },
+        &SurfaceOptions { count: SampleCount::Total(300), seed: 2, contact_only: false, per_fingertip: None },
     )
     .unwrap();
     assert_eq!(s.len(), 300);

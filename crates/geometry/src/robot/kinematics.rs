@@ -29,9 +29,10 @@ impl Joint {
         }
     }
 
-    /// This joint's coordinate for actuated DOFs `q_act` (0 for fixed joints).
+    /// This joint's coordinate for actuated DOFs `q_act` (0 for fixed joints);
+    /// callers have checked that `q_act` has one value per DOF.
     #[inline]
-    pub fn value_from_actuated(&self, q_act: &[f64]) -> f64 {
+    pub(crate) fn value_from_actuated(&self, q_act: &[f64]) -> f64 {
         match self.coupling {
             Some(c) => c.multiplier * q_act[c.dof] + c.offset,
             None => 0.0,

@@ -98,7 +98,7 @@ impl Sidecar {
     pub fn parse(text: &str, file: &str) -> Result<Self> {
         let origin = Origin::file(file);
         let mut s: Sidecar = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|sp| text[..sp.start.min(text.len())].matches('\n').count() + 1);
+            let line = e.span().map(|sp| text.bytes().take(sp.start).filter(|&b| b == b'\n').count() + 1);
             let origin = match line {
                 Some(l) => origin.at_line(l),
                 None => origin.clone(),

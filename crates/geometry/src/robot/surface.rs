@@ -37,11 +37,15 @@ pub struct SurfaceOptions {
     pub seed: u64,
     /// Keep only points on the desired contact surfaces (ch. 6: "only the front surface").
     pub contact_only: bool,
+    /// Exactly this many points on every fingertip link (ch. 5: 216), the rest
+    /// of the count spread over the other links by area (the total grows if
+    /// the fingertips alone need more); `None`: all by area.
+    pub per_fingertip: Option<usize>,
 }
 
 impl Default for SurfaceOptions {
     fn default() -> Self {
-        Self { count: SampleCount::Total(450), seed: 0, contact_only: false }
+        Self { count: SampleCount::Total(450), seed: 0, contact_only: false, per_fingertip: None }
     }
 }
 
@@ -158,7 +162,29 @@ impl HandSurface {
                 )));
             }
         };
-        let counts = largest_remainder(&eff_area, total);
+        let counts = match options.per_fingertip {
+            None => largest_remainder(&eff_area, total),
+            Some(k) => {
+                let tips = hand.fingertip_links();
+                let mut counts = vec![0; elements.len()];
+                let mut used = 0;
+                for &t in &tips {
+                    let idx: Vec<usize> = (0..elements.len()).filter(|&i| elements[i].0 == t).collect();
+                    let w: Vec<f64> = idx.iter().map(|&i| eff_area[i]).collect();
+                    for (&i, c) in idx.iter().zip(largest_remainder(&w, k)) {
+                        counts[i] = c;
+                        used += c;
+                    }
+                }
+                let rest: Vec<usize> =
+                    (0..elements.len()).filter(|&i| !tips.contains(&elements[i].0)).collect();
+                let w: Vec<f64> = rest.iter().map(|&i| eff_area[i]).collect();
+                for (&i, c) in rest.iter().zip(largest_remainder(&w, total.saturating_sub(used))) {
+                    counts[i] = c;
+                }
+                counts
+            }
+        };
         let mut s = HandSurface {
             links: Vec::with_capacity(total),
             points: Vec::with_capacity(total),
@@ -314,6 +340,9 @@ impl HandSurface {
 /// Splits `total` over items in proportion to `weights` (exact total).
 fn largest_remainder(weights: &[f64], total: usize) -> Vec<usize> {
     let sum: f64 = weights.iter().sum();
+    if sum.is_nan() || sum <= 0.0 {
+        return vec![0; weights.len()];
+    }
     let raw: Vec<f64> = weights.iter().map(|w| w / sum * total as f64).collect();
     let mut counts: Vec<usize> = raw.iter().map(|r| r.floor() as usize).collect();
     let assigned: usize = counts.iter().sum();
@@ -355,5 +384,6 @@ mod tests {
         assert_eq!(c.iter().sum::<usize>(), 10);
         assert_eq!(c[2], 5);
         assert_eq!(largest_remainder(&[3.0], 7), vec![7]);
+        assert_eq!(largest_remainder(&[0.0, 0.0], 7), vec![0, 0]);
     }
 }
