@@ -16,8 +16,10 @@ pub mod error;
 pub mod io;
 pub mod kdtree;
 pub mod mesh;
+pub mod obb;
 pub mod process;
 pub mod random;
+pub mod robot;
 pub mod shapes;
 
 pub use bounds::Aabb;
@@ -25,3 +27,4 @@ pub use cloud::PointCloud;
 pub use error::{GeometryError, Origin, Result};
 pub use kdtree::{Correspondence, CorrespondenceFilter, Correspondences, KdTree, NormalAgreement};
 pub use mesh::Mesh;
+pub use obb::OrientedBox;

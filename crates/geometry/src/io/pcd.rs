@@ -275,7 +275,7 @@ fn read_ascii(
     let mut points = Vec::with_capacity(cap);
     let mut normals = normal.map(|_| Vec::with_capacity(cap));
     let mut lines = Lines::new(body, h.body_line);
-    let mut tokens: Vec<&[u8]> = Vec::with_capacity(width);
+    let mut tokens: Vec<&[u8]> = Vec::new();
     for i in 0..h.points {
         let (n, line) = loop {
             match lines.next() {
@@ -396,4 +396,19 @@ pub(crate) fn write(cloud: &PointCloud, encoding: PcdEncoding, precision: Precis
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_of_every_type_decode() {
+        assert_eq!(value(b'I', 1, &[0xfe]), -2.0);
+        assert_eq!(value(b'U', 1, &[0xfe]), 254.0);
+        assert_eq!(value(b'I', 2, &(-300i16).to_le_bytes()), -300.0);
+        assert_eq!(value(b'I', 8, &(-5i64).to_le_bytes()), -5.0);
+        assert_eq!(value(b'F', 4, &1.5f32.to_le_bytes()), 1.5);
+        assert_eq!(value(b'F', 8, &0.1f64.to_le_bytes()), 0.1);
+    }
 }
