@@ -373,7 +373,13 @@ fn into_cloud(raw: RawGeometry, name: &str) -> Result<PointCloud> {
     check_points(&raw.points, &origin)?;
     let cloud = match raw.normals {
         Some(normals) => {
-            for (i, n) in normals.iter().enumerate() {
+            // Cheap screen first; the detailed check only runs to name the bad normal.
+            let bad = |n: &Vector3<f64>| {
+                let s = n.norm_squared();
+                !(s.is_finite() && s >= 1e-24)
+            };
+            if let Some(i) = normals.iter().position(bad) {
+                let n = normals[i];
                 text::check_normal(&origin, i, [n.x, n.y, n.z])?;
             }
             PointCloud::with_normals(raw.points, normals)

@@ -14,8 +14,9 @@ use std::fmt::Write as _;
 
 use nalgebra::{Point3, Vector3};
 
+use super::ply::Scalar;
 use super::text::{self, Lines};
-use super::{PcdEncoding, Precision, RawGeometry, lzf};
+use super::{PcdEncoding, Precision, RawGeometry, lzf, ply_binary};
 use crate::cloud::PointCloud;
 use crate::error::{GeometryError, Origin, Result};
 
@@ -206,6 +207,27 @@ pub(crate) fn read(bytes: &[u8], origin: &Origin) -> Result<RawGeometry> {
         PcdEncoding::Ascii => return read_ascii(body, &h, xyz, normal, origin),
         PcdEncoding::Binary => {
             let records = body.get(..total).ok_or_else(|| truncated(body.len()))?;
+            // Fast path: every used field a float of one width (what PCL writes).
+            let used: Vec<&Field> =
+                xyz.iter().chain(normal.iter().flatten()).map(|&f| &h.fields[f]).collect();
+            let ty = match used[0].size {
+                4 => Scalar::F32,
+                _ => Scalar::F64,
+            };
+            if used.iter().all(|f| f.kind == b'F' && f.size == used[0].size) {
+                let off = |f: [usize; 3]| f.map(|i| offsets[i]);
+                if ply_binary::decode_float_records(
+                    records,
+                    stride,
+                    off(xyz),
+                    normal.map(off),
+                    ty,
+                    false,
+                    &mut raw,
+                ) {
+                    return Ok(raw);
+                }
+            }
             let get = |i: usize, f: usize| {
                 let fd = &h.fields[f];
                 value(fd.kind, fd.size, &records[i * stride + offsets[f]..])

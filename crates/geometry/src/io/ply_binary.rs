@@ -179,12 +179,10 @@ fn faces(
 
 /// A floating-point type decoded straight from record bytes.
 trait Coord: Copy {
-    const SIZE: usize;
     fn get(b: &[u8], big: bool) -> f64;
 }
 
 impl Coord for f32 {
-    const SIZE: usize = 4;
     #[inline(always)]
     fn get(b: &[u8], big: bool) -> f64 {
         let mut a = [0u8; 4];
@@ -194,7 +192,6 @@ impl Coord for f32 {
 }
 
 impl Coord for f64 {
-    const SIZE: usize = 8;
     #[inline(always)]
     fn get(b: &[u8], big: bool) -> f64 {
         let mut a = [0u8; 8];
@@ -203,48 +200,67 @@ impl Coord for f64 {
     }
 }
 
-/// Decodes 3 values per record at `off`, all of type `T`, into `out`.
-fn decode3<T: Coord>(records: &[u8], stride: usize, off: [usize; 3], big: bool, out: &mut Vec<[f64; 3]>) {
-    out.extend(records.chunks_exact(stride).map(|rec| {
-        [
-            T::get(&rec[off[0]..off[0] + T::SIZE], big),
-            T::get(&rec[off[1]..], big),
-            T::get(&rec[off[2]..], big),
-        ]
-    }));
+/// Decodes a triplet at `off` of type `T` from one record.
+#[inline(always)]
+fn triplet<T: Coord>(rec: &[u8], off: [usize; 3], big: bool) -> [f64; 3] {
+    [T::get(&rec[off[0]..], big), T::get(&rec[off[1]..], big), T::get(&rec[off[2]..], big)]
 }
 
-/// Decodes 3 values per record of any scalar types.
-fn decode3_any(
+/// Decodes a triplet of any scalar types from one record.
+#[inline(always)]
+fn triplet_any(rec: &[u8], off: [usize; 3], ty: [Scalar; 3], big: bool) -> [f64; 3] {
+    [ty[0].read(&rec[off[0]..], big), ty[1].read(&rec[off[1]..], big), ty[2].read(&rec[off[2]..], big)]
+}
+
+/// One pass over fixed-stride records: positions and (optionally) normals,
+/// monomorphised for `T` when every used property has that type.
+fn decode_all<T: Coord>(
     records: &[u8],
     stride: usize,
-    off: [usize; 3],
-    ty: [Scalar; 3],
+    xyz: [usize; 3],
+    normal: Option<[usize; 3]>,
     big: bool,
-    out: &mut Vec<[f64; 3]>,
+    raw: &mut RawGeometry,
 ) {
-    out.extend(records.chunks_exact(stride).map(|rec| {
-        [ty[0].read(&rec[off[0]..], big), ty[1].read(&rec[off[1]..], big), ty[2].read(&rec[off[2]..], big)]
-    }));
+    let n = records.len() / stride;
+    let mut points = Vec::with_capacity(n);
+    match normal {
+        Some(no) => {
+            let mut normals = Vec::with_capacity(n);
+            for rec in records.chunks_exact(stride) {
+                let [x, y, z] = triplet::<T>(rec, xyz, big);
+                let [a, b, c] = triplet::<T>(rec, no, big);
+                points.push(Point3::new(x, y, z));
+                normals.push(Vector3::new(a, b, c));
+            }
+            raw.normals = Some(normals);
+        }
+        None => points.extend(records.chunks_exact(stride).map(|rec| {
+            let [x, y, z] = triplet::<T>(rec, xyz, big);
+            Point3::new(x, y, z)
+        })),
+    }
+    raw.points = points;
 }
 
-fn decode_triplets(
+/// Fixed-stride records whose used fields all have floating-point type `ty`
+/// (also PCD's `DATA binary`); returns false, doing nothing, for other types.
+pub(crate) fn decode_float_records(
     records: &[u8],
     stride: usize,
-    off: [usize; 3],
-    ty: [Scalar; 3],
+    xyz: [usize; 3],
+    normal: Option<[usize; 3]>,
+    ty: Scalar,
     big: bool,
-) -> Vec<[f64; 3]> {
-    let mut out = Vec::with_capacity(records.len().checked_div(stride).unwrap_or(0));
-    if stride == 0 {
-        return out;
-    }
+    raw: &mut RawGeometry,
+) -> bool {
     match ty {
-        [Scalar::F32, Scalar::F32, Scalar::F32] => decode3::<f32>(records, stride, off, big, &mut out),
-        [Scalar::F64, Scalar::F64, Scalar::F64] => decode3::<f64>(records, stride, off, big, &mut out),
-        _ => decode3_any(records, stride, off, ty, big, &mut out),
+        _ if stride == 0 => return false,
+        Scalar::F32 => decode_all::<f32>(records, stride, xyz, normal, big, raw),
+        Scalar::F64 => decode_all::<f64>(records, stride, xyz, normal, big, raw),
+        _ => return false,
     }
-    out
+    true
 }
 
 /// The fast path: fixed-stride vertex records (only scalar properties).
@@ -260,13 +276,35 @@ fn fixed_vertices(records: &[u8], e: &Element, layout: VertexLayout, big: bool, 
         }
     }
     let stride = off;
-    let xyz =
-        decode_triplets(records, stride, layout.xyz.map(|i| offsets[i]), layout.xyz.map(|i| types[i]), big);
-    raw.points = xyz.into_iter().map(|[x, y, z]| Point3::new(x, y, z)).collect();
-    raw.normals = layout.normal.map(|nl| {
-        decode_triplets(records, stride, nl.map(|i| offsets[i]), nl.map(|i| types[i]), big)
-            .into_iter()
-            .map(|[x, y, z]| Vector3::new(x, y, z))
-            .collect()
-    });
+    if stride == 0 {
+        return;
+    }
+    let xyz = layout.xyz.map(|i| offsets[i]);
+    let normal = layout.normal.map(|nl| nl.map(|i| offsets[i]));
+    let used: Vec<Scalar> =
+        layout.xyz.iter().chain(layout.normal.iter().flatten()).map(|&i| types[i]).collect();
+    if used.iter().all(|&t| t == Scalar::F32) {
+        decode_all::<f32>(records, stride, xyz, normal, big, raw);
+    } else if used.iter().all(|&t| t == Scalar::F64) {
+        decode_all::<f64>(records, stride, xyz, normal, big, raw);
+    } else {
+        let ty = layout.xyz.map(|i| types[i]);
+        raw.points = records
+            .chunks_exact(stride)
+            .map(|rec| {
+                let [x, y, z] = triplet_any(rec, xyz, ty, big);
+                Point3::new(x, y, z)
+            })
+            .collect();
+        raw.normals = layout.normal.map(|nl| {
+            let (no, nt) = (nl.map(|i| offsets[i]), nl.map(|i| types[i]));
+            records
+                .chunks_exact(stride)
+                .map(|rec| {
+                    let [a, b, c] = triplet_any(rec, no, nt, big);
+                    Vector3::new(a, b, c)
+                })
+                .collect()
+        });
+    }
 }
