@@ -17,12 +17,39 @@ fn cloud(n: usize) -> PointCloud {
     PointCloud::with_normals(points.collect(), normals.collect()).expect("finite")
 }
 
+/// On-CPU time of this thread in nanoseconds (Linux `schedstat`), if available:
+/// unlike wall time it does not grow when other processes compete for the cores.
+fn thread_cpu_ns() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    s.split_whitespace().next()?.parse().ok()
+}
+
+fn report_cpu_time(label: &str, mut f: impl FnMut()) {
+    let runs = 10;
+    let (Some(start), wall) = (thread_cpu_ns(), std::time::Instant::now()) else { return };
+    for _ in 0..runs {
+        f();
+    }
+    if let Some(end) = thread_cpu_ns() {
+        let cpu = (end - start) as f64 / runs as f64 / 1e6;
+        let wall = wall.elapsed().as_secs_f64() * 1e3 / runs as f64;
+        println!("{label}: {cpu:.1} ms on-CPU per read ({wall:.1} ms wall)");
+    }
+}
+
 fn bench_read(c: &mut Criterion) {
     let dir = tempfile::tempdir().expect("temp dir");
     let big = cloud(1_000_000);
     let ply = dir.path().join("million.ply");
     let single = WriteOptions { precision: Precision::Single, ..Default::default() };
     write_cloud_as(&ply, &big, CloudFormat::Ply, &single).expect("write ply");
+    report_cpu_time("read_ply_binary_le_float_normals_1M", || {
+        black_box(read_cloud(&ply).expect("read"));
+    });
+    let bytes = std::fs::read(&ply).expect("read bytes");
+    report_cpu_time("  of which decoding from memory", || {
+        black_box(dexplan_geometry::io::read_cloud_bytes(&bytes, CloudFormat::Ply, "m").expect("read"));
+    });
     let mut group = c.benchmark_group("io");
     group.sample_size(20);
     group.bench_function("read_ply_binary_le_float_normals_1M", |b| {
