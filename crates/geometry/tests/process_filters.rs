@@ -178,3 +178,14 @@ fn ransac_on_three_points_is_exact() {
     assert!((seg.plane.offset + 1.0).abs() < 1e-12);
     assert_eq!(seg.inliers, vec![0, 1, 2]);
 }
+
+#[test]
+fn ransac_does_not_depend_on_thread_count() {
+    let (cloud, _, _) = plane_scene(700, 300, 5);
+    let settings = RansacSettings { distance_threshold: 0.004, seed: 11, ..Default::default() };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| segment_plane(&cloud, &settings).unwrap())
+    };
+    assert_eq!(run(1), run(4));
+}

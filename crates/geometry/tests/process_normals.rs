@@ -181,3 +181,13 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn results_do_not_depend_on_thread_count() {
+    let truth = torus(0.1, 0.03).sample_surface(3000, 8).unwrap();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| estimate_normals(&truth, 10, NormalOrientation::Outward).unwrap())
+    };
+    assert_eq!(run(1), run(3));
+}
