@@ -23,6 +23,11 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 
+def best_median(values):
+    values = sorted(values)
+    return values[0], values[len(values) // 2]
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--points", type=int, default=10_000)
@@ -46,13 +51,13 @@ def main() -> int:
         t = time.perf_counter()
         tree = cKDTree(points)
         scipy_build = time.perf_counter() - t
-        rounds = []
+        wall, cpu = [], []
         for _ in range(args.repeats):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.thread_time()
             dist, idx = tree.query(queries, k=1, workers=1)
-            rounds.append((time.perf_counter() - t) / args.queries)
-        rounds.sort()
-        scipy_best, scipy_median = rounds[0], rounds[len(rounds) // 2]
+            wall.append((time.perf_counter() - t) / args.queries)
+            cpu.append((time.thread_time() - c) / args.queries)
+        scipy_wall, scipy_cpu = best_median(wall), best_median(cpu)
 
         cmd = [
             "cargo", "run", "--quiet", "--release", "-p", "dexplan-geometry", "--example", "kdtree_timing",
@@ -66,14 +71,18 @@ def main() -> int:
     same_dist = np.allclose(dex_dist, dist, rtol=0, atol=1e-12)
     same_idx = float(np.mean(dex_idx == idx))
 
+    dex_wall = (dex["query_best_s"], dex["query_median_s"])
+    dex_cpu = (dex["query_cpu_best_s"], dex["query_cpu_median_s"])
     print(f"cloud: {args.points} points, {args.queries} nearest queries, seed {args.seed}, "
           f"best/median of {args.repeats} rounds, single thread")
-    print(f"build     scipy cKDTree {scipy_build * 1e3:8.3f} ms   dexplan {dex['build_s'] * 1e3:8.3f} ms")
-    print(f"query     scipy cKDTree {scipy_best * 1e9:8.1f} ns   dexplan {dex['query_best_s'] * 1e9:8.1f} ns  (best)")
-    print(f"query     scipy cKDTree {scipy_median * 1e9:8.1f} ns   dexplan {dex['query_median_s'] * 1e9:8.1f} ns  (median)")
-    print(f"ratio     scipy / dexplan per query: {scipy_median / dex['query_median_s']:.2f}x (median), "
-          f"{scipy_best / dex['query_best_s']:.2f}x (best)")
-    print(f"agreement nearest distances equal: {same_dist}; identical indices: {same_idx * 100:.3f}%")
+    print(f"build      scipy cKDTree {scipy_build * 1e3:8.3f} ms    dexplan {dex['build_s'] * 1e3:8.3f} ms (wall)")
+    rows = [("wall", scipy_wall, dex_wall)]
+    if dex_cpu[0] is not None:
+        rows.append(("cpu", scipy_cpu, dex_cpu))
+    for label, sp, dx in rows:
+        print(f"query/{label:4}  scipy cKDTree {sp[1] * 1e9:8.1f} ns    dexplan {dx[1] * 1e9:8.1f} ns  (median; "
+              f"best {sp[0] * 1e9:.1f} vs {dx[0] * 1e9:.1f} ns)  ratio scipy/dexplan {sp[1] / dx[1]:.2f}x")
+    print(f"agreement  nearest distances equal: {same_dist}; identical indices: {same_idx * 100:.3f}%")
     return 0 if same_dist else 1
 
 
