@@ -59,20 +59,59 @@ pub fn voxel_downsample_with_map(cloud: &PointCloud, voxel: f64) -> Result<(Poin
         }
         keyed.push((key, i as u32));
     }
-    // (key, index) pairs are unique, so an unstable sort is deterministic.
-    keyed.par_sort_unstable();
+    // Pack keys (relative to the smallest) into one u64 when every axis spans
+    // fewer than 2^21 voxels: same order as the lexicographic [i64; 3] key, faster sort.
+    let mut lo = [i64::MAX; 3];
+    let mut hi = [i64::MIN; 3];
+    for (key, _) in &keyed {
+        for a in 0..3 {
+            lo[a] = lo[a].min(key[a]);
+            hi[a] = hi[a].max(key[a]);
+        }
+    }
+    let packable = (0..3).all(|a| keyed.is_empty() || hi[a] - lo[a] < (1 << 21));
+    let order: Vec<u32> = if packable {
+        let mut packed: Vec<(u64, u32)> = keyed
+            .iter()
+            .map(|(k, i)| {
+                let rel = |a: usize| (k[a] - lo[a]) as u64;
+                ((rel(0) << 42) | (rel(1) << 21) | rel(2), *i)
+            })
+            .collect();
+        // (key, index) pairs are unique, so an unstable sort is deterministic.
+        packed.par_sort_unstable();
+        packed.into_iter().map(|(_, i)| i).collect()
+    } else {
+        keyed.par_sort_unstable();
+        keyed.iter().map(|(_, i)| *i).collect()
+    };
+    let voxel_key = |i: u32| {
+        let p = &points[i as usize];
+        [(p.x * inv).floor(), (p.y * inv).floor(), (p.z * inv).floor()]
+    };
+    merge_groups(cloud, &order, voxel_key)
+}
+
+/// Means of consecutive runs of `order` with equal voxel key, and the map from
+/// input point to output point.
+fn merge_groups(
+    cloud: &PointCloud,
+    order: &[u32],
+    voxel_key: impl Fn(u32) -> [f64; 3],
+) -> Result<(PointCloud, Vec<usize>)> {
+    let points = cloud.points();
     let normals = cloud.normals();
     let mut out_points = Vec::new();
     let mut out_normals: Vec<Vector3<f64>> = Vec::new();
     let mut map = vec![0usize; points.len()];
     let mut start = 0;
-    while start < keyed.len() {
-        let key = keyed[start].0;
+    while start < order.len() {
+        let key = voxel_key(order[start]);
         let mut end = start;
         let mut sum = Vector3::zeros();
         let mut nsum = Vector3::zeros();
-        while end < keyed.len() && keyed[end].0 == key {
-            let i = keyed[end].1 as usize;
+        while end < order.len() && voxel_key(order[end]) == key {
+            let i = order[end] as usize;
             sum += points[i].coords;
             if let Some(ns) = normals {
                 nsum += ns[i];
@@ -83,15 +122,15 @@ pub fn voxel_downsample_with_map(cloud: &PointCloud, voxel: f64) -> Result<(Poin
         out_points.push(Point3::from(sum / (end - start) as f64));
         if let Some(ns) = normals {
             let norm = nsum.norm();
-            let first = keyed[start].1 as usize;
+            let first = order[start] as usize;
             out_normals.push(if norm > 1e-9 * (end - start) as f64 { nsum / norm } else { ns[first] });
         }
         start = end;
     }
-    let out = if normals.is_some() {
-        PointCloud::with_normals(out_points, out_normals)?
-    } else {
-        PointCloud::new(out_points)?
+    // Fails only if a sum overflows (coordinates near f64::MAX).
+    let out = match normals {
+        Some(_) => PointCloud::with_normals(out_points, out_normals)?,
+        None => PointCloud::new(out_points)?,
     };
     Ok((out, map))
 }
@@ -124,5 +163,15 @@ mod tests {
         let far = PointCloud::new(vec![Point3::new(1e10, 0.0, 0.0)]).unwrap();
         assert!(voxel_downsample(&far, 1e-10).is_err());
         assert!(voxel_downsample(&PointCloud::default(), 0.1).unwrap().is_empty());
+        // Spans over 2^21 voxels take the unpacked-key path; same ordering rule.
+        let wide = PointCloud::new(vec![
+            Point3::new(1e7, 0.0, 0.0),
+            Point3::new(0.5, 0.0, 0.0),
+            Point3::new(0.2, 0.0, 0.0),
+        ])
+        .unwrap();
+        let (d, map) = voxel_downsample_with_map(&wide, 1.0).unwrap();
+        assert_eq!(map, vec![1, 0, 0]);
+        assert!((d.points()[0].x - 0.35).abs() < 1e-12 && d.points()[1].x == 1e7);
     }
 }
