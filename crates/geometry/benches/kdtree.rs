@@ -37,7 +37,7 @@ fn bench_kdtree(c: &mut Criterion) {
         b.iter(|| {
             let mut acc = 0usize;
             for q in &queries {
-                tree.k_nearest_into(black_box(q), 10, &mut knn);
+                tree.k_nearest(black_box(q), 10, &mut knn);
                 acc += knn[0].0;
             }
             acc

@@ -135,7 +135,17 @@ impl KdTree {
     /// The `k` nearest points, sorted by increasing distance (ties by index),
     /// written into `out` (cleared first). Fewer than `k` when the tree is
     /// smaller; nothing for `k = 0`.
-    pub fn k_nearest_into(&self, query: &Point3<f64>, k: usize, out: &mut Vec<(usize, f64)>) {
+    ///
+    /// ```
+    /// use dexplan_geometry::KdTree;
+    /// use nalgebra::Point3;
+    /// let pts: Vec<_> = (0..10).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
+    /// let tree = KdTree::new(&pts).unwrap();
+    /// let mut out = Vec::new();
+    /// tree.k_nearest(&Point3::new(6.2, 0.0, 0.0), 3, &mut out);
+    /// assert_eq!(out.iter().map(|x| x.0).collect::<Vec<_>>(), vec![6, 7, 5]);
+    /// ```
+    pub fn k_nearest(&self, query: &Point3<f64>, k: usize, out: &mut Vec<(usize, f64)>) {
         out.clear();
         let Some(k) = NonZeroUsize::new(k.min(self.points.len())) else {
             return;
@@ -146,16 +156,26 @@ impl KdTree {
         out.sort_unstable_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
     }
 
-    /// Allocating variant of [`KdTree::k_nearest_into`].
-    pub fn k_nearest(&self, query: &Point3<f64>, k: usize) -> Vec<(usize, f64)> {
+    /// Allocating variant of [`KdTree::k_nearest`].
+    pub fn k_nearest_vec(&self, query: &Point3<f64>, k: usize) -> Vec<(usize, f64)> {
         let mut out = Vec::with_capacity(k.min(self.points.len()));
-        self.k_nearest_into(query, k, &mut out);
+        self.k_nearest(query, k, &mut out);
         out
     }
 
     /// Indices of all points within distance `radius` (inclusive) of `query`,
     /// in increasing index order, written into `out` (cleared first). A
     /// negative or NaN radius finds nothing.
+    ///
+    /// ```
+    /// use dexplan_geometry::KdTree;
+    /// use nalgebra::Point3;
+    /// let pts: Vec<_> = (0..10).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
+    /// let tree = KdTree::new(&pts).unwrap();
+    /// let mut out = Vec::new();
+    /// tree.within_radius(&Point3::new(4.0, 0.0, 0.0), 1.0, &mut out);
+    /// assert_eq!(out, vec![3, 4, 5]);
+    /// ```
     pub fn within_radius(&self, query: &Point3<f64>, radius: f64, out: &mut Vec<usize>) {
         out.clear();
         if radius.is_nan() || radius < 0.0 {
@@ -199,7 +219,7 @@ mod tests {
         let (i, d) = tree.nearest(&Point3::new(0.5, -0.25, 2.0));
         assert!(i < 10_000);
         assert!((d - 1.0).abs() < 1e-12);
-        let knn = tree.k_nearest(&Point3::origin(), 10);
+        let knn = tree.k_nearest_vec(&Point3::origin(), 10);
         assert_eq!(knn.len(), 10);
         let mut near = Vec::new();
         tree.within_radius(&Point3::new(0.5, -0.25, 1.0), 1e-9, &mut near);
@@ -211,8 +231,8 @@ mod tests {
     fn single_point_and_small_k() {
         let tree = KdTree::new(&[Point3::new(1.0, 2.0, 3.0)]).unwrap();
         assert_eq!(tree.nearest(&Point3::new(1.0, 2.0, 4.0)), (0, 1.0));
-        assert_eq!(tree.k_nearest(&Point3::origin(), 5).len(), 1);
-        assert!(tree.k_nearest(&Point3::origin(), 0).is_empty());
+        assert_eq!(tree.k_nearest_vec(&Point3::origin(), 5).len(), 1);
+        assert!(tree.k_nearest_vec(&Point3::origin(), 0).is_empty());
         let mut out = vec![7];
         tree.within_radius(&Point3::origin(), -1.0, &mut out);
         assert!(out.is_empty());
@@ -231,7 +251,7 @@ mod tests {
             brute.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
             let (i, d) = tree.nearest(q);
             assert!((d - brute[0].1).abs() < 1e-12 && (pts[i] - q).norm() == d);
-            tree.k_nearest_into(q, 7, &mut knn);
+            tree.k_nearest(q, 7, &mut knn);
             assert_eq!(knn, brute[..7].to_vec());
             tree.within_radius(q, 0.1, &mut near);
             let mut expect: Vec<usize> = brute.iter().filter(|b| b.1 <= 0.1).map(|b| b.0).collect();

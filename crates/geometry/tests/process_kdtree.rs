@@ -39,7 +39,7 @@ proptest! {
             let (i, d) = tree.nearest(q);
             prop_assert!((d - all[0].1).abs() < 1e-12);
             prop_assert!(((pts[i] - q).norm() - d).abs() < 1e-12);
-            tree.k_nearest_into(q, k, &mut knn);
+            tree.k_nearest(q, k, &mut knn);
             prop_assert_eq!(knn.len(), k.min(n));
             for (m, &(j, dj)) in knn.iter().enumerate() {
                 // Same distances in order; indices may differ only between exact ties.

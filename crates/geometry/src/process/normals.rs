@@ -94,7 +94,7 @@ pub fn estimate_normals_with_tree(
     neighbours.par_chunks_mut(kk).zip(normals.par_iter_mut()).enumerate().for_each_init(
         || Vec::with_capacity(kk),
         |buf, (i, (nb, normal))| {
-            tree.k_nearest_into(&points[i], kk, buf);
+            tree.k_nearest(&points[i], kk, buf);
             for (slot, &(j, _)) in nb.iter_mut().zip(buf.iter()) {
                 *slot = j as u32;
             }

@@ -48,7 +48,7 @@ pub fn statistical_outlier_removal(
     mean_dist.par_iter_mut().enumerate().for_each_init(
         || Vec::with_capacity(kk + 1),
         |buf, (i, d)| {
-            tree.k_nearest_into(&points[i], kk + 1, buf);
+            tree.k_nearest(&points[i], kk + 1, buf);
             // Drop the point itself (or, among duplicates, one zero-distance entry).
             let skip = buf.iter().position(|&(j, _)| j == i).unwrap_or(buf.len() - 1);
             let sum: f64 = buf.iter().enumerate().filter(|&(m, _)| m != skip).map(|(_, &(_, dj))| dj).sum();
