@@ -116,8 +116,11 @@ impl RobotModel {
         self.check_len("link pose buffer", out.len(), self.links.len())?;
         out[0] = *base;
         for j in &self.joints {
-            let q = j.value_from_actuated(q_act);
-            out[j.child] = out[j.parent] * j.parent_from_joint * j.motion(q);
+            let world_from_joint = out[j.parent] * j.parent_from_joint;
+            out[j.child] = match j.kind {
+                JointKind::Fixed => world_from_joint,
+                _ => world_from_joint * j.motion(j.value_from_actuated(q_act)),
+            };
         }
         Ok(())
     }
