@@ -146,3 +146,37 @@ fn demo_runs_with_no_arguments_and_writes_outputs_on_request() {
     }
     assert_input_error(&dexplan(&["demo", "--out-dir", "demo-out"], d), "--force");
 }
+
+#[test]
+fn hand_list_info_fk_sample() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let list = dexplan(&["hand", "list"], d);
+    assert_ok(&list);
+    let text = String::from_utf8_lossy(&list.stdout);
+    for name in ["parallel-curved", "barrett-bh8-282", "four-finger-12dof", "ur5"] {
+        assert!(text.contains(name), "{name} missing from {text}");
+    }
+    let info = dexplan(&["hand", "info", "barrett-bh8-282", "--json"], d);
+    assert_ok(&info);
+    let json: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert_eq!(json["dofs"].as_array().unwrap().len(), 4);
+    assert_eq!(json["fingers"].as_array().unwrap().len(), 3);
+    let fk = dexplan(&["hand", "fk", "parallel-curved", "--q", "0.012", "--json"], d);
+    assert_ok(&fk);
+    let json: serde_json::Value = serde_json::from_slice(&fk.stdout).unwrap();
+    let ys: Vec<f64> =
+        json["links"].as_array().unwrap().iter().map(|l| l["pose"]["xyz"][1].as_f64().unwrap()).collect();
+    assert!(
+        ys.iter().any(|y| (y - 0.012).abs() < 1e-12) && ys.iter().any(|y| (y + 0.012).abs() < 1e-12),
+        "{ys:?}"
+    );
+    assert_ok(&dexplan(&["hand", "sample", "barrett-bh8-282", "--points", "600", "--out", "bh.ply"], d));
+    let info = dexplan(&["cloud", "info", "bh.ply", "--json"], d);
+    let json: serde_json::Value = serde_json::from_slice(&info.stdout).unwrap();
+    assert_eq!(json["points"], 600);
+    assert_input_error(&dexplan(&["hand", "fk", "barrett-bh8-282", "--q", "0,0"], d), "4 actuated DOFs");
+    assert_input_error(&dexplan(&["hand", "info", "no-such-hand"], d), "no-such-hand");
+    std::fs::write(d.join("bad.urdf"), "<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='missing'/></joint></robot>").unwrap();
+    assert_input_error(&dexplan(&["hand", "info", "bad.urdf"], d), "bad.urdf");
+}

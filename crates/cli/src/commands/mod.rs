@@ -3,6 +3,7 @@
 mod cloud;
 mod common;
 mod demo;
+mod hand;
 mod object;
 mod scan;
 
@@ -19,6 +20,8 @@ pub(crate) enum Command {
     Object(object::ObjectArgs),
     /// Simulate a depth camera looking at a mesh.
     Scan(scan::ScanArgs),
+    /// Inspect hands and grippers (built-in or URDF), sample their surfaces, run forward kinematics.
+    Hand(hand::HandArgs),
 }
 
 /// Runs a parsed command.
@@ -28,5 +31,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Cloud(a) => cloud::run(a),
         Command::Object(a) => object::run(a),
         Command::Scan(a) => scan::run(a),
+        Command::Hand(a) => hand::run(a),
     }
 }
