@@ -6,6 +6,7 @@ mod arrays;
 mod cloud;
 mod errors;
 mod geometry_fns;
+mod hand;
 mod pose;
 
 use pyo3::prelude::*;
@@ -17,6 +18,8 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<cloud::PyPointCloud>()?;
     m.add_class::<cloud::PyMesh>()?;
+    m.add_class::<hand::PyHand>()?;
+    m.add_function(wrap_pyfunction!(hand::hand_names, m)?)?;
     use geometry_fns as g;
     m.add_function(wrap_pyfunction!(g::read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(g::write_cloud, m)?)?;

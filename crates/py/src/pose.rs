@@ -43,3 +43,10 @@ pub(crate) fn isometry_from_py(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<I
     let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(r));
     Ok(Isometry3::from_parts(Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]), rotation))
 }
+
+/// A rigid transform as a 4x4 homogeneous matrix.
+pub(crate) fn isometry_to_py<'py>(py: Python<'py>, iso: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
+    let m = iso.to_homogeneous();
+    let array = numpy::ndarray::Array2::from_shape_fn((4, 4), |(r, c)| m[(r, c)]);
+    PyArray2::from_owned_array(py, array)
+}

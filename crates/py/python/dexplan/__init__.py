@@ -9,6 +9,7 @@ numeric dtypes are cast safely; NaN, wrong shapes and unsafe casts raise
 from dexplan._dexplan import (
     DexplanError,
     FileError,
+    Hand,
     InternalError,
     InvalidInputError,
     Mesh,
@@ -18,6 +19,7 @@ from dexplan._dexplan import (
     UnsupportedFormatError,
     dbscan,
     estimate_normals,
+    hand_names,
     kmeans,
     make_object,
     object_names,
@@ -35,6 +37,7 @@ from dexplan._dexplan import (
 __all__ = [
     "DexplanError",
     "FileError",
+    "Hand",
     "InternalError",
     "InvalidInputError",
     "Mesh",
@@ -44,6 +47,7 @@ __all__ = [
     "UnsupportedFormatError",
     "dbscan",
     "estimate_normals",
+    "hand_names",
     "kmeans",
     "make_object",
     "object_names",
