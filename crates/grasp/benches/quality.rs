@@ -1,0 +1,47 @@
+//! Criterion benches of the grasp-quality metrics (targets: epsilon for 4 contacts
+//! x 8 cone edges <= 0.3 ms; Q_gsp of a typical grasp <= 50 us).
+use criterion::{Criterion, criterion_group, criterion_main};
+use dexplan_grasp::quality::{
+    Contact, ContactModel, GraspMap, WrenchSettings, ferrari_canny_epsilon, gsp_quality, is_force_closure_lp,
+};
+use nalgebra::{Point3, Vector3};
+use std::hint::black_box;
+
+fn sphere_contacts(dirs: &[[f64; 3]], model: ContactModel) -> Vec<Contact> {
+    dirs.iter()
+        .map(|d| {
+            let p = Vector3::new(d[0], d[1], d[2]).normalize() * 0.05;
+            Contact::new(Point3::from(p), -p, model).unwrap()
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let settings = WrenchSettings { torque_scale: 0.05, ..Default::default() };
+    let four = sphere_contacts(
+        &[[1.0, 0.1, 0.2], [-0.9, 0.3, -0.1], [0.1, -1.0, 0.4], [-0.2, 0.8, 0.9]],
+        ContactModel::PointWithFriction { mu: 0.5 },
+    );
+    let three_soft = sphere_contacts(
+        &[[1.0, 0.0, 0.1], [-0.5, 0.87, -0.1], [-0.5, -0.87, 0.05]],
+        ContactModel::SoftFinger { mu: 0.5, torsional_mu: 0.005 },
+    );
+    c.bench_function("epsilon_4x8", |b| {
+        b.iter(|| ferrari_canny_epsilon(black_box(&four), &settings).unwrap())
+    });
+    c.bench_function("gsp_3_soft_x8", |b| b.iter(|| gsp_quality(black_box(&three_soft), &settings).unwrap()));
+    let s4 = WrenchSettings { cone_edges: 4, ..settings };
+    c.bench_function("gsp_3_soft_x4", |b| b.iter(|| gsp_quality(black_box(&three_soft), &s4).unwrap()));
+    c.bench_function("force_closure_lp_4x8", |b| {
+        b.iter(|| is_force_closure_lp(black_box(&four), &settings).unwrap())
+    });
+    c.bench_function("grasp_map_qvol_iso_4", |b| {
+        b.iter(|| {
+            let g = GraspMap::new(black_box(&four), &settings).unwrap();
+            (g.q_vol(), g.isotropy())
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,226 @@
+//! 6-D convex hulls of wrench sets (the grasp wrench space, thesis ch. 6 "GWS").
+//!
+//! The hull is computed by Qhull (Barber, Dobkin & Huhdanpaa 1996) through the
+//! `qhull` crate with triangulated output (`Qt`), so every facet is a 5-simplex
+//! with an outward unit normal `a` and offset `b` (`a . x + b = 0` on the facet,
+//! `< 0` inside). Before calling Qhull the affine rank of the input is checked
+//! from the eigenvalues of its centred 6x6 scatter matrix: a set spanning fewer
+//! than 6 dimensions (one contact, collinear or coplanar contacts without
+//! torsion, zero friction, ...) has no interior, so it is reported as flat
+//! (`None`) instead of letting Qhull fail. If Qhull still reports a precision
+//! error on nearly-flat input, the hull is retried once with joggled input
+//! (`QJ`); a second failure is reported as flat as well.
+
+use nalgebra::{Matrix6, SymmetricEigen, Vector6};
+use qhull::Qh;
+
+/// Relative eigenvalue threshold of the centred scatter below which the wrench
+/// set counts as lower-dimensional (`lambda_min <= FLAT_TOL * lambda_max`).
+pub const FLAT_TOL: f64 = 1e-12;
+
+/// One hull facet: outward unit normal and offset (`normal . x + offset = 0`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HullFacet {
+    /// Outward unit normal.
+    pub normal: [f64; 6],
+    /// Offset; the origin's signed distance to the facet plane is `offset`
+    /// (negative when the origin is on the inner side).
+    pub offset: f64,
+}
+
+/// A full-dimensional convex hull of a 6-D point set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WrenchHull {
+    facets: Vec<HullFacet>,
+    /// Six input-point indices per (simplicial) facet.
+    facet_vertices: Vec<u32>,
+    /// Input-point indices of the hull vertices, ascending.
+    vertices: Vec<usize>,
+    joggled: bool,
+}
+
+/// Affine-rank test: true if `points` span all 6 dimensions (see [`FLAT_TOL`]).
+pub fn is_full_dimensional(points: &[[f64; 6]]) -> bool {
+    if points.len() < 7 {
+        return false;
+    }
+    let mut mean = Vector6::zeros();
+    for p in points {
+        mean += Vector6::from_column_slice(p);
+    }
+    mean /= points.len() as f64;
+    let mut scatter = Matrix6::zeros();
+    for p in points {
+        let d = Vector6::from_column_slice(p) - mean;
+        scatter.syger(1.0, &d, &d, 1.0);
+    }
+    if !scatter.iter().all(|v| v.is_finite()) {
+        return false;
+    }
+    let eig = SymmetricEigen::new(scatter).eigenvalues;
+    let (lo, hi) = eig.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    hi > 0.0 && lo > FLAT_TOL * hi
+}
+
+impl WrenchHull {
+    /// Hull of `points`, or `None` when they do not span 6 dimensions (no interior).
+    /// `scratch` is reused for the flattened coordinates.
+    pub fn build(points: &[[f64; 6]], scratch: &mut Vec<f64>) -> Option<WrenchHull> {
+        if !is_full_dimensional(points) {
+            return None;
+        }
+        scratch.clear();
+        scratch.extend(points.iter().flatten());
+        if let Some(h) = Self::run_qhull(scratch, "Qt", false) {
+            return Some(h);
+        }
+        scratch.clear();
+        scratch.extend(points.iter().flatten());
+        Self::run_qhull(scratch, "QJ", true)
+    }
+
+    fn run_qhull(coords: &mut [f64], option: &str, joggled: bool) -> Option<WrenchHull> {
+        let builder = Qh::builder().capture_stderr(true).capture_stdout(false).qhull_args([option]).ok()?;
+        let num_points = coords.len() / 6;
+        let qh = builder.build(6, coords).ok()?;
+        let mut facets = Vec::with_capacity(qh.num_facets());
+        let mut facet_vertices = Vec::with_capacity(6 * qh.num_facets());
+        let mut is_vertex = vec![false; num_points];
+        for f in qh.facets() {
+            let normal = f.normal()?;
+            let offset = f.offset();
+            if normal.len() != 6 || !offset.is_finite() || !normal.iter().all(|v| v.is_finite()) {
+                return None;
+            }
+            let mut n = [0.0; 6];
+            n.copy_from_slice(normal);
+            facets.push(HullFacet { normal: n, offset });
+            let verts = f.vertices()?;
+            let mut count = 0;
+            for v in verts.iter() {
+                let idx = v.index(&qh)?;
+                *is_vertex.get_mut(idx)? = true;
+                facet_vertices.push(idx as u32);
+                count += 1;
+            }
+            if count != 6 {
+                // Not simplicial (should not happen with Qt/QJ): keep the plane but
+                // drop its vertices from the volume computation.
+                facet_vertices.truncate(facet_vertices.len() - count);
+                facet_vertices.extend([u32::MAX; 6]);
+            }
+        }
+        if facets.is_empty() {
+            return None;
+        }
+        let vertices = is_vertex.iter().enumerate().filter_map(|(i, &b)| b.then_some(i)).collect();
+        Some(WrenchHull { facets, facet_vertices, vertices, joggled })
+    }
+
+    /// The facets.
+    pub fn facets(&self) -> &[HullFacet] {
+        &self.facets
+    }
+
+    /// Input-point indices of the hull vertices (ascending).
+    pub fn vertices(&self) -> &[usize] {
+        &self.vertices
+    }
+
+    /// True if the hull had to be computed from joggled input (`QJ`); facet
+    /// planes are then accurate to about 1e-11 relative only.
+    pub fn joggled(&self) -> bool {
+        self.joggled
+    }
+
+    /// Largest signed facet offset: the negated distance from the origin to the
+    /// boundary when the origin is inside (negative), positive when it is outside.
+    pub fn max_offset(&self) -> f64 {
+        self.facets.iter().map(|f| f.offset).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// True if the origin is inside with margin: every facet offset `< -tol`.
+    pub fn contains_origin(&self, tol: f64) -> bool {
+        self.max_offset() < -tol
+    }
+
+    /// Distance from the origin to the hull boundary if the origin is inside
+    /// (`min_f -offset_f`), else 0 (the Ferrari-Canny epsilon of the hull).
+    pub fn origin_depth(&self) -> f64 {
+        (-self.max_offset()).max(0.0)
+    }
+
+    /// 6-D volume: sum over simplicial facets of `|det(v_1 - c, ..., v_6 - c)| / 6!`
+    /// with `c` the centroid of the hull vertices. `points` must be the input of
+    /// [`WrenchHull::build`].
+    pub fn volume(&self, points: &[[f64; 6]]) -> f64 {
+        let mut c = Vector6::zeros();
+        for &i in &self.vertices {
+            c += Vector6::from_column_slice(&points[i]);
+        }
+        c /= self.vertices.len().max(1) as f64;
+        let mut total = 0.0;
+        for simplex in self.facet_vertices.chunks_exact(6) {
+            if simplex[0] == u32::MAX {
+                continue;
+            }
+            let m = Matrix6::from_fn(|r, k| points[simplex[k] as usize][r] - c[r]);
+            total += m.determinant().abs();
+        }
+        total / 720.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cross_polytope(scale: f64) -> Vec<[f64; 6]> {
+        let mut pts = Vec::new();
+        for k in 0..6 {
+            for s in [-1.0, 1.0] {
+                let mut p = [0.0; 6];
+                p[k] = s * scale;
+                pts.push(p);
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn cross_polytope_depth_and_volume() {
+        // Facets of the cross-polytope |x|_1 <= s are at distance s / sqrt(6);
+        // its volume is 2^6 s^6 / 6!.
+        let pts = cross_polytope(2.0);
+        let hull = WrenchHull::build(&pts, &mut Vec::new()).unwrap();
+        assert!((hull.origin_depth() - 2.0 / 6f64.sqrt()).abs() < 1e-12);
+        assert!((hull.volume(&pts) - 64.0 * 64.0 / 720.0).abs() < 1e-9);
+        assert_eq!(hull.vertices().len(), 12);
+        assert_eq!(hull.facets().len(), 64);
+    }
+
+    #[test]
+    fn shifted_hull_excludes_origin() {
+        let pts: Vec<[f64; 6]> = cross_polytope(1.0)
+            .into_iter()
+            .map(|mut p| {
+                p[0] += 3.0;
+                p
+            })
+            .collect();
+        let hull = WrenchHull::build(&pts, &mut Vec::new()).unwrap();
+        assert!(!hull.contains_origin(0.0));
+        assert_eq!(hull.origin_depth(), 0.0);
+    }
+
+    #[test]
+    fn flat_input_is_none() {
+        let mut pts = cross_polytope(1.0);
+        for p in &mut pts {
+            p[5] = 0.0;
+        }
+        assert!(WrenchHull::build(&pts, &mut Vec::new()).is_none());
+        assert!(WrenchHull::build(&[], &mut Vec::new()).is_none());
+        assert!(WrenchHull::build(&[[f64::NAN; 6]; 8], &mut Vec::new()).is_none());
+    }
+}

@@ -1,0 +1,39 @@
+//! Grasp quality: contacts, wrench spaces and the metrics every planner ranks by.
+//!
+//! - [`contact`]: contact models (frictionless, point with friction, soft finger)
+//!   and their linearised friction cones / primitive wrenches;
+//! - [`grasp_map`]: grasp map `G`, hand Jacobian `J_h`, `Q_vol = sqrt(det G G^T)`
+//!   and isotropy (thesis ch. 4 Fig. 4.9, ch. 7 eq. 7.2);
+//! - [`hull`], [`epsilon`]: the 6-D grasp wrench space (Qhull) and the
+//!   Ferrari-Canny epsilon (ref. [30]);
+//! - [`force_closure`]: force closure by the hull and, independently, by an LP;
+//! - [`metrics`]: contact-polygon quality `Q_o` and joint-centre quality `Q_h`
+//!   (ch. 4 eq. 4.4, ch. 9 eq. 9.1);
+//! - [`gsp`], [`extraction`], [`kmeans`]: the fast ranking metric
+//!   `Q_gsp = Q_vol + 3/Q_cond + 11 Q_in` (ch. 6 eq. 6.13) and its contact
+//!   extraction from a posed hand surface;
+//! - [`robust`]: robust quality averaged over perturbed configurations (ch. 6).
+//!
+//! Degenerate grasps never fail: a wrench set without 6-D interior has
+//! epsilon 0, volume 0 and is not in force closure.
+
+pub mod contact;
+pub mod epsilon;
+pub mod extraction;
+pub mod force_closure;
+pub mod grasp_map;
+pub mod gsp;
+pub mod hull;
+pub mod kmeans;
+pub mod metrics;
+pub mod robust;
+
+pub use contact::{Contact, ContactModel, WrenchSettings, characteristic_length, primitive_wrenches};
+pub use epsilon::{WrenchSpace, contact_centroid, ferrari_canny_epsilon};
+pub use extraction::{ContactExtractor, ExtractionSettings};
+pub use force_closure::{LpForceClosure, force_closure_lp, is_force_closure, is_force_closure_lp};
+pub use grasp_map::{GraspMap, hand_jacobian};
+pub use gsp::{GspQuality, GspSettings, gsp_quality};
+pub use hull::WrenchHull;
+pub use metrics::{contact_polygon_quality, joint_centre_quality};
+pub use robust::{RobustSettings, robust_quality};
