@@ -1,0 +1,116 @@
+#!/usr/bin/env python3
+"""Ferrari-Canny epsilon: dexplan vs. a scipy (ConvexHull / Qhull) reference.
+
+Generates seeded random grasps (3-5 point contacts with friction on a sphere or a
+box), computes the L1 epsilon with the reference written below and with dexplan
+(crates/grasp/examples/epsilon_json.rs, release build), and prints the largest
+relative difference where both are positive, the number of zero/positive
+disagreements and the speed ratio (time in the metric only, excluding JSON I/O).
+
+Usage: python3 bench/quality_vs_scipy.py [--grasps 1000] [--seed 0]
+Needs numpy and scipy (e.g. python3 -m venv .venv-bench && .venv-bench/bin/pip install numpy scipy).
+"""
+import argparse
+import json
+import pathlib
+import subprocess
+import time
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+CONE_EDGES = 8
+TORQUE_SCALE = 0.05
+FLAT_TOL = 1e-12
+
+
+def random_grasp(rng):
+    k = int(rng.integers(3, 6))
+    contacts = []
+    on_sphere = rng.random() < 0.5
+    half = np.array([0.04, 0.03, 0.02])
+    for _ in range(k):
+        if on_sphere:
+            u = rng.normal(size=3)
+            u /= np.linalg.norm(u)
+            p, n = 0.05 * u, -u
+        else:
+            axis, sign = int(rng.integers(0, 3)), rng.choice([-1.0, 1.0])
+            p = rng.uniform(-half, half)
+            p[axis] = sign * half[axis]
+            n = np.zeros(3)
+            n[axis] = -sign
+        t = rng.normal(size=3)
+        t -= n * n.dot(t)
+        t /= np.linalg.norm(t)
+        contacts.append({"p": p.tolist(), "n": n.tolist(), "t": t.tolist()})
+    return {"mu": float(rng.uniform(0.1, 1.0)), "contacts": contacts}
+
+
+def primitive_wrenches(grasp):
+    rows = []
+    mu = grasp["mu"]
+    for c in grasp["contacts"]:
+        p, n, t1 = (np.array(c[k]) for k in ("p", "n", "t"))
+        t2 = np.cross(n, t1)
+        for j in range(CONE_EDGES):
+            th = 2.0 * np.pi * j / CONE_EDGES
+            f = n + mu * (np.cos(th) * t1 + np.sin(th) * t2)
+            rows.append(np.concatenate([f, np.cross(p, f) / TORQUE_SCALE]))
+    return np.array(rows)
+
+
+def reference_epsilon(grasp):
+    w = primitive_wrenches(grasp)
+    centred = w - w.mean(axis=0)
+    eig = np.linalg.eigvalsh(centred.T @ centred)
+    if eig.max() <= 0 or eig.min() <= FLAT_TOL * eig.max():
+        return 0.0
+    try:
+        hull = ConvexHull(w, qhull_options="Qt")
+    except QhullError:
+        return 0.0
+    return max(0.0, -hull.equations[:, -1].max())
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--grasps", type=int, default=1000)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    rng = np.random.default_rng(args.seed)
+    grasps = [random_grasp(rng) for _ in range(args.grasps)]
+
+    t0 = time.perf_counter()
+    ref = np.array([reference_epsilon(g) for g in grasps])
+    t_ref = time.perf_counter() - t0
+
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "dexplan-grasp", "--example", "epsilon_json"],
+                   cwd=ROOT, check=True)
+    exe = ROOT / "target" / "release" / "examples" / "epsilon_json"
+    payload = json.dumps({"cone_edges": CONE_EDGES, "torque_scale": TORQUE_SCALE, "grasps": grasps})
+    out = subprocess.run([str(exe)], input=payload, capture_output=True, text=True, check=True)
+    res = json.loads(out.stdout)
+    ours = np.array(res["epsilon"])
+    t_ours = res["seconds"]
+
+    both = (ref > 0) & (ours > 0)
+    rel = np.abs(ours[both] - ref[both]) / ref[both]
+    disagree = int(np.sum((ref > 0) != (ours > 0)))
+    max_rel = float(rel.max()) if rel.size else 0.0
+    print(f"grasps: {len(grasps)}  force-closure (both): {int(both.sum())}  zero (both): "
+          f"{int(np.sum((ref == 0) & (ours == 0)))}  zero/positive disagreements: {disagree}")
+    print(f"max relative difference (both > 0): {max_rel:.3e}")
+    print(f"scipy reference: {t_ref * 1e3 / len(grasps):.3f} ms/grasp   dexplan: "
+          f"{t_ours * 1e3 / len(grasps):.3f} ms/grasp   speed ratio: {t_ref / t_ours:.1f}x")
+    if disagree:
+        idx = np.nonzero((ref > 0) != (ours > 0))[0][:5]
+        print("disagreements (index, scipy, dexplan):", [(int(i), ref[i], ours[i]) for i in idx])
+    ok = max_rel < 1e-9 and disagree == 0
+    print("PASS" if ok else "FAIL")
+    raise SystemExit(0 if ok else 1)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,59 @@
+//! Reads grasps as JSON on stdin, writes their Ferrari-Canny epsilon as JSON on
+//! stdout (used by `bench/quality_vs_scipy.py`).
+//!
+//! Input: `{"cone_edges": 8, "torque_scale": 0.05, "grasps": [{"mu": 0.5,
+//! "contacts": [{"p": [x,y,z], "n": [x,y,z], "t": [x,y,z]}, ...]}, ...]}`.
+//! Output: `{"epsilon": [...], "seconds": <time spent in the metric>}`.
+use std::io::Read;
+use std::time::Instant;
+
+use dexplan_grasp::quality::{Contact, WrenchSettings, ferrari_canny_epsilon};
+use nalgebra::{Point3, Vector3};
+use serde::Deserialize;
+
+#[derive(Deserialize)]
+struct In {
+    cone_edges: usize,
+    torque_scale: f64,
+    grasps: Vec<Grasp>,
+}
+#[derive(Deserialize)]
+struct Grasp {
+    mu: f64,
+    contacts: Vec<C>,
+}
+#[derive(Deserialize)]
+struct C {
+    p: [f64; 3],
+    n: [f64; 3],
+    t: [f64; 3],
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut text = String::new();
+    std::io::stdin().read_to_string(&mut text)?;
+    let input: In = serde_json::from_str(&text)?;
+    let settings = WrenchSettings {
+        cone_edges: input.cone_edges,
+        torque_scale: input.torque_scale,
+        ..Default::default()
+    };
+    let grasps: Vec<Vec<Contact>> = input
+        .grasps
+        .iter()
+        .map(|g| {
+            g.contacts
+                .iter()
+                .map(|c| {
+                    Contact::with_friction(Point3::from(c.p), Vector3::from(c.n), g.mu)
+                        .map(|k| k.with_tangent(Vector3::from(c.t)))
+                })
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .collect::<Result<_, _>>()?;
+    let start = Instant::now();
+    let eps = grasps.iter().map(|g| ferrari_canny_epsilon(g, &settings)).collect::<Result<Vec<f64>, _>>()?;
+    let seconds = start.elapsed().as_secs_f64();
+    println!("{}", serde_json::json!({ "epsilon": eps, "seconds": seconds }));
+    Ok(())
+}
