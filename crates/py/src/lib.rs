@@ -8,6 +8,7 @@ mod errors;
 mod geometry_fns;
 mod hand;
 mod pose;
+mod quality;
 
 use pyo3::prelude::*;
 
@@ -20,6 +21,7 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<cloud::PyMesh>()?;
     m.add_class::<hand::PyHand>()?;
     m.add_function(wrap_pyfunction!(hand::hand_names, m)?)?;
+    m.add_function(wrap_pyfunction!(quality::grasp_quality, m)?)?;
     use geometry_fns as g;
     m.add_function(wrap_pyfunction!(g::read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(g::write_cloud, m)?)?;

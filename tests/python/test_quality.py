@@ -1,0 +1,55 @@
+"""Grasp-quality metrics through the Python API."""
+
+import numpy as np
+import pytest
+
+import dexplan
+
+
+def tetra_grasp(radius=0.05):
+    s = 1 / np.sqrt(3)
+    dirs = np.array([[s, s, s], [s, -s, -s], [-s, s, -s], [-s, -s, s]])
+    return dirs * radius, -dirs
+
+
+def test_symmetric_grasp_is_force_closure_and_invariant_under_rigid_motion():
+    pts, nrm = tetra_grasp()
+    tan = np.cross(nrm, [0.3, 0.5, 0.8])
+    q = dexplan.grasp_quality(pts, nrm, mu=0.5, center=(0, 0, 0), tangents=tan)
+    assert q["force_closure"] and q["force_closure_lp"] and q["q_in"]
+    assert q["epsilon"] > 0 and q["volume"] > 0 and 0 < q["isotropy"] <= 1
+    angle = 0.7
+    rot = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]])
+    shift = np.array([0.3, -0.2, 0.1])
+    moved = dexplan.grasp_quality(pts @ rot.T + shift, nrm @ rot.T, mu=0.5, center=tuple(shift), tangents=tan @ rot.T)
+    assert moved["epsilon"] == pytest.approx(q["epsilon"], rel=1e-9)
+    assert moved["q_vol"] == pytest.approx(q["q_vol"], rel=1e-9)
+
+
+def test_epsilon_grows_with_friction():
+    pts, nrm = tetra_grasp()
+    eps = [dexplan.grasp_quality(pts, nrm, mu=mu, center=(0, 0, 0))["epsilon"] for mu in (0.2, 0.5, 1.0)]
+    assert eps[0] < eps[1] < eps[2]
+
+
+def test_degenerate_grasps_are_zero_not_nan():
+    one = dexplan.grasp_quality([[0.05, 0, 0]], [[-1, 0, 0]])
+    assert one["epsilon"] == 0 and not one["force_closure"] and not one["force_closure_lp"]
+    two = dexplan.grasp_quality([[0.05, 0, 0], [-0.05, 0, 0]], [[-1, 0, 0], [1, 0, 0]])
+    assert two["epsilon"] == 0 and not two["force_closure"]
+    soft = dexplan.grasp_quality([[0.05, 0, 0], [-0.05, 0, 0]], [[-1, 0, 0], [1, 0, 0]], model="soft", torsional_mu=0.01)
+    assert soft["q_in"]
+    pts, nrm = tetra_grasp()
+    frictionless = dexplan.grasp_quality(pts, nrm, mu=0.0)
+    assert frictionless["epsilon"] == 0
+    for value in one.values():
+        assert not (isinstance(value, float) and np.isnan(value))
+
+
+def test_quality_input_errors():
+    with pytest.raises(dexplan.InvalidInputError, match="normals"):
+        dexplan.grasp_quality(np.zeros((3, 3)), np.ones((2, 3)))
+    with pytest.raises(dexplan.InvalidInputError, match="model"):
+        dexplan.grasp_quality([[0, 0, 0]], [[1, 0, 0]], model="sticky")
+    with pytest.raises(dexplan.InvalidInputError):
+        dexplan.grasp_quality([[0, 0, 0]], [[1, 0, 0]], mu=-1.0)
