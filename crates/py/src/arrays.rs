@@ -10,21 +10,32 @@ use pyo3::prelude::*;
 
 use crate::errors::invalid;
 
+/// Converts an array-like to a 2-D numpy array of `dtype` (safe casts only, so
+/// e.g. floats are never truncated to integers); raises `InvalidInputError`
+/// naming `what` otherwise.
+pub(crate) fn cast_2d<'py, T: numpy::Element>(
+    obj: &Bound<'py, PyAny>,
+    dtype: &str,
+    what: &str,
+) -> PyResult<Bound<'py, PyArray2<T>>> {
+    let py = obj.py();
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("dtype", dtype)?;
+    kwargs.set_item("casting", "safe")?;
+    let converted = py
+        .import("numpy")?
+        .getattr("asarray")?
+        .call1((obj,))
+        .and_then(|a| a.call_method("astype", (), Some(&kwargs)))
+        .map_err(|e| invalid(format!("{what}: cannot be read as a {dtype} array ({})", e.value(py))))?;
+    converted.cast_into::<PyArray2<T>>().map_err(|e| {
+        invalid(format!("{what}: expected a 2-D array, got shape {}", shape_of(&e.into_inner())))
+    })
+}
+
 /// Reads an `(N, 3)` array-like into rows of three finite floats.
 pub(crate) fn rows3(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f64; 3]>> {
-    let py = obj.py();
-    let numpy = py.import("numpy")?;
-    let kwargs = pyo3::types::PyDict::new(py);
-    kwargs.set_item("dtype", "float64")?;
-    kwargs.set_item("casting", "safe")?;
-    let as_float = numpy
-        .getattr("asarray")?
-        .call((obj,), None)
-        .and_then(|a| a.call_method("astype", (), Some(&kwargs)))
-        .map_err(|e| invalid(format!("{what}: cannot be read as a float64 array ({})", e.value(py))))?;
-    let array = as_float.cast::<PyArray2<f64>>().map_err(|_| {
-        invalid(format!("{what}: expected an array of shape (N, 3), got {}", shape_of(&as_float)))
-    })?;
+    let array = cast_2d::<f64>(obj, "float64", what)?;
     let shape = array.shape();
     if shape[1] != 3 {
         return Err(invalid(format!("{what}: expected shape (N, 3), got ({}, {})", shape[0], shape[1])));

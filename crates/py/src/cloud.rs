@@ -5,7 +5,7 @@ use numpy::{PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use crate::arrays::{points_from_py, points_to_py, vectors_from_py, vectors_to_py};
+use crate::arrays::{cast_2d, points_from_py, points_to_py, vectors_from_py, vectors_to_py};
 use crate::errors::{geometry_err, invalid};
 
 /// A point cloud: `points` (N, 3) float64 in metres and optional unit `normals` (N, 3).
@@ -155,14 +155,7 @@ impl PyMesh {
 }
 
 fn triangles_from_py(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[u32; 3]>> {
-    let py = obj.py();
-    let array = py
-        .import("numpy")?
-        .getattr("asarray")?
-        .call1((obj,))
-        .and_then(|a| a.call_method1("astype", ("int64",)))
-        .map_err(|e| invalid(format!("triangles: cannot be read as an integer array ({})", e.value(py))))?;
-    let array = array.cast::<PyArray2<i64>>().map_err(|_| invalid("triangles: expected shape (T, 3)"))?;
+    let array = cast_2d::<i64>(obj, "int64", "triangles")?;
     if array.shape()[1] != 3 {
         return Err(invalid(format!("triangles: expected shape (T, 3), got {:?}", array.shape())));
     }

@@ -4,6 +4,7 @@ use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuatern
 use numpy::{PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
+use crate::arrays::cast_2d;
 use crate::errors::invalid;
 
 /// Tolerance on the orthonormality of a given rotation block.
@@ -11,15 +12,7 @@ const ROTATION_TOLERANCE: f64 = 1e-6;
 
 /// Reads a 4x4 rigid transform; the rotation block must be orthonormal with determinant +1.
 pub(crate) fn isometry_from_py(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> {
-    let py = obj.py();
-    let array = py
-        .import("numpy")?
-        .getattr("asarray")?
-        .call1((obj,))
-        .and_then(|a| a.call_method1("astype", ("float64",)))
-        .map_err(|e| invalid(format!("{what}: cannot be read as a float64 array ({})", e.value(py))))?;
-    let array =
-        array.cast::<PyArray2<f64>>().map_err(|_| invalid(format!("{what}: expected a 4x4 matrix")))?;
+    let array = cast_2d::<f64>(obj, "float64", what)?;
     if array.shape() != [4, 4] {
         return Err(invalid(format!("{what}: expected a 4x4 matrix, got {:?}", array.shape())));
     }
