@@ -1,0 +1,218 @@
+//! The planned-grasp result type and its JSON file format `dexplan.grasps/1`:
+//!
+//! ```json
+//! {"schema": "dexplan.grasps/1", "hand": "parallel-curved", "object": "obj.ply",
+//!  "settings": {...IsfSettings...},
+//!  "grasps": [{"palm": {"translation": [x, y, z], "quaternion": [x, y, z, w]},
+//!              "q": [..], "width": m, "fitting_error": m, "collision": false,
+//!              "width_feasible": true, "iterations": n,
+//!              "contacts": [{"finger": 0, "points": [[x,y,z],..], "normals": [[x,y,z],..]}]}]}
+//! ```
+//!
+//! Units are metres; `palm` is `world_from_palm`, `q` the actuated DOFs.
+
+use dexplan_geometry::robot::HandConfig;
+use nalgebra::{DVector, Isometry3, Quaternion, Translation3, UnitQuaternion};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{GraspError, Result};
+use crate::isf::IsfSettings;
+
+/// Schema tag of grasp files.
+pub const GRASPS_SCHEMA: &str = "dexplan.grasps/1";
+
+/// The object-side contact patch of one finger.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContactPatch {
+    /// Finger index (hand finger order).
+    pub finger: usize,
+    /// Object points in contact (m, world frame).
+    pub points: Vec<[f64; 3]>,
+    /// Their outward unit normals.
+    pub normals: Vec<[f64; 3]>,
+}
+
+/// One planned grasp.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grasp {
+    /// Palm pose and DOFs.
+    pub config: HandConfig,
+    /// Jaw width at the final DOF (m).
+    pub width: f64,
+    /// Mean point-to-plane distance of the final correspondences (m).
+    pub fitting_error: f64,
+    /// Whether the gripper penetrates the object or scene (`f_col`).
+    pub collision: bool,
+    /// Whether the DOF ended strictly inside its range (not pinned at a jaw limit).
+    pub width_feasible: bool,
+    /// Per-finger contact patches on the object.
+    pub contacts: Vec<ContactPatch>,
+    /// ISF iterations (all levels).
+    pub iterations: usize,
+}
+
+#[derive(Serialize, Deserialize)]
+struct Palm {
+    translation: [f64; 3],
+    quaternion: [f64; 4],
+}
+
+#[derive(Serialize, Deserialize)]
+struct GraspRecord {
+    palm: Palm,
+    q: Vec<f64>,
+    width: f64,
+    fitting_error: f64,
+    collision: bool,
+    width_feasible: bool,
+    iterations: usize,
+    contacts: Vec<ContactPatch>,
+}
+
+impl From<&Grasp> for GraspRecord {
+    fn from(g: &Grasp) -> Self {
+        let t = g.config.palm.translation.vector;
+        let r = g.config.palm.rotation;
+        Self {
+            palm: Palm { translation: [t.x, t.y, t.z], quaternion: [r.i, r.j, r.k, r.w] },
+            q: g.config.q.iter().copied().collect(),
+            width: g.width,
+            fitting_error: g.fitting_error,
+            collision: g.collision,
+            width_feasible: g.width_feasible,
+            iterations: g.iterations,
+            contacts: g.contacts.clone(),
+        }
+    }
+}
+
+impl GraspRecord {
+    fn into_grasp(self, index: usize, file: &str) -> Result<Grasp> {
+        let [x, y, z, w] = self.palm.quaternion;
+        let qn = Quaternion::new(w, x, y, z);
+        let norm = qn.norm();
+        let all = [x, y, z, w].into_iter().chain(self.palm.translation).chain(self.q.iter().copied());
+        if !(all.into_iter().all(f64::is_finite) && norm > 0.5 && norm < 1.5) {
+            return Err(GraspError::Parse {
+                file: file.to_string(),
+                message: format!("grasp {index}: palm pose is not finite with a unit quaternion"),
+            });
+        }
+        let [tx, ty, tz] = self.palm.translation;
+        // Keep already-unit quaternions bit-exact (stable round trips).
+        let rotation = if (norm - 1.0).abs() < 1e-12 {
+            UnitQuaternion::new_unchecked(qn)
+        } else {
+            UnitQuaternion::from_quaternion(qn)
+        };
+        Ok(Grasp {
+            config: HandConfig {
+                palm: Isometry3::from_parts(
+                    Translation3::new(tx, ty, tz),
+                    UnitQuaternion::from_quaternion(qn),
+                ),
+                q: DVector::from_vec(self.q),
+            },
+            width: self.width,
+            fitting_error: self.fitting_error,
+            collision: self.collision,
+            width_feasible: self.width_feasible,
+            contacts: self.contacts,
+            iterations: self.iterations,
+        })
+    }
+}
+
+/// A grasp file: hand, object, settings and the ranked grasps.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GraspFile {
+    /// Hand name.
+    pub hand: String,
+    /// Object (file name or label).
+    pub object: String,
+    /// Settings used.
+    pub settings: IsfSettings,
+    /// Grasps, best first.
+    pub grasps: Vec<Grasp>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct FileRecord {
+    schema: String,
+    hand: String,
+    object: String,
+    settings: IsfSettings,
+    grasps: Vec<GraspRecord>,
+}
+
+impl GraspFile {
+    /// The JSON text (pretty-printed).
+    pub fn to_json(&self) -> String {
+        let rec = FileRecord {
+            schema: GRASPS_SCHEMA.to_string(),
+            hand: self.hand.clone(),
+            object: self.object.clone(),
+            settings: self.settings,
+            grasps: self.grasps.iter().map(GraspRecord::from).collect(),
+        };
+        // Serialising plain structs of numbers and strings cannot fail, except
+        // for non-finite floats, which serde_json writes as null.
+        serde_json::to_string_pretty(&rec).unwrap_or_default()
+    }
+
+    /// Parses a grasp file; `file` names it in errors.
+    pub fn from_json(text: &str, file: &str) -> Result<Self> {
+        let parse = |message: String| GraspError::Parse { file: file.to_string(), message };
+        let rec: FileRecord = serde_json::from_str(text).map_err(|e| parse(e.to_string()))?;
+        if rec.schema != GRASPS_SCHEMA {
+            return Err(parse(format!("schema is '{}', expected '{GRASPS_SCHEMA}'", rec.schema)));
+        }
+        let grasps =
+            rec.grasps.into_iter().enumerate().map(|(i, g)| g.into_grasp(i, file)).collect::<Result<_>>()?;
+        Ok(Self { hand: rec.hand, object: rec.object, settings: rec.settings, grasps })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_round_trip_and_schema_check() {
+        let g = Grasp {
+            config: HandConfig {
+                palm: Isometry3::new(
+                    nalgebra::Vector3::new(0.1, 0.2, 0.3),
+                    nalgebra::Vector3::new(0.1, -0.2, 0.3),
+                ),
+                q: DVector::from_vec(vec![0.0125]),
+            },
+            width: 0.025,
+            fitting_error: 4e-4,
+            collision: false,
+            width_feasible: true,
+            contacts: vec![ContactPatch {
+                finger: 1,
+                points: vec![[1.0, 2.0, 3.0]],
+                normals: vec![[0.0, 0.0, 1.0]],
+            }],
+            iterations: 17,
+        };
+        let f = GraspFile {
+            hand: "parallel-curved".into(),
+            object: "obj".into(),
+            settings: IsfSettings::default(),
+            grasps: vec![g],
+        };
+        let text = f.to_json();
+        let back = GraspFile::from_json(&text, "x.json").unwrap();
+        assert_eq!(back.grasps[0].config.q, f.grasps[0].config.q);
+        assert!((back.grasps[0].config.palm.rotation.angle_to(&f.grasps[0].config.palm.rotation)) < 1e-12);
+        assert_eq!(back.grasps[0].contacts, f.grasps[0].contacts);
+        assert_eq!(back.settings, f.settings);
+        let again = back.to_json();
+        assert_eq!(GraspFile::from_json(&again, "y.json").unwrap().to_json(), again);
+        let bad = text.replace(GRASPS_SCHEMA, "dexplan.grasps/9");
+        assert!(GraspFile::from_json(&bad, "x.json").unwrap_err().to_string().contains("schema"));
+    }
+}

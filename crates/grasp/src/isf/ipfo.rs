@@ -1,0 +1,320 @@
+//! Iterative palm-finger optimisation (IPFO, thesis ch. 2, Alg. 1).
+//!
+//! For fixed correspondences `(p_i, q_i)` with finger normals `n^p_i` and
+//! object normals `n^q_i`, IPFO minimises
+//! `E(R, t, dq) = sum_i ((R (p_i + u_i dq - c) + c + t - q_i)^T n^q_i)^2
+//!              + alpha^2 sum_i ((R n^p_i)^T n^q_i + 1)^2` (eqs. 2.7-2.9)
+//! subject to `q + dq` in the joint range, alternating
+//!
+//! * the **palm step** (eq. 2.10): the small-angle linearisation `R ~ I + r^`
+//!   about the current estimate gives one least-squares row per pair,
+//!   `a_i = [((x_i - c') x n^q_i)^T, n^q_i^T]`, `b_i = (q_i - x_i)^T n^q_i`
+//!   (eq. 2.5 with the displaced point `x_i`), plus the normal-alignment rows
+//!   `a = [alpha (m_i x n^q_i)^T, 0]`, `b = -alpha (m_i^T n^q_i + 1)` with
+//!   `m_i = R n^p_i`. The 6 x 6 normal equations are solved with a tiny
+//!   relative damping (degenerate pairs never give NaN), and the rotation is
+//!   re-orthonormalised by composing the exact `exp(r)`;
+//! * the **finger step** (eqs. 2.11-2.13): with `(R, t)` fixed, the optimal
+//!   DOF change is the clamped 1-D least-squares solution
+//!   `dq = clamp(-sum a_i b_i / sum a_i^2)`, `a_i = (R u_i)^T n^q_i`.
+//!
+//! Generalisation of eq. 2.6: the thesis moves finger `j` by `(-1)^j v dd / 2`;
+//! here every point carries its own displacement per unit DOF `u_i = dp_i/dq`
+//! (from the kinematics), which equals `+-v` for a symmetric prismatic gripper
+//! whose DOF is half the width, and handles revolute or asymmetric jaws too.
+//!
+//! Iteration stops when the error reduction is at most `Delta_e` (Alg. 1,
+//! line 3) or after a safety cap. [`Ipfo::solve`] does not allocate.
+
+use nalgebra::{Matrix6, Point3, Rotation3, UnitQuaternion, Vector3, Vector6};
+
+/// One correspondence fed to IPFO (world frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitPair {
+    /// Finger (source) point at the current configuration.
+    pub p: Point3<f64>,
+    /// Displacement of `p` per unit DOF change (`dp/dq`); zero for pure registration.
+    pub u: Vector3<f64>,
+    /// Outward unit normal of the finger surface at `p`.
+    pub np: Vector3<f64>,
+    /// Object (target) point.
+    pub q: Point3<f64>,
+    /// Outward unit normal of the object at `q`.
+    pub nq: Vector3<f64>,
+}
+
+/// Parameters of one IPFO call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IpfoParams {
+    /// Normal-alignment weight `alpha` (eq. 2.9).
+    pub alpha: f64,
+    /// Stop when the error reduction is at most this (`Delta_e`, m^2).
+    pub delta_e: f64,
+    /// Safety cap on iterations.
+    pub max_iterations: usize,
+    /// Allowed DOF change `[dq_min, dq_max]` (contains 0).
+    pub dq_range: [f64; 2],
+    /// Largest translation of one palm step (m; trust region, `INFINITY` for none).
+    pub max_translation: f64,
+}
+
+/// The optimised incremental motion: `x -> rotation (x - centre) + centre + translation`
+/// applied to points displaced by `u dq`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IpfoResult {
+    /// Rotation `R*`.
+    pub rotation: UnitQuaternion<f64>,
+    /// Rotation centre `c` (centroid of the finger points).
+    pub centre: Point3<f64>,
+    /// Translation `t*`.
+    pub translation: Vector3<f64>,
+    /// DOF change `dq*`.
+    pub dq: f64,
+    /// Final error `E` (m^2).
+    pub error: f64,
+    /// Error before the first step (m^2).
+    pub initial_error: f64,
+    /// Palm-finger iterations run.
+    pub iterations: usize,
+}
+
+impl IpfoResult {
+    /// The palm motion as an isometry (world frame).
+    pub fn motion(&self) -> nalgebra::Isometry3<f64> {
+        let c = self.centre.coords;
+        nalgebra::Isometry3::from_parts((c + self.translation).into(), self.rotation)
+            * nalgebra::Translation3::from(-c)
+    }
+}
+
+/// IPFO solver (holds no per-call heap data; reusable).
+#[derive(Debug, Clone, Default)]
+pub struct Ipfo;
+
+/// Relative damping added to the diagonal of `A^T A`.
+const DAMPING: f64 = 1e-6;
+/// Largest rotation (rad) of one palm step (trust region for the small-angle model).
+const MAX_STEP_ANGLE: f64 = 0.3;
+
+impl Ipfo {
+    /// A solver.
+    pub fn new() -> Self {
+        Self
+    }
+
+    /// Runs Alg. 1 on `pairs`. Empty input gives the identity motion.
+    pub fn solve(&mut self, pairs: &[FitPair], params: &IpfoParams) -> IpfoResult {
+        let centre = centroid(pairs);
+        let mut res = IpfoResult {
+            rotation: UnitQuaternion::identity(),
+            centre,
+            translation: Vector3::zeros(),
+            dq: 0.0,
+            error: 0.0,
+            initial_error: 0.0,
+            iterations: 0,
+        };
+        if pairs.is_empty() {
+            return res;
+        }
+        let alpha = if params.alpha.is_finite() { params.alpha } else { 0.0 };
+        let (lo, hi) = (params.dq_range[0].min(0.0), params.dq_range[1].max(0.0));
+        let mut rot = Rotation3::identity();
+        let mut err = energy(pairs, &rot, &centre, &res.translation, 0.0, alpha);
+        res.initial_error = err;
+        let mut prev = f64::INFINITY;
+        while prev - err > params.delta_e && res.iterations < params.max_iterations.max(1) {
+            prev = err;
+            res.iterations += 1;
+            // Palm step (eq. 2.10), linearised about the current estimate.
+            let cp = centre + res.translation;
+            let mut ata = Matrix6::<f64>::zeros();
+            let mut atb = Vector6::<f64>::zeros();
+            for pr in pairs {
+                let x = rot * (pr.p + pr.u * res.dq - centre) + cp.coords;
+                let a = row((x - cp.coords).cross(&pr.nq), pr.nq);
+                let b = (pr.q - Point3::from(x)).dot(&pr.nq);
+                ata += a * a.transpose();
+                atb += a * b;
+                if alpha > 0.0 {
+                    let m = rot * pr.np;
+                    let an = row(m.cross(&pr.nq) * alpha, Vector3::zeros());
+                    ata += an * an.transpose();
+                    atb += an * (-alpha * (m.dot(&pr.nq) + 1.0));
+                }
+            }
+            let scale = ata.trace() / 6.0;
+            let lambda = DAMPING * scale + 1e-300;
+            for k in 0..6 {
+                ata[(k, k)] += lambda;
+            }
+            if let Some(ch) = ata.cholesky() {
+                let x = ch.solve(&atb);
+                let r = Vector3::new(x[0], x[1], x[2]);
+                let dt = Vector3::new(x[3], x[4], x[5]);
+                let len = dt.norm();
+                let dt = if len > params.max_translation { dt * (params.max_translation / len) } else { dt };
+                let angle = r.norm();
+                let r = if angle > MAX_STEP_ANGLE { r * (MAX_STEP_ANGLE / angle) } else { r };
+                if r.iter().chain(dt.iter()).all(|v| v.is_finite()) {
+                    rot = UnitQuaternion::from_scaled_axis(r).to_rotation_matrix() * rot;
+                    res.translation += dt;
+                }
+            }
+            // Finger step (eqs. 2.11-2.13).
+            let (mut saa, mut sab) = (0.0, 0.0);
+            for pr in pairs {
+                let x0 = rot * (pr.p - centre) + centre.coords + res.translation;
+                let a = (rot * pr.u).dot(&pr.nq);
+                let b = (Point3::from(x0) - pr.q).dot(&pr.nq);
+                saa += a * a;
+                sab += a * b;
+            }
+            if saa > 1e-18 {
+                let dq = -sab / saa;
+                if dq.is_finite() {
+                    res.dq = dq.clamp(lo, hi);
+                }
+            }
+            err = energy(pairs, &rot, &centre, &res.translation, res.dq, alpha);
+            if !err.is_finite() {
+                break;
+            }
+        }
+        res.rotation = UnitQuaternion::from_rotation_matrix(&rot);
+        res.error = err;
+        res
+    }
+}
+
+fn row(a: Vector3<f64>, b: Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
+}
+
+fn centroid(pairs: &[FitPair]) -> Point3<f64> {
+    if pairs.is_empty() {
+        return Point3::origin();
+    }
+    let s = pairs.iter().fold(Vector3::zeros(), |acc, p| acc + p.p.coords);
+    Point3::from(s / pairs.len() as f64)
+}
+
+/// `E(R, t, dq)` of eq. 2.9a.
+fn energy(
+    pairs: &[FitPair],
+    rot: &Rotation3<f64>,
+    centre: &Point3<f64>,
+    t: &Vector3<f64>,
+    dq: f64,
+    alpha: f64,
+) -> f64 {
+    let mut e = 0.0;
+    for pr in pairs {
+        let x = rot * (pr.p + pr.u * dq - centre) + centre.coords + t;
+        let d = (Point3::from(x) - pr.q).dot(&pr.nq);
+        let n = (rot * pr.np).dot(&pr.nq) + 1.0;
+        e += d * d + alpha * alpha * n * n;
+    }
+    e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Isometry3;
+
+    fn params() -> IpfoParams {
+        IpfoParams {
+            alpha: 0.01,
+            delta_e: 1e-14,
+            max_iterations: 100,
+            dq_range: [-0.01, 0.01],
+            max_translation: f64::INFINITY,
+        }
+    }
+
+    /// Two parallel planes x = -w and x = +w; finger points on x = +-(w0),
+    /// moving apart along +-x per unit q.
+    fn slab_pairs(w_obj: f64, w_finger: f64, offset: Vector3<f64>) -> Vec<FitPair> {
+        let mut out = Vec::new();
+        for s in [-1.0, 1.0] {
+            for i in 0..5 {
+                for j in 0..5 {
+                    let (y, z) = (i as f64 * 0.002, j as f64 * 0.002);
+                    let p = Point3::new(s * w_finger, y, z) + offset;
+                    let q = Point3::new(s * w_obj, y + offset.y, z + offset.z);
+                    out.push(FitPair {
+                        p,
+                        u: Vector3::new(s, 0.0, 0.0),
+                        np: Vector3::new(-s, 0.0, 0.0),
+                        q,
+                        nq: Vector3::new(s, 0.0, 0.0),
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn finger_and_palm_recover_a_slab() {
+        // Object faces at +-8 mm; fingers at +-10 mm shifted 1.5 mm along x.
+        let pairs = slab_pairs(0.008, 0.010, Vector3::new(0.0015, 0.0, 0.0));
+        let r = Ipfo::new().solve(&pairs, &params());
+        assert!(r.error < 1e-12, "error {}", r.error);
+        assert!((r.dq + 0.002).abs() < 1e-9, "dq {}", r.dq);
+        let m = r.motion();
+        let moved = m * (pairs[0].p + pairs[0].u * r.dq);
+        assert!((moved.x + 0.008).abs() < 1e-9);
+    }
+
+    #[test]
+    fn dq_is_clamped_to_the_range() {
+        let pairs = slab_pairs(0.002, 0.010, Vector3::zeros());
+        let mut p = params();
+        p.dq_range = [-0.003, 0.003];
+        let r = Ipfo::new().solve(&pairs, &p);
+        assert!((r.dq + 0.003).abs() < 1e-12);
+        assert!(r.error > 0.0);
+    }
+
+    #[test]
+    fn rigid_point_to_plane_registration_recovers_a_small_motion() {
+        // Points on three orthogonal planes (well-posed), moved by a small motion.
+        let mut pairs = Vec::new();
+        let truth = Isometry3::new(Vector3::new(0.002, -0.001, 0.0015), Vector3::new(0.02, -0.03, 0.01));
+        for k in 0..3 {
+            for i in 0..6 {
+                for j in 0..6 {
+                    let mut c = [0.0; 3];
+                    c[(k + 1) % 3] = i as f64 * 0.01;
+                    c[(k + 2) % 3] = j as f64 * 0.01;
+                    let q = Point3::new(c[0], c[1], c[2]);
+                    let mut n = Vector3::zeros();
+                    n[k] = -1.0;
+                    let p = truth.inverse() * q;
+                    pairs.push(FitPair { p, u: Vector3::zeros(), np: -n, q, nq: n });
+                }
+            }
+        }
+        let mut prm = params();
+        prm.alpha = 0.0;
+        let r = Ipfo::new().solve(&pairs, &prm);
+        let m = r.motion();
+        for pr in &pairs {
+            assert!((m * pr.p - pr.q).dot(&pr.nq).abs() < 1e-7);
+        }
+        assert_eq!(r.dq, 0.0);
+    }
+
+    #[test]
+    fn degenerate_input_is_finite() {
+        let p = Point3::new(0.0, 0.0, 0.0);
+        let pairs =
+            vec![FitPair { p, u: Vector3::zeros(), np: Vector3::zeros(), q: p, nq: Vector3::zeros() }; 3];
+        let r = Ipfo::new().solve(&pairs, &params());
+        assert!(r.error.is_finite() && r.translation.iter().all(|v| v.is_finite()));
+        let r = Ipfo::new().solve(&[], &params());
+        assert_eq!(r.iterations, 0);
+    }
+}

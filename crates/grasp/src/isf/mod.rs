@@ -1,0 +1,22 @@
+//! Grasp planning for customised 1-DOF grippers by iterative surface fitting
+//! (thesis ch. 2, Fan 2019).
+//!
+//! * [`ipfo`]: iterative palm-finger optimisation (Alg. 1, eqs. 2.5-2.13);
+//! * [`fit`]: ISF over a multi-resolution pyramid (Alg. 2);
+//! * [`collision`]: the whole-gripper collision check `f_col` of Alg. 3;
+//! * [`register`]: point-to-plane ICP (eqs. 2.3-2.5) with the same machinery;
+//! * [`settings`]: the thesis parameters.
+//!
+//! The guided sampling of Alg. 3 is [`crate::sampling`].
+
+pub mod collision;
+pub mod fit;
+pub mod ipfo;
+pub mod register;
+pub mod settings;
+
+pub use collision::gripper_collision;
+pub use fit::{ContactPair, IsfFit, IsfHand, IsfObject, IsfWorkspace, isf};
+pub use ipfo::{FitPair, Ipfo, IpfoParams, IpfoResult};
+pub use register::{RegisterSettings, Registration, register};
+pub use settings::IsfSettings;

@@ -1,0 +1,124 @@
+//! Parameters of ISF and the guided sampling, with the thesis defaults
+//! (ch. 2, Sec. 2.4 "Parameter Lists").
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{GraspError, Result};
+
+/// Settings of [`crate::isf`] and [`crate::sampling`]. Every field is
+/// overridable; `Default` gives the thesis values.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct IsfSettings {
+    /// Initial DOF value (`d0`, Alg. 3). `None`: the hand's initial value
+    /// (the built-in parallel grippers store half the jaw width, so
+    /// `parallel-curved` starts at q = 1 cm, i.e. the thesis `d0 = 2 cm`).
+    pub initial_q: Option<f64>,
+    /// DOF range `[q_min, q_max]` (eq. 2.9b). `None`: the hand's joint limits
+    /// (`parallel-curved`: q in [0.5, 1.5] cm, width `[d_min, d_max] = [1, 3]` cm).
+    pub q_range: Option<[f64; 2]>,
+    /// Normal-alignment weight `alpha` (eq. 2.9a; thesis 0.01, errors in m).
+    pub alpha: f64,
+    /// IPFO convergence threshold `Delta_e` on the error reduction (Alg. 1; thesis 1e-5, m^2).
+    pub delta_e: f64,
+    /// Safety cap on IPFO iterations per call (not in the thesis).
+    pub ipfo_max_iterations: usize,
+    /// Pyramid levels `L` (Alg. 2; thesis 4).
+    pub levels: usize,
+    /// Maximum ISF iterations at the finest level `I_0` (Alg. 2; thesis 200); level `l` uses `I_0 / 2^l`.
+    pub max_iterations: usize,
+    /// Convergence tolerance `epsilon_0` of the ratio test (Alg. 2; thesis 0.008); level `l` uses `2^l epsilon_0`.
+    pub epsilon: f64,
+    /// Correspondences farther apart than this are outliers (m; filter of Alg. 2 line 9, value not given in the thesis).
+    pub max_correspondence_distance: f64,
+    /// Number of points sampled on the desired contact surfaces of all fingers (`partial F`; not given in the thesis).
+    pub contact_points: usize,
+    /// k-means centres `K` (Alg. 3; thesis 6).
+    pub clusters: usize,
+    /// Samples `K_s` (Alg. 3; thesis 60).
+    pub samples: usize,
+    /// Collision penalty `gamma` of the regret update (Alg. 3; thesis 0.2).
+    pub gamma: f64,
+    /// Samples evaluated per regret round (1 = the sequential Alg. 3 exactly;
+    /// larger batches run in parallel, see [`crate::sampling`]).
+    pub batch_size: usize,
+    /// Object points deeper than this inside a link box count as collision (m).
+    pub collision_tolerance: f64,
+    /// After ISF, open the jaws until no finger point lies behind its object
+    /// plane (not in the thesis: least squares lets convex pads sink into the
+    /// object by their mean gap; this restores touching contact).
+    pub close_to_contact: bool,
+    /// Random seed (orientations, k-means, surface sampling).
+    pub seed: u64,
+}
+
+impl Default for IsfSettings {
+    fn default() -> Self {
+        Self {
+            initial_q: None,
+            q_range: None,
+            alpha: 0.01,
+            delta_e: 1e-5,
+            ipfo_max_iterations: 50,
+            levels: 4,
+            max_iterations: 200,
+            epsilon: 0.008,
+            max_correspondence_distance: 0.01,
+            contact_points: 192,
+            clusters: 6,
+            samples: 60,
+            gamma: 0.2,
+            batch_size: 6,
+            collision_tolerance: 0.001,
+            close_to_contact: true,
+            seed: 1,
+        }
+    }
+}
+
+impl IsfSettings {
+    /// Checks every field; the message names the offending one.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: &str| Err(GraspError::invalid(format!("ISF settings: {m}")));
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !(self.alpha.is_finite() && self.alpha >= 0.0) {
+            return bad("alpha must be finite and >= 0");
+        }
+        if !(self.delta_e.is_finite() && self.delta_e >= 0.0) {
+            return bad("delta_e must be finite and >= 0");
+        }
+        if self.levels == 0 || self.levels > 12 {
+            return bad("levels must be in 1..=12");
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations must be >= 1");
+        }
+        if !(self.epsilon.is_finite() && self.epsilon >= 0.0) {
+            return bad("epsilon must be finite and >= 0");
+        }
+        if !pos(self.max_correspondence_distance) {
+            return bad("max_correspondence_distance must be > 0");
+        }
+        if self.contact_points < 3 {
+            return bad("contact_points must be >= 3");
+        }
+        if self.clusters == 0 || self.samples == 0 || self.batch_size == 0 {
+            return bad("clusters, samples and batch_size must be >= 1");
+        }
+        if !(self.gamma.is_finite() && self.gamma >= 0.0) {
+            return bad("gamma must be finite and >= 0");
+        }
+        if !(self.collision_tolerance.is_finite() && self.collision_tolerance >= 0.0) {
+            return bad("collision_tolerance must be finite and >= 0");
+        }
+        if let Some([lo, hi]) = self.q_range
+            && !(lo.is_finite() && hi.is_finite() && lo <= hi)
+        {
+            return bad("q_range must be finite with q_min <= q_max");
+        }
+        if self.initial_q.is_some_and(|q| !q.is_finite()) {
+            return bad("initial_q must be finite");
+        }
+        Ok(())
+    }
+}

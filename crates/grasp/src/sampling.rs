@@ -1,0 +1,233 @@
+//! Guided sampling for ISF (thesis ch. 2, Alg. 3).
+//!
+//! The object cloud is clustered by k-means into `K` centres, the candidate
+//! grasp positions. Each sample places the grasp centre (centroid of the
+//! contact surfaces at `d0`) on the arm `k*` with the smallest average regret,
+//! with a random orientation, runs ISF and the collision check `f_col`, then
+//! updates the regret: `regret_k <- (regret_k trial_k + error) / (trial_k + 1)`,
+//! `regret_k <- (1 + gamma col) regret_k`, `trial_k += 1`.
+//!
+//! Parallel and deterministic: the samples run in rounds of `batch_size`. A
+//! round picks its arms from the current regrets (the arms sorted by
+//! `(regret, index)`, taken cyclically), evaluates the ISF samples in
+//! parallel with rayon, and applies the regret updates in sample order. Sample
+//! `i` draws its orientation from `rng_for_item(seed, i)`, so the result is the
+//! same at any thread count. `batch_size = 1` is the sequential Alg. 3.
+
+use std::time::Instant;
+
+use dexplan_geometry::cluster::{KMeansSettings, kmeans};
+use dexplan_geometry::random::rng_for_item;
+use dexplan_geometry::robot::HandModel;
+use dexplan_geometry::{KdTree, PointCloud};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
+use rand::RngExt;
+use rayon::prelude::*;
+
+use crate::error::{GraspError, Result};
+use crate::grasp::{ContactPatch, Grasp};
+use crate::isf::{IsfHand, IsfObject, IsfSettings, IsfWorkspace, gripper_collision, isf};
+
+/// Statistics of a plan (Table 2.1, Fig. 2.5).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanStats {
+    /// Samples evaluated (`K_s`).
+    pub samples: usize,
+    /// Collision-free grasps among them.
+    pub collision_free: usize,
+    /// Wall time of the whole plan (s).
+    pub total_seconds: f64,
+    /// ISF iterations per pyramid level summed over samples (finest first).
+    pub level_iterations: Vec<usize>,
+    /// Mean fitting error before ISF over samples (m).
+    pub mean_error_before: f64,
+    /// Mean fitting error after ISF over samples (m).
+    pub mean_error_after: f64,
+    /// Final regret per k-means centre.
+    pub regrets: Vec<f64>,
+    /// Trials per centre.
+    pub trials: Vec<usize>,
+}
+
+/// Grasps (collision-free first, then by fitting error) and statistics.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanResult {
+    /// Ranked grasps, one per sample.
+    pub grasps: Vec<Grasp>,
+    /// Statistics.
+    pub stats: PlanStats,
+}
+
+/// An ISF grasp planner for one hand and object.
+#[derive(Debug)]
+pub struct Planner {
+    hand: IsfHand,
+    object: IsfObject,
+    scene: Option<KdTree>,
+    centres: Vec<Point3<f64>>,
+    settings: IsfSettings,
+}
+
+impl Planner {
+    /// Prepares the hand surface, the object tree and the k-means centres.
+    /// The object needs normals; `scene` (e.g. a table) is only used for collisions.
+    pub fn new(
+        hand: &HandModel,
+        object: &PointCloud,
+        scene: Option<&PointCloud>,
+        settings: &IsfSettings,
+    ) -> Result<Self> {
+        let isf_hand = IsfHand::new(hand, settings)?;
+        let obj = IsfObject::new(object)?;
+        let k = settings.clusters.min(object.len());
+        let km = kmeans(object, k, &KMeansSettings { seed: settings.seed, ..Default::default() })?;
+        let scene = scene.map(|s| KdTree::new(s.points())).transpose()?;
+        Ok(Self { hand: isf_hand, object: obj, scene, centres: km.centres, settings: *settings })
+    }
+
+    /// The prepared hand.
+    pub fn hand(&self) -> &IsfHand {
+        &self.hand
+    }
+
+    /// The k-means centres (candidate positions).
+    pub fn centres(&self) -> &[Point3<f64>] {
+        &self.centres
+    }
+
+    /// Runs Alg. 3 (in rayon's current pool).
+    pub fn plan(&self) -> Result<PlanResult> {
+        let t0 = Instant::now();
+        let s = &self.settings;
+        let k = self.centres.len();
+        let mut ws0 = IsfWorkspace::new(&self.hand);
+        let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws0)?;
+        let mut regret = vec![0.0_f64; k];
+        let mut trial = vec![0usize; k];
+        let mut results: Vec<(Grasp, f64, Vec<usize>)> = Vec::with_capacity(s.samples);
+        let mut next = 0usize;
+        while next < s.samples {
+            let n = s.batch_size.min(s.samples - next);
+            let mut order: Vec<usize> = (0..k).collect();
+            order.sort_by(|&a, &b| regret[a].total_cmp(&regret[b]).then(a.cmp(&b)));
+            let arms: Vec<(usize, usize)> = (0..n).map(|j| (next + j, order[j % k])).collect();
+            let batch: Vec<Result<(Grasp, f64, Vec<usize>)>> = arms
+                .par_iter()
+                .map_init(
+                    || IsfWorkspace::new(&self.hand),
+                    |ws, &(i, arm)| self.sample(i as u64, &self.centres[arm], &centre, ws),
+                )
+                .collect();
+            for ((_, arm), r) in arms.iter().zip(batch) {
+                let r = r?;
+                let col = if r.0.collision { 1.0 } else { 0.0 };
+                let t = trial[*arm] as f64;
+                regret[*arm] = (regret[*arm] * t + r.0.fitting_error) / (t + 1.0);
+                regret[*arm] *= 1.0 + s.gamma * col;
+                trial[*arm] += 1;
+                results.push(r);
+            }
+            next += n;
+        }
+        let samples = results.len();
+        let mut level_iterations = vec![0; s.levels];
+        let (mut before, mut after) = (0.0, 0.0);
+        for (g, b, lv) in &results {
+            for (acc, v) in level_iterations.iter_mut().zip(lv) {
+                *acc += v;
+            }
+            before += b;
+            after += g.fitting_error;
+        }
+        let mut grasps: Vec<Grasp> = results.into_iter().map(|r| r.0).collect();
+        grasps
+            .sort_by(|a, b| a.collision.cmp(&b.collision).then(a.fitting_error.total_cmp(&b.fitting_error)));
+        let collision_free = grasps.iter().filter(|g| !g.collision).count();
+        let stats = PlanStats {
+            samples,
+            collision_free,
+            total_seconds: t0.elapsed().as_secs_f64(),
+            level_iterations,
+            mean_error_before: before / samples.max(1) as f64,
+            mean_error_after: after / samples.max(1) as f64,
+            regrets: regret,
+            trials: trial,
+        };
+        Ok(PlanResult { grasps, stats })
+    }
+
+    /// One sample: random orientation about the centre, ISF, collision check.
+    fn sample(
+        &self,
+        index: u64,
+        at: &Point3<f64>,
+        grasp_centre: &Point3<f64>,
+        ws: &mut IsfWorkspace,
+    ) -> Result<(Grasp, f64, Vec<usize>)> {
+        let mut rng = rng_for_item(self.settings.seed, index);
+        let rot = random_rotation(&mut rng);
+        let start = Isometry3::from_parts(Translation3::from(at.coords - rot * grasp_centre.coords), rot);
+        let fit = isf(&self.hand, &self.object, &start, &self.settings, ws)?;
+        self.evaluate(fit, ws)
+    }
+
+    /// Turns an ISF result into a [`Grasp`] (collision, width, contact patches).
+    fn evaluate(&self, fit: crate::isf::IsfFit, ws: &mut IsfWorkspace) -> Result<(Grasp, f64, Vec<usize>)> {
+        let grasp =
+            self.grasp_from(&fit.config, fit.error, fit.level_iterations.iter().sum(), &fit.contacts, ws)?;
+        Ok((grasp, fit.initial_error, fit.level_iterations))
+    }
+
+    /// Evaluates a given configuration (collision, width) without fitting; the
+    /// fitting error and contacts are those of the final correspondences of ISF
+    /// when called from [`Self::plan`].
+    pub fn grasp_from(
+        &self,
+        config: &dexplan_geometry::robot::HandConfig,
+        fitting_error: f64,
+        iterations: usize,
+        contacts: &[crate::isf::ContactPair],
+        ws: &mut IsfWorkspace,
+    ) -> Result<Grasp> {
+        let mut trees: Vec<&KdTree> = vec![self.object.tree()];
+        if let Some(t) = &self.scene {
+            trees.push(t);
+        }
+        let inside = gripper_collision(&self.hand, config, &trees, self.settings.collision_tolerance, ws)?;
+        let q = config.q.get(0).copied().ok_or_else(|| GraspError::invalid("configuration has no DOF"))?;
+        let [lo, hi] = self.hand.q_range();
+        let margin = 1e-6 * (hi - lo).abs().max(1e-9);
+        let nf = self.hand.hand().fingers().len();
+        let mut patches: Vec<ContactPatch> =
+            (0..nf).map(|f| ContactPatch { finger: f, points: Vec::new(), normals: Vec::new() }).collect();
+        for c in contacts {
+            if let Some(p) = patches.get_mut(c.finger) {
+                p.points.push([c.point.x, c.point.y, c.point.z]);
+                p.normals.push([c.normal.x, c.normal.y, c.normal.z]);
+            }
+        }
+        Ok(Grasp {
+            config: config.clone(),
+            width: self.hand.width(q, ws)?,
+            fitting_error,
+            collision: inside > 0,
+            width_feasible: q > lo + margin && q < hi - margin,
+            contacts: patches,
+            iterations,
+        })
+    }
+}
+
+/// A uniformly distributed rotation (Shoemake's method).
+pub fn random_rotation(rng: &mut impl rand::Rng) -> UnitQuaternion<f64> {
+    let (u1, u2, u3): (f64, f64, f64) = (rng.random(), rng.random(), rng.random());
+    let tau = std::f64::consts::TAU;
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    let q = Quaternion::new(
+        a * (tau * u2).sin(),
+        a * (tau * u2).cos(),
+        b * (tau * u3).sin(),
+        b * (tau * u3).cos(),
+    );
+    UnitQuaternion::from_quaternion(q)
+}

@@ -1,0 +1,81 @@
+//! Guided sampling (Alg. 3): determinism across thread counts, ranking, JSON.
+
+use dexplan_geometry::PointCloud;
+use dexplan_geometry::robot::HandModel;
+use dexplan_geometry::shapes::{CylinderParams, ShapeSpec};
+use dexplan_grasp::isf::IsfSettings;
+use dexplan_grasp::{GraspFile, Planner};
+
+fn cylinder(r: f64, h: f64, n: usize) -> PointCloud {
+    ShapeSpec::Cylinder(CylinderParams { radius: r, height: h, segments: 48 })
+        .mesh()
+        .unwrap()
+        .sample_surface(n, 5)
+        .unwrap()
+}
+
+fn plan_json(threads: usize, settings: &IsfSettings, cloud: &PointCloud) -> String {
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let planner = Planner::new(&hand, cloud, None, settings).unwrap();
+    let res = pool.install(|| planner.plan()).unwrap();
+    GraspFile {
+        hand: "parallel-curved".into(),
+        object: "cyl".into(),
+        settings: *settings,
+        grasps: res.grasps,
+    }
+    .to_json()
+}
+
+#[test]
+fn same_seed_same_json_at_1_and_2_threads() {
+    let cloud = cylinder(0.01, 0.05, 1500);
+    let settings = IsfSettings { samples: 12, ..Default::default() };
+    let a = plan_json(1, &settings, &cloud);
+    let b = plan_json(2, &settings, &cloud);
+    assert_eq!(a, b);
+    let other = IsfSettings { seed: 2, ..settings };
+    assert_ne!(a, plan_json(2, &other, &cloud));
+}
+
+#[test]
+fn plan_finds_collision_free_grasps_of_a_2cm_cylinder_ranked_first() {
+    let cloud = cylinder(0.01, 0.06, 2000);
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let settings = IsfSettings { samples: 24, ..Default::default() };
+    let planner = Planner::new(&hand, &cloud, None, &settings).unwrap();
+    let res = planner.plan().unwrap();
+    assert_eq!(res.stats.samples, 24);
+    assert_eq!(res.grasps.len(), 24);
+    assert_eq!(res.stats.trials.iter().sum::<usize>(), 24);
+    let free = res.grasps.iter().filter(|g| !g.collision).count();
+    assert_eq!(free, res.stats.collision_free);
+    assert!(free >= 8, "only {free} of 24 collision-free");
+    // Collision-free first, then by error.
+    let first_col = res.grasps.iter().position(|g| g.collision).unwrap_or(res.grasps.len());
+    assert!(res.grasps[first_col..].iter().all(|g| g.collision));
+    assert!(res.grasps[..first_col].windows(2).all(|w| w[0].fitting_error <= w[1].fitting_error));
+    // The best grasp spans the 2 cm diameter with both fingers in contact.
+    let best = &res.grasps[0];
+    assert!((best.width - 0.02).abs() < 1.5e-3, "width {}", best.width);
+    assert!(best.fitting_error < 2e-3);
+    assert!(best.contacts.iter().all(|c| !c.points.is_empty()));
+    assert!(res.stats.mean_error_after < res.stats.mean_error_before);
+    for g in &res.grasps {
+        assert!((0.01 - 1e-9..=0.03 + 1e-9).contains(&g.width));
+    }
+}
+
+#[test]
+fn bad_inputs_are_errors() {
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let no_normals = cylinder(0.01, 0.05, 300).without_normals();
+    let e = Planner::new(&hand, &no_normals, None, &IsfSettings::default()).unwrap_err();
+    assert!(e.to_string().contains("normals"));
+    let barrett = HandModel::builtin("barrett-bh8-282").unwrap();
+    let e = Planner::new(&barrett, &cylinder(0.01, 0.05, 300), None, &IsfSettings::default()).unwrap_err();
+    assert!(e.to_string().contains("1-DOF"));
+    let bad = IsfSettings { levels: 0, ..Default::default() };
+    assert!(Planner::new(&hand, &cylinder(0.01, 0.05, 300), None, &bad).is_err());
+}
