@@ -107,10 +107,7 @@ impl GraspRecord {
         };
         Ok(Grasp {
             config: HandConfig {
-                palm: Isometry3::from_parts(
-                    Translation3::new(tx, ty, tz),
-                    UnitQuaternion::from_quaternion(qn),
-                ),
+                palm: Isometry3::from_parts(Translation3::new(tx, ty, tz), rotation),
                 q: DVector::from_vec(self.q),
             },
             width: self.width,
