@@ -1,6 +1,7 @@
 //! Mapping errors to exit codes and one-line messages.
 
 use dexplan_geometry::GeometryError;
+use dexplan_grasp::GraspError;
 
 /// A problem with what the user gave (arguments, files): exit code 2.
 #[derive(Debug)]
@@ -24,6 +25,7 @@ pub(crate) fn describe(err: &anyhow::Error) -> (u8, String) {
     let is_input = err.chain().any(|cause| {
         cause.downcast_ref::<InputError>().is_some()
             || cause.downcast_ref::<GeometryError>().is_some_and(GeometryError::is_input_error)
+            || cause.downcast_ref::<GraspError>().is_some_and(GraspError::is_input_error)
     });
     let message = err.chain().map(ToString::to_string).collect::<Vec<_>>().join(": ");
     (if is_input { 2 } else { 1 }, message.replace('\n', " "))

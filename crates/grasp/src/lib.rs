@@ -1,14 +1,20 @@
 //! dexplan-grasp: grasp quality metrics and grasp planners.
 //!
-//! Status: the grasp-quality layer is implemented ([`quality`]: contact models,
-//! grasp map and hand Jacobian, 6-D grasp wrench space, Ferrari-Canny epsilon,
-//! force closure by hull and LP, `Q_vol`, isotropy, `Q_o`, `Q_h`, `Q_gsp` with
-//! contact extraction, robust quality; thesis ch. 4, 6, 9). The planners
-//! (`isf`/`sampling` ch. 2, `explorer` ch. 3, `splitting` ch. 4, `precision`
-//! ch. 5, `mdisf`/`gto`/`pipeline` ch. 6; see `DESIGN.md`) are not written yet.
+//! Implemented: [`quality`] (contact models, grasp map and hand Jacobian, 6-D
+//! grasp wrench space, Ferrari-Canny epsilon, force closure by hull and LP,
+//! `Q_vol`, isotropy, `Q_o`, `Q_h`, `Q_gsp` with contact extraction, robust
+//! quality; thesis ch. 4, 6, 9), [`isf`] and [`sampling`] (ch. 2: iterative
+//! surface fitting for customised grippers with guided sampling) and the
+//! [`grasp`] result type. Planned (see `DESIGN.md`): `explorer` (ch. 3),
+//! `splitting` (ch. 4), `precision` (ch. 5), `mdisf`, `gto` and `pipeline` (ch. 6).
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod grasp;
+pub mod isf;
 pub mod quality;
+pub mod sampling;
 
 pub use error::{GraspError, Result};
+pub use grasp::{ContactPatch, Grasp, GraspFile};
+pub use sampling::{PlanResult, PlanStats, Planner};

@@ -15,10 +15,13 @@ use crate::errors::{InternalError, guard, invalid};
 /// Margin of the LP force-closure cross-check (minimum weight of each primitive wrench).
 const LP_DELTA: f64 = 1e-6;
 
+/// Converts a grasp error to the matching Python exception (same message as the CLI).
 pub(crate) fn grasp_err(err: GraspError) -> PyErr {
     match err {
-        GraspError::InvalidInput(m) => invalid(m),
-        other => InternalError::new_err(other.to_string()),
+        GraspError::Geometry(g) => crate::errors::geometry_err(g),
+        GraspError::Parse { .. } => crate::errors::ParseError::new_err(err.to_string()),
+        e if e.is_input_error() => invalid(e.to_string()),
+        e => InternalError::new_err(e.to_string()),
     }
 }
 
