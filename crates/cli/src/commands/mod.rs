@@ -5,6 +5,7 @@ mod common;
 mod demo;
 mod hand;
 mod object;
+mod quality;
 mod scan;
 
 use clap::Subcommand;
@@ -22,6 +23,8 @@ pub(crate) enum Command {
     Scan(scan::ScanArgs),
     /// Inspect hands and grippers (built-in or URDF), sample their surfaces, run forward kinematics.
     Hand(hand::HandArgs),
+    /// Grasp-quality metrics for each grasp of a grasps file.
+    Quality(quality::QualityArgs),
 }
 
 /// Runs a parsed command.
@@ -32,5 +35,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Object(a) => object::run(a),
         Command::Scan(a) => scan::run(a),
         Command::Hand(a) => hand::run(a),
+        Command::Quality(a) => quality::run(a),
     }
 }

@@ -1,0 +1,181 @@
+//! `dexplan quality`: every grasp-quality metric for each grasp of a grasps file.
+//!
+//! Contacts are extracted as in thesis ch. 6 (Q_gsp): the hand surface posed at
+//! each grasp is matched to the object by nearest neighbours within a distance,
+//! filtered by normal alignment and reduced to k-means contact centres per link.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use dexplan_geometry::process::{NormalOrientation, estimate_normals};
+use dexplan_geometry::robot::{HandSurface, SurfaceOptions};
+use dexplan_grasp::GraspFile;
+use dexplan_grasp::quality::{
+    ContactExtractor, ContactModel, ExtractionSettings, GraspMap, WrenchSettings, WrenchSpace,
+    characteristic_length, contact_polygon_quality, force_closure_lp, gsp_quality,
+};
+use serde_json::{Value, json};
+
+use super::common::InputCloud;
+use super::hand::HandSpec;
+use crate::failure::input_error;
+use crate::output::{check_writable, print_json};
+
+/// Margin of the LP force-closure cross-check.
+const LP_DELTA: f64 = 1e-6;
+
+/// Grasp-quality metrics (epsilon, wrench volume, force closure, Q_vol, isotropy, Q_o, Q_gsp) per grasp.
+#[derive(Debug, Args)]
+pub(crate) struct QualityArgs {
+    /// Hand used by the grasps (built-in name or URDF).
+    #[arg(long)]
+    hand: String,
+    /// Object cloud the grasps were planned on (normals estimated when missing).
+    #[arg(long)]
+    cloud: PathBuf,
+    /// Grasps file (`dexplan.grasps/1`, as written by `dexplan plan`).
+    #[arg(long)]
+    grasps: PathBuf,
+    /// Contact model.
+    #[arg(long, value_enum, default_value = "soft")]
+    model: ModelArg,
+    /// Coulomb friction coefficient.
+    #[arg(long, default_value_t = 0.5)]
+    mu: f64,
+    /// Torsional friction (m) of the soft-finger model.
+    #[arg(long, default_value_t = 0.005)]
+    torsional_mu: f64,
+    /// Friction-cone edges of the linearisation.
+    #[arg(long, default_value_t = 8)]
+    cone_edges: usize,
+    /// Maximum hand-object distance (m) of a contact.
+    #[arg(long, default_value_t = 0.005)]
+    contact_distance: f64,
+    /// Write the metrics as JSON (`dexplan.quality/1`) to this file.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Overwrite --out.
+    #[arg(long)]
+    force: bool,
+    /// Print JSON to stdout instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum ModelArg {
+    /// Normal forces only.
+    Frictionless,
+    /// Point contact with friction.
+    Pcwf,
+    /// Soft finger (friction + torsional friction).
+    Soft,
+}
+
+pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
+    if let Some(out) = &a.out {
+        check_writable(out, a.force, &[&a.cloud, &a.grasps])?;
+    }
+    let hand = HandSpec { hand: a.hand.clone(), package_paths: Vec::new() }.load()?;
+    let cloud = InputCloud { path: a.cloud.clone(), format: None }.load()?;
+    let cloud =
+        if cloud.has_normals() { cloud } else { estimate_normals(&cloud, 15, NormalOrientation::Outward)? };
+    let text = std::fs::read_to_string(&a.grasps).with_context(|| a.grasps.display().to_string())?;
+    let file = GraspFile::from_json(&text, &a.grasps.display().to_string())?;
+    if file.hand != hand.name() {
+        eprintln!(
+            "note: {} was planned with hand {:?}; evaluating with {:?}",
+            a.grasps.display(),
+            file.hand,
+            hand.name()
+        );
+    }
+    let model = match a.model {
+        ModelArg::Frictionless => ContactModel::Frictionless,
+        ModelArg::Pcwf => ContactModel::PointWithFriction { mu: a.mu },
+        ModelArg::Soft => ContactModel::SoftFinger { mu: a.mu, torsional_mu: a.torsional_mu },
+    };
+    model.validate()?;
+    let normals = cloud.normals().context("cloud has normals")?;
+    let extractor = ContactExtractor::new(cloud.points(), normals)?;
+    let center = cloud.centroid().context("cloud is not empty")?;
+    let wrench = WrenchSettings {
+        cone_edges: a.cone_edges,
+        torque_scale: characteristic_length(cloud.points(), &center).max(1e-6),
+        center,
+    };
+    wrench.validate()?;
+    let extraction =
+        ExtractionSettings { max_distance: a.contact_distance, model, ..ExtractionSettings::default() };
+    let surface = HandSurface::sample(&hand, &SurfaceOptions::default())?;
+    let mut posed = surface.posed_buffers(&hand);
+    let mut rows = Vec::with_capacity(file.grasps.len());
+    for (i, grasp) in file.grasps.iter().enumerate() {
+        if grasp.config.q.len() != hand.num_dofs() {
+            return Err(input_error(format!(
+                "{}: grasp {i} has {} joint values but hand {} has {} DOFs",
+                a.grasps.display(),
+                grasp.config.q.len(),
+                hand.name(),
+                hand.num_dofs()
+            )));
+        }
+        surface.transform_into(&hand, &grasp.config, &mut posed)?;
+        let contacts = extractor.extract(&posed.points, &posed.normals, surface.links(), &extraction)?;
+        let space = WrenchSpace::new(&contacts, &wrench)?;
+        let lp = force_closure_lp(space.wrenches(), LP_DELTA)?;
+        let map = GraspMap::new(&contacts, &wrench)?;
+        let gsp = gsp_quality(&contacts, &wrench)?;
+        let positions: Vec<_> = contacts.iter().map(|c| c.position).collect();
+        rows.push(json!({
+            "grasp": i,
+            "contacts": contacts.len(),
+            "collision": grasp.collision,
+            "fitting_error": grasp.fitting_error,
+            "epsilon": space.epsilon(),
+            "volume": space.volume(),
+            "force_closure": space.epsilon() > 0.0,
+            "force_closure_lp": lp.force_closure,
+            "q_vol": map.q_vol(),
+            "isotropy": map.isotropy(),
+            "q_o": contact_polygon_quality(&positions),
+            "q_gsp": gsp.q_gsp,
+            "q_cond": if gsp.q_cond.is_finite() { json!(gsp.q_cond) } else { Value::Null },
+        }));
+    }
+    let report = json!({
+        "schema": "dexplan.quality/1",
+        "hand": hand.name(),
+        "cloud": a.cloud.display().to_string(),
+        "grasps_file": a.grasps.display().to_string(),
+        "torque_scale": wrench.torque_scale,
+        "grasps": rows,
+    });
+    if let Some(out) = &a.out {
+        std::fs::write(out, serde_json::to_string_pretty(&report)?)
+            .with_context(|| out.display().to_string())?;
+    }
+    if a.json {
+        return print_json(&report);
+    }
+    println!(
+        "{:>5} {:>8} {:>9} {:>10} {:>10} {:>5} {:>9} {:>9} {:>8}",
+        "grasp", "contacts", "collision", "epsilon", "volume", "FC", "Q_vol", "isotropy", "Q_gsp"
+    );
+    for r in &rows {
+        println!(
+            "{:>5} {:>8} {:>9} {:>10.3e} {:>10.3e} {:>5} {:>9.3e} {:>9.3e} {:>8.3}",
+            r["grasp"],
+            r["contacts"],
+            r["collision"],
+            r["epsilon"].as_f64().unwrap_or(0.0),
+            r["volume"].as_f64().unwrap_or(0.0),
+            if r["force_closure"] == true { "yes" } else { "no" },
+            r["q_vol"].as_f64().unwrap_or(0.0),
+            r["isotropy"].as_f64().unwrap_or(0.0),
+            r["q_gsp"].as_f64().unwrap_or(0.0)
+        );
+    }
+    Ok(())
+}
