@@ -4,6 +4,8 @@ mod cloud;
 mod common;
 mod demo;
 mod object;
+mod plan;
+mod register;
 mod scan;
 
 use clap::Subcommand;
@@ -19,6 +21,10 @@ pub(crate) enum Command {
     Object(object::ObjectArgs),
     /// Simulate a depth camera looking at a mesh.
     Scan(scan::ScanArgs),
+    /// Plan grasps on a point cloud (ISF, thesis ch. 2) and write them as JSON.
+    Plan(plan::PlanArgs),
+    /// Align two clouds by point-to-plane ICP.
+    Register(register::RegisterArgs),
 }
 
 /// Runs a parsed command.
@@ -28,5 +34,7 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Cloud(a) => cloud::run(a),
         Command::Object(a) => object::run(a),
         Command::Scan(a) => scan::run(a),
+        Command::Plan(a) => plan::run(a),
+        Command::Register(a) => register::run(a),
     }
 }

@@ -1,0 +1,140 @@
+//! `dexplan plan`: grasp planning on a point cloud (thesis ch. 2: ISF with guided sampling).
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use dexplan_geometry::PointCloud;
+use dexplan_geometry::process::{NormalOrientation, estimate_normals};
+use dexplan_geometry::robot::HandModel;
+use dexplan_grasp::isf::IsfSettings;
+use dexplan_grasp::{GraspError, GraspFile, Planner};
+
+use super::common::InputCloud;
+use crate::failure::input_error;
+use crate::output::check_writable;
+
+/// Planning methods.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Method {
+    /// Iterative surface fitting with guided sampling (thesis ch. 2; 1-DOF grippers).
+    Isf,
+}
+
+/// Plan grasps for a hand on an object cloud and write them as JSON (`dexplan.grasps/1`).
+#[derive(Debug, Args)]
+pub(crate) struct PlanArgs {
+    /// Hand: a built-in name (e.g. parallel-curved) or a URDF path.
+    #[arg(long)]
+    hand: String,
+    /// Object cloud (normals are estimated when missing).
+    #[arg(long = "cloud")]
+    cloud: PathBuf,
+    /// Optional scene cloud (e.g. the table) checked for collisions only.
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Planning method.
+    #[arg(long, value_enum, default_value = "isf")]
+    method: Method,
+    /// Number of samples K_s.
+    #[arg(long, default_value_t = 60)]
+    samples: usize,
+    /// k-means centres K.
+    #[arg(long, default_value_t = 6)]
+    clusters: usize,
+    /// Random seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Output grasp file (JSON).
+    #[arg(long, short = 'o')]
+    out: PathBuf,
+    /// Overwrite the output file if it exists.
+    #[arg(long)]
+    force: bool,
+}
+
+fn grasp_error(e: GraspError) -> anyhow::Error {
+    if e.is_input_error() { input_error(e.to_string()) } else { e.into() }
+}
+
+fn load(path: &PathBuf, what: &str) -> anyhow::Result<PointCloud> {
+    let input = InputCloud { path: path.clone(), format: None };
+    let cloud = input.load()?;
+    if cloud.has_normals() {
+        return Ok(cloud);
+    }
+    eprintln!("note: {what} {} has no normals; estimating them (k = 15, oriented outward)", path.display());
+    estimate_normals(&cloud, 15, NormalOrientation::Outward)
+        .map_err(|e| input_error(format!("{}: estimating normals failed: {e}", path.display())))
+}
+
+pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
+    check_writable(&a.out, a.force, &[&a.cloud])?;
+    if a.samples == 0 || a.clusters == 0 {
+        return Err(input_error("--samples and --clusters must be at least 1"));
+    }
+    if a.threads == Some(0) {
+        return Err(input_error("--threads must be at least 1"));
+    }
+    let hand = HandModel::load(&a.hand).map_err(|e| input_error(format!("--hand {}: {e}", a.hand)))?;
+    let cloud = load(&a.cloud, "cloud")?;
+    let scene = a.scene.as_ref().map(|p| load(p, "scene")).transpose()?;
+    let settings =
+        IsfSettings { samples: a.samples, clusters: a.clusters, seed: a.seed, ..Default::default() };
+    let Method::Isf = a.method;
+    let planner = Planner::new(&hand, &cloud, scene.as_ref(), &settings).map_err(grasp_error)?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
+    let result = pool.install(|| planner.plan()).map_err(grasp_error)?;
+    let stats = &result.stats;
+    if stats.collision_free == 0 {
+        let [lo, hi] = planner.hand().q_range();
+        let mut ws = dexplan_grasp::isf::IsfWorkspace::new(planner.hand());
+        let (wmin, wmax) = (planner.hand().width(lo, &mut ws)?, planner.hand().width(hi, &mut ws)?);
+        let smallest = cloud.aabb().map_or(0.0, |b| b.extent().min());
+        let why = if smallest > wmax {
+            format!(
+                "the object's smallest extent is {:.1} cm but the gripper opens at most {:.1} cm",
+                smallest * 100.0,
+                wmax * 100.0
+            )
+        } else if result.grasps.iter().all(|g| g.contacts.iter().all(|c| c.points.is_empty())) {
+            "no finger surface came within the correspondence distance of the object".to_string()
+        } else {
+            format!(
+                "every fitted grasp penetrates the object or scene (width range {:.1}-{:.1} cm); \
+                 try more --samples or another seed",
+                wmin * 100.0,
+                wmax * 100.0
+            )
+        };
+        return Err(input_error(format!(
+            "{}: all {} samples collide: {why}",
+            a.cloud.display(),
+            stats.samples
+        )));
+    }
+    let file = GraspFile {
+        hand: hand.name().to_string(),
+        object: a.cloud.display().to_string(),
+        settings,
+        grasps: result.grasps,
+    };
+    std::fs::write(&a.out, file.to_json() + "\n")
+        .map_err(|e| input_error(format!("{}: cannot write: {e}", a.out.display())))?;
+    let best = &file.grasps[0];
+    eprintln!(
+        "{} of {} samples collision-free in {:.0} ms; best: width {:.2} cm, fitting error {:.2} mm; \
+         mean error {:.2} -> {:.2} mm; wrote {}",
+        stats.collision_free,
+        stats.samples,
+        stats.total_seconds * 1e3,
+        best.width * 100.0,
+        best.fitting_error * 1e3,
+        stats.mean_error_before * 1e3,
+        stats.mean_error_after * 1e3,
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,126 @@
+//! End-to-end tests of `dexplan plan` and `dexplan register` on real files.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn dexplan(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dexplan")).args(args).current_dir(dir).output().expect("binary runs")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn assert_ok(out: &Output) {
+    assert!(out.status.success(), "failed: {}", stderr(out));
+}
+
+fn assert_input_error(out: &Output, needle: &str) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert!(
+        err.lines().last().unwrap_or("").starts_with("error: ") && err.contains(needle),
+        "{needle:?} not in {err:?}"
+    );
+}
+
+#[test]
+fn plan_a_2cm_cylinder_end_to_end() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let make =
+        ["object", "gen", "cylinder", "--param", "radius=0.01", "--param", "height=0.05", "--out", "cyl.stl"];
+    assert_ok(&dexplan(&make, d));
+    assert_ok(&dexplan(&["cloud", "sample", "cyl.stl", "-n", "1500", "--out", "cyl.ply"], d));
+    let args =
+        ["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--method", "isf", "--samples", "12"];
+    let mut one = args.to_vec();
+    one.extend(["--threads", "1", "--out", "g1.json"]);
+    assert_ok(&dexplan(&one, d));
+    let text = std::fs::read_to_string(d.join("g1.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["schema"], "dexplan.grasps/1");
+    assert_eq!(json["hand"], "parallel-curved");
+    let grasps = json["grasps"].as_array().unwrap();
+    assert_eq!(grasps.len(), 12);
+    assert_eq!(grasps[0]["collision"], false);
+    let w = grasps[0]["width"].as_f64().unwrap();
+    assert!((w - 0.02).abs() < 2e-3, "width {w}");
+    // Same result at 2 threads; no overwrite without --force.
+    let mut two = args.to_vec();
+    two.extend(["--threads", "2", "--out", "g1.json"]);
+    assert_eq!(dexplan(&two, d).status.code(), Some(2));
+    two.push("--force");
+    assert_ok(&dexplan(&two, d));
+    assert_eq!(std::fs::read_to_string(d.join("g1.json")).unwrap(), text);
+}
+
+#[test]
+fn plan_errors_are_clear() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // A 6 cm cube cannot fit a 1-3 cm gripper.
+    let make = [
+        "object", "gen", "box", "--param", "x=0.06", "--param", "y=0.06", "--param", "z=0.06", "--out",
+        "b.stl",
+    ];
+    assert_ok(&dexplan(&make, d));
+    assert_ok(&dexplan(&["cloud", "sample", "b.stl", "-n", "1000", "--out", "b.ply"], d));
+    let out = dexplan(
+        &["plan", "--hand", "parallel-curved", "--cloud", "b.ply", "--samples", "6", "--out", "g.json"],
+        d,
+    );
+    assert_input_error(&out, "opens at most 3.0 cm");
+    let out = dexplan(&["plan", "--hand", "no-such-hand", "--cloud", "b.ply", "--out", "g.json"], d);
+    assert_input_error(&out, "no-such-hand");
+    let out = dexplan(&["plan", "--hand", "barrett-bh8-282", "--cloud", "b.ply", "--out", "g.json"], d);
+    assert_input_error(&out, "1-DOF");
+}
+
+#[test]
+fn register_recovers_a_shift() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let make = [
+        "object", "gen", "box", "--param", "x=0.04", "--param", "y=0.06", "--param", "z=0.08", "--out",
+        "b.stl",
+    ];
+    assert_ok(&dexplan(&make, d));
+    assert_ok(&dexplan(&["cloud", "sample", "b.stl", "-n", "3000", "--out", "t.ply"], d));
+    // Source: the same cloud shifted by 3 mm along x (ASCII XYZ written by hand).
+    assert_ok(&dexplan(&["cloud", "sample", "b.stl", "-n", "2000", "--out", "s.xyz"], d));
+    let shifted: String = std::fs::read_to_string(d.join("s.xyz"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            format!("{} {} {}\n", v[0] + 0.003, v[1], v[2])
+        })
+        .collect();
+    std::fs::write(d.join("s2.xyz"), shifted).unwrap();
+    let out = dexplan(&["register", "--source", "s2.xyz", "--target", "t.ply", "--out", "a.ply"], d);
+    assert_ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let rmse: f64 = text
+        .lines()
+        .find(|l| l.starts_with("rmse:"))
+        .unwrap()
+        .split_whitespace()
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(rmse < 5e-4, "{text}");
+    let tx: f64 = text
+        .lines()
+        .find(|l| l.starts_with("translation:"))
+        .unwrap()
+        .split(['[', ','])
+        .nth(1)
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    assert!((tx + 0.003).abs() < 5e-4, "{text}");
+    assert!(d.join("a.ply").exists());
+}
