@@ -59,8 +59,8 @@ fn grasp_error(e: GraspError) -> anyhow::Error {
     if e.is_input_error() { input_error(e.to_string()) } else { e.into() }
 }
 
-fn load(path: &PathBuf, what: &str) -> anyhow::Result<PointCloud> {
-    let input = InputCloud { path: path.clone(), format: None };
+fn load(path: &std::path::Path, what: &str) -> anyhow::Result<PointCloud> {
+    let input = InputCloud { path: path.to_path_buf(), format: None };
     let cloud = input.load()?;
     if cloud.has_normals() {
         return Ok(cloud);
