@@ -35,7 +35,7 @@ const TABLE: &[(&str, f64)] = &[
 
 fn object_cloud(name: &str, scale: f64) -> PointCloud {
     let spec = benchmark_objects().into_iter().find(|(n, _)| n == name).expect("benchmark object").1;
-    spec.mesh().unwrap().scaled(scale).unwrap().sample_surface(2000, 1).unwrap()
+    spec.mesh().unwrap().scaled(Vector3::repeat(scale)).unwrap().sample_surface(2000, 1).unwrap()
 }
 
 fn table(hand: &HandModel) {
@@ -55,8 +55,11 @@ fn table(hand: &HandModel) {
         time_sum += ms;
         let per = if free > 0 { ms / free as f64 } else { f64::INFINITY };
         println!(
-            "{name:<12} {scale:>6.2} {:>10} {ms:>10.1} {per:>14.2}",
-            format!("{free}/{}", res.stats.samples)
+            "{name:<12} {scale:>6.2} {:>10} {ms:>10.1} {per:>14.2}   level its {:?}, error {:.2} -> {:.2} mm",
+            format!("{free}/{}", res.stats.samples),
+            res.stats.level_iterations,
+            res.stats.mean_error_before * 1e3,
+            res.stats.mean_error_after * 1e3
         );
     }
     let n = TABLE.len() as f64;

@@ -10,6 +10,9 @@
 //! motion (lines 11-13). With `e_s` the RMS displacement of the level's points
 //! from where the level started, the loop ends when `eta = e_s / e_s,prev` is
 //! within `[1 - epsilon_l, 1 + epsilon_l]` (line 6), i.e. the motion stalled.
+//! Added to the thesis rule: the loop also ends when one iteration moves the
+//! points by less than `step_tolerance` (RMS), because at the finest level
+//! `e_s` is tiny and correspondence jitter keeps `eta` from settling.
 //! The iterations do not allocate ([`IsfWorkspace`] holds the buffers).
 
 use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, LinkBox, SampleCount, SurfaceOptions};
@@ -83,7 +86,7 @@ impl IsfHand {
             points: idx.iter().map(|&i| surface.points_in_link()[i]).collect(),
             normals: idx.iter().map(|&i| surface.normals_in_link()[i]).collect(),
             fingers: idx.iter().map(|&i| finger_of(i)).collect(),
-            boxes: surface.boxes().to_vec(),
+            boxes: element_boxes(hand)?,
             q_range,
             q0,
         })
@@ -172,6 +175,29 @@ impl IsfHand {
     }
 }
 
+/// One box per collision element of every link (visual elements for links
+/// without collision geometry): tight boxes for primitives, a PCA fit of the
+/// vertices for meshes. Finer than one box per link, so a box never covers the
+/// space between a pad and the finger body.
+fn element_boxes(hand: &HandModel) -> Result<Vec<LinkBox>> {
+    let mut out = Vec::new();
+    for (l, link) in hand.robot().links().iter().enumerate() {
+        let geoms = if link.collisions.is_empty() { &link.visuals } else { &link.collisions };
+        for g in geoms {
+            let pts = g.shape.hull_points();
+            if pts.is_empty() {
+                continue;
+            }
+            let local = match g.shape {
+                dexplan_geometry::robot::Shape::Mesh { .. } => OrientedBox::from_points(&pts)?,
+                _ => OrientedBox::from_points_in_frame(&nalgebra::UnitQuaternion::identity(), &pts)?,
+            };
+            out.push(LinkBox { link: l, in_link: local.transformed(&g.link_from_geometry) });
+        }
+    }
+    Ok(out)
+}
+
 /// Reusable buffers of one ISF run (one per thread).
 #[derive(Debug, Clone)]
 pub struct IsfWorkspace {
@@ -182,6 +208,7 @@ pub struct IsfWorkspace {
     dirs: Vec<Vector3<f64>>,
     normals: Vec<Vector3<f64>>,
     start: Vec<Point3<f64>>,
+    prev: Vec<Point3<f64>>,
     pairs: Vec<FitPair>,
     corr: Correspondences,
     pub(crate) boxes: Vec<OrientedBox>,
@@ -203,6 +230,7 @@ impl IsfWorkspace {
             dirs: Vec::with_capacity(n),
             normals: Vec::with_capacity(n),
             start: Vec::with_capacity(n),
+            prev: Vec::with_capacity(n),
             pairs: Vec::with_capacity(n),
             corr: Correspondences::new(),
             boxes: Vec::with_capacity(hand.boxes.len()),
@@ -325,6 +353,8 @@ pub fn isf(
             };
             // Lines 10-13.
             let r = ws.ipfo.solve(&ws.pairs, &params);
+            ws.prev.clear();
+            ws.prev.extend_from_slice(&ws.points);
             ipfo_iterations += r.iterations;
             config.palm = r.motion() * config.palm;
             config.q[0] = (q + r.dq).clamp(hand.q_range[0], hand.q_range[1]);
@@ -340,7 +370,12 @@ pub fn isf(
             } else {
                 0.0
             };
-            if (1.0 - eps..=1.0 + eps).contains(&eta) || it >= max_it || ws.pairs.is_empty() {
+            let step = rms_displacement(&ws.points, &ws.prev);
+            if (1.0 - eps..=1.0 + eps).contains(&eta)
+                || step < settings.step_tolerance
+                || it >= max_it
+                || ws.pairs.is_empty()
+            {
                 break;
             }
         }

@@ -29,6 +29,9 @@ pub struct IsfSettings {
     pub max_iterations: usize,
     /// Convergence tolerance `epsilon_0` of the ratio test (Alg. 2; thesis 0.008); level `l` uses `2^l epsilon_0`.
     pub epsilon: f64,
+    /// Also stop a level when one iteration moves the fitted points by less
+    /// than this (RMS, m; not in the thesis, see [`crate::isf::fit`]).
+    pub step_tolerance: f64,
     /// Correspondences farther apart than this are outliers (m; filter of Alg. 2 line 9, value not given in the thesis).
     pub max_correspondence_distance: f64,
     /// Number of points sampled on the desired contact surfaces of all fingers (`partial F`; not given in the thesis).
@@ -63,8 +66,9 @@ impl Default for IsfSettings {
             levels: 4,
             max_iterations: 200,
             epsilon: 0.008,
+            step_tolerance: 5e-5,
             max_correspondence_distance: 0.01,
-            contact_points: 192,
+            contact_points: 128,
             clusters: 6,
             samples: 60,
             gamma: 0.2,
@@ -95,6 +99,9 @@ impl IsfSettings {
         }
         if !(self.epsilon.is_finite() && self.epsilon >= 0.0) {
             return bad("epsilon must be finite and >= 0");
+        }
+        if !(self.step_tolerance.is_finite() && self.step_tolerance >= 0.0) {
+            return bad("step_tolerance must be finite and >= 0");
         }
         if !pos(self.max_correspondence_distance) {
             return bad("max_correspondence_distance must be > 0");
