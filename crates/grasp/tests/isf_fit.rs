@@ -108,3 +108,27 @@ fn penetrating_grasp_is_flagged() {
     let closed = HandConfig { palm: ideal_palm(), q: DVector::from_element(1, 0.005) };
     assert!(gripper_collision(&ih, &closed, &trees, 1e-3, &mut ws).unwrap() > 0);
 }
+
+#[test]
+fn grasp_through_the_table_is_flagged() {
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let ih = IsfHand::new(&hand, &IsfSettings::default()).unwrap();
+    let mut ws = IsfWorkspace::new(&ih);
+    let obj = IsfObject::new(&box_cloud(0.03, 0.02, 0.04, 2000)).unwrap();
+    // Table top at z = -0.03 (the box stands 1 cm into it; only the gripper matters here).
+    let table: Vec<_> = (0..61 * 61)
+        .map(|i| {
+            nalgebra::Point3::new(-0.06 + 0.002 * (i % 61) as f64, -0.06 + 0.002 * (i / 61) as f64, -0.03)
+        })
+        .collect();
+    let table = dexplan_geometry::KdTree::new(&table).unwrap();
+    // The ideal bottom-up grasp puts the palm (z in [-0.09, -0.04]) through the table.
+    let cfg = HandConfig { palm: ideal_palm(), q: DVector::from_element(1, 0.01) };
+    assert_eq!(gripper_collision(&ih, &cfg, &[obj.tree()], 1e-3, &mut ws).unwrap(), 0);
+    assert!(gripper_collision(&ih, &cfg, &[obj.tree(), &table], 1e-3, &mut ws).unwrap() > 0);
+    // Approaching from the side (approach axis -x, palm beside the box) stays clear of the table.
+    let side =
+        Isometry3::new(Vector3::new(0.055, 0.0, 0.0), Vector3::new(0.0, -std::f64::consts::FRAC_PI_2, 0.0));
+    let cfg = HandConfig { palm: side, q: DVector::from_element(1, 0.01) };
+    assert_eq!(gripper_collision(&ih, &cfg, &[obj.tree(), &table], 1e-3, &mut ws).unwrap(), 0);
+}

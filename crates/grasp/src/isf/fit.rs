@@ -380,6 +380,10 @@ pub fn isf(
             }
         }
         level_iterations[l] = it;
+        if ws.pairs.is_empty() {
+            // Nothing of the object within reach: finer levels cannot do better.
+            break;
+        }
     }
     // Final correspondences of the full contact surface.
     select_level(hand, 1, &mut ws.active);
