@@ -11,8 +11,9 @@
 //!   `a_i = [((x_i - c') x n^q_i)^T, n^q_i^T]`, `b_i = (q_i - x_i)^T n^q_i`
 //!   (eq. 2.5 with the displaced point `x_i`), plus the normal-alignment rows
 //!   `a = [alpha (m_i x n^q_i)^T, 0]`, `b = -alpha (m_i^T n^q_i + 1)` with
-//!   `m_i = R n^p_i`. The 6 x 6 normal equations are solved with a tiny
-//!   relative damping (degenerate pairs never give NaN), and the rotation is
+//!   `m_i = R n^p_i`. The 6 x 6 normal equations are solved with a small
+//!   unit-consistent Levenberg damping (degenerate pairs never give NaN, and
+//!   unconstrained directions do not take noise-driven steps), and the rotation is
 //!   re-orthonormalised by composing the exact `exp(r)`;
 //! * the **finger step** (eqs. 2.11-2.13): with `(R, t)` fixed, the optimal
 //!   DOF change is the clamped 1-D least-squares solution
@@ -91,8 +92,8 @@ impl IpfoResult {
 #[derive(Debug, Clone, Default)]
 pub struct Ipfo;
 
-/// Relative damping added to the diagonal of `A^T A`.
-const DAMPING: f64 = 1e-6;
+/// Levenberg damping factor (relative to the per-pair stiffness scale).
+const DAMPING: f64 = 0.01;
 /// Largest rotation (rad) of one palm step (trust region for the small-angle model).
 const MAX_STEP_ANGLE: f64 = 0.3;
 
@@ -119,6 +120,7 @@ impl Ipfo {
         }
         let alpha = if params.alpha.is_finite() { params.alpha } else { 0.0 };
         let (lo, hi) = (params.dq_range[0].min(0.0), params.dq_range[1].max(0.0));
+        let radius2 = pairs.iter().map(|p| (p.p - centre).norm_squared()).sum::<f64>() / pairs.len() as f64;
         let mut rot = Rotation3::identity();
         let mut err = energy(pairs, &rot, &centre, &res.translation, 0.0, alpha);
         res.initial_error = err;
@@ -143,10 +145,17 @@ impl Ipfo {
                     atb += an * (-alpha * (m.dot(&pr.nq) + 1.0));
                 }
             }
-            let scale = ata.trace() / 6.0;
-            let lambda = DAMPING * scale + 1e-300;
-            for k in 0..6 {
-                ata[(k, k)] += lambda;
+            // Unit-consistent Levenberg damping: translations against the
+            // pair count, rotations against the pair count times the squared
+            // RMS radius of the points about the centre, so directions the
+            // correspondences do not constrain (e.g. rotation about a
+            // cylinder's axis) cannot take huge noise-driven steps.
+            let m = pairs.len() as f64;
+            let lt = DAMPING * m + 1e-300;
+            let lr = DAMPING * m * radius2 + 1e-300;
+            for k in 0..3 {
+                ata[(k, k)] += lr;
+                ata[(k + 3, k + 3)] += lt;
             }
             if let Some(ch) = ata.cholesky() {
                 let x = ch.solve(&atb);
