@@ -6,6 +6,8 @@ mod demo;
 mod hand;
 mod object;
 mod quality;
+mod plan;
+mod register;
 mod scan;
 
 use clap::Subcommand;
@@ -25,6 +27,10 @@ pub(crate) enum Command {
     Hand(hand::HandArgs),
     /// Grasp-quality metrics for each grasp of a grasps file.
     Quality(quality::QualityArgs),
+    /// Plan grasps on a point cloud (ISF, thesis ch. 2) and write them as JSON.
+    Plan(plan::PlanArgs),
+    /// Align two clouds by point-to-plane ICP.
+    Register(register::RegisterArgs),
 }
 
 /// Runs a parsed command.
@@ -36,5 +42,7 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Scan(a) => scan::run(a),
         Command::Hand(a) => hand::run(a),
         Command::Quality(a) => quality::run(a),
+        Command::Plan(a) => plan::run(a),
+        Command::Register(a) => register::run(a),
     }
 }
