@@ -180,3 +180,47 @@ fn hand_list_info_fk_sample() {
     std::fs::write(d.join("bad.urdf"), "<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/><child link='missing'/></joint></robot>").unwrap();
     assert_input_error(&dexplan(&["hand", "info", "bad.urdf"], d), "bad.urdf");
 }
+
+#[test]
+fn plan_then_quality_reports_force_closure_grasps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    assert_ok(&dexplan(
+        &["object", "gen", "cylinder", "--param", "radius=0.01", "--param", "height=0.06", "--out", "c.obj"],
+        d,
+    ));
+    assert_ok(&dexplan(&["cloud", "sample", "c.obj", "-n", "1500", "--out", "c.ply"], d));
+    assert_ok(&dexplan(
+        &["plan", "--hand", "parallel-curved", "--cloud", "c.ply", "--samples", "12", "--out", "g.json"],
+        d,
+    ));
+    let q = dexplan(
+        &[
+            "quality",
+            "--hand",
+            "parallel-curved",
+            "--cloud",
+            "c.ply",
+            "--grasps",
+            "g.json",
+            "--json",
+            "--out",
+            "q.json",
+        ],
+        d,
+    );
+    assert_ok(&q);
+    let json: serde_json::Value = serde_json::from_slice(&q.stdout).unwrap();
+    assert_eq!(json["schema"], "dexplan.quality/1");
+    let rows = json["grasps"].as_array().unwrap();
+    assert_eq!(rows.len(), 12);
+    assert!(rows.iter().any(|r| r["force_closure"] == true && r["epsilon"].as_f64().unwrap() > 0.0));
+    for r in rows.iter().filter(|r| !r["force_closure_lp"].is_null()) {
+        assert_eq!(r["force_closure"], r["force_closure_lp"], "hull and LP disagree: {r}");
+    }
+    assert!(d.join("q.json").exists());
+    assert_input_error(
+        &dexplan(&["quality", "--hand", "barrett-bh8-282", "--cloud", "c.ply", "--grasps", "g.json"], d),
+        "DOFs",
+    );
+}

@@ -5,8 +5,8 @@ mod common;
 mod demo;
 mod hand;
 mod object;
-mod quality;
 mod plan;
+mod quality;
 mod register;
 mod scan;
 

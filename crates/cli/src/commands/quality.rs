@@ -83,6 +83,17 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
         if cloud.has_normals() { cloud } else { estimate_normals(&cloud, 15, NormalOrientation::Outward)? };
     let text = std::fs::read_to_string(&a.grasps).with_context(|| a.grasps.display().to_string())?;
     let file = GraspFile::from_json(&text, &a.grasps.display().to_string())?;
+    if let Some((i, grasp)) =
+        file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs())
+    {
+        return Err(input_error(format!(
+            "{}: grasp {i} has {} joint values but hand {} has {} DOFs",
+            a.grasps.display(),
+            grasp.config.q.len(),
+            hand.name(),
+            hand.num_dofs()
+        )));
+    }
     if file.hand != hand.name() {
         eprintln!(
             "note: {} was planned with hand {:?}; evaluating with {:?}",
@@ -112,19 +123,11 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     let mut posed = surface.posed_buffers(&hand);
     let mut rows = Vec::with_capacity(file.grasps.len());
     for (i, grasp) in file.grasps.iter().enumerate() {
-        if grasp.config.q.len() != hand.num_dofs() {
-            return Err(input_error(format!(
-                "{}: grasp {i} has {} joint values but hand {} has {} DOFs",
-                a.grasps.display(),
-                grasp.config.q.len(),
-                hand.name(),
-                hand.num_dofs()
-            )));
-        }
         surface.transform_into(&hand, &grasp.config, &mut posed)?;
         let contacts = extractor.extract(&posed.points, &posed.normals, surface.links(), &extraction)?;
         let space = WrenchSpace::new(&contacts, &wrench)?;
-        let lp = force_closure_lp(space.wrenches(), LP_DELTA)?;
+        // The LP is a cross-check: when the solver gives no verdict, say so instead of failing.
+        let lp = force_closure_lp(space.wrenches(), LP_DELTA).ok().map(|lp| lp.force_closure);
         let map = GraspMap::new(&contacts, &wrench)?;
         let gsp = gsp_quality(&contacts, &wrench)?;
         let positions: Vec<_> = contacts.iter().map(|c| c.position).collect();
@@ -136,7 +139,7 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
             "epsilon": space.epsilon(),
             "volume": space.volume(),
             "force_closure": space.epsilon() > 0.0,
-            "force_closure_lp": lp.force_closure,
+            "force_closure_lp": lp,
             "q_vol": map.q_vol(),
             "isotropy": map.isotropy(),
             "q_o": contact_polygon_quality(&positions),
@@ -166,9 +169,9 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     for r in &rows {
         println!(
             "{:>5} {:>8} {:>9} {:>10.3e} {:>10.3e} {:>5} {:>9.3e} {:>9.3e} {:>8.3}",
-            r["grasp"],
-            r["contacts"],
-            r["collision"],
+            r["grasp"].as_u64().unwrap_or(0),
+            r["contacts"].as_u64().unwrap_or(0),
+            r["collision"].as_bool().unwrap_or(false),
             r["epsilon"].as_f64().unwrap_or(0.0),
             r["volume"].as_f64().unwrap_or(0.0),
             if r["force_closure"] == true { "yes" } else { "no" },
