@@ -51,6 +51,23 @@ pub struct Grasp {
     pub iterations: usize,
 }
 
+/// Fewest contact points on a finger for it to count as touching the object.
+pub const MIN_FINGER_CONTACTS: usize = 3;
+
+impl Grasp {
+    /// Whether every finger has at least [`MIN_FINGER_CONTACTS`] contact points.
+    /// A configuration where a finger touches nothing holds nothing, however
+    /// small the fitting error of the other finger is.
+    pub fn touches_every_finger(&self) -> bool {
+        !self.contacts.is_empty() && self.contacts.iter().all(|c| c.points.len() >= MIN_FINGER_CONTACTS)
+    }
+
+    /// A usable grasp: collision-free and touching the object with every finger.
+    pub fn is_valid(&self) -> bool {
+        !self.collision && self.touches_every_finger()
+    }
+}
+
 #[derive(Serialize, Deserialize)]
 struct Palm {
     translation: [f64; 3],

@@ -33,7 +33,8 @@ use crate::isf::{IsfHand, IsfObject, IsfSettings, IsfWorkspace, gripper_collisio
 pub struct PlanStats {
     /// Samples evaluated (`K_s`).
     pub samples: usize,
-    /// Collision-free grasps among them.
+    /// Valid grasps among them: collision-free with every finger touching the object
+    /// (the Table 2.1 count).
     pub collision_free: usize,
     /// Wall time of the whole plan (s).
     pub total_seconds: f64,
@@ -121,8 +122,15 @@ impl Planner {
             for ((_, arm), r) in arms.iter().zip(batch) {
                 let r = r?;
                 let col = if r.0.collision { 1.0 } else { 0.0 };
+                // A sample whose fingers do not all touch fitted nothing: count it at the
+                // largest error a correspondence may have, not at its (tiny) one-sided error.
+                let error = if r.0.touches_every_finger() {
+                    r.0.fitting_error
+                } else {
+                    s.max_correspondence_distance
+                };
                 let t = trial[*arm] as f64;
-                regret[*arm] = (regret[*arm] * t + r.0.fitting_error) / (t + 1.0);
+                regret[*arm] = (regret[*arm] * t + error) / (t + 1.0);
                 regret[*arm] *= 1.0 + s.gamma * col;
                 trial[*arm] += 1;
                 results.push(r);
@@ -140,9 +148,13 @@ impl Planner {
             after += g.fitting_error;
         }
         let mut grasps: Vec<Grasp> = results.into_iter().map(|r| r.0).collect();
-        grasps
-            .sort_by(|a, b| a.collision.cmp(&b.collision).then(a.fitting_error.total_cmp(&b.fitting_error)));
-        let collision_free = grasps.iter().filter(|g| !g.collision).count();
+        // Valid grasps (collision-free, every finger touching) first, then by fitting error.
+        grasps.sort_by(|a, b| {
+            (!a.is_valid(), a.collision)
+                .cmp(&(!b.is_valid(), b.collision))
+                .then(a.fitting_error.total_cmp(&b.fitting_error))
+        });
+        let collision_free = grasps.iter().filter(|g| g.is_valid()).count();
         let stats = PlanStats {
             samples,
             collision_free,

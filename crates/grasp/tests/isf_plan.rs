@@ -79,3 +79,20 @@ fn bad_inputs_are_errors() {
     let bad = IsfSettings { levels: 0, ..Default::default() };
     assert!(Planner::new(&hand, &cylinder(0.01, 0.05, 300), None, &bad).is_err());
 }
+
+/// Regression: one-sided "grasps" (one finger touching, the other in the air)
+/// had a near-zero fitting error and were ranked best.
+#[test]
+fn one_sided_contacts_never_rank_first() {
+    let hand = dexplan_geometry::robot::HandModel::builtin("parallel-curved").unwrap();
+    let mesh = dexplan_geometry::shapes::ShapeSpec::from_name_and_params("mug", &[]).unwrap().mesh().unwrap();
+    let cloud = mesh.sample_surface(2500, 3).unwrap();
+    let settings = dexplan_grasp::isf::IsfSettings { samples: 24, ..Default::default() };
+    let result = dexplan_grasp::Planner::new(&hand, &cloud, None, &settings).unwrap().plan().unwrap();
+    let valid = result.grasps.iter().take_while(|g| g.is_valid()).count();
+    assert_eq!(valid, result.stats.collision_free);
+    assert!(result.grasps[valid..].iter().all(|g| !g.is_valid()));
+    if let Some(best) = result.grasps.first().filter(|g| g.is_valid()) {
+        assert!(best.contacts.iter().all(|c| c.points.len() >= dexplan_grasp::grasp::MIN_FINGER_CONTACTS));
+    }
+}
