@@ -139,9 +139,10 @@ fn demo_runs_with_no_arguments_and_writes_outputs_on_request() {
     let out = dexplan(&["demo"], d);
     assert_ok(&out);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("sampling centres") && text.contains("centre 5"), "{text}");
+    assert!(text.contains("sampling centres") && text.contains("ISF grasp planning"), "{text}");
+    assert!(text.contains("width") && text.contains("error"), "no grasp printed: {text}");
     assert_ok(&dexplan(&["demo", "--out-dir", "demo-out"], d));
-    for f in ["scene.ply", "scan.ply", "object.ply", "depth.png", "depth-jet.png"] {
+    for f in ["scene.ply", "scan.ply", "object.ply", "depth.png", "depth-jet.png", "grasps.json"] {
         assert!(d.join("demo-out").join(f).exists(), "{f}");
     }
     assert_input_error(&dexplan(&["demo", "--out-dir", "demo-out"], d), "--force");

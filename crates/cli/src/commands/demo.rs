@@ -1,10 +1,11 @@
 //! `dexplan demo`: the main job on an embedded default object, no arguments needed.
 //!
-//! Today it runs the perception half of the pipeline of DESIGN.md: a procedural
-//! mug on a table, a simulated depth scan, table removal by RANSAC, object
-//! clustering by DBSCAN, normal estimation, downsampling and the k-means
-//! sampling centres that grasp planning (thesis ch. 2, Alg. 3) starts from.
-//! Grasp planning and physical verification join it as those crates land.
+//! It runs the pipeline of DESIGN.md: a procedural cylinder on a table, a simulated
+//! depth scan, table removal by RANSAC, object clustering by DBSCAN, normal
+//! estimation, downsampling, the k-means sampling centres of thesis ch. 2
+//! (Alg. 3), ISF grasp planning with the `parallel-curved` gripper (the table
+//! counts for collisions), and the quality of the best grasp. Physical
+//! verification joins it when the simulator lands.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -17,13 +18,16 @@ use dexplan_geometry::io;
 use dexplan_geometry::process::{
     NormalOrientation, RansacSettings, estimate_normals, segment_plane, voxel_downsample,
 };
+use dexplan_geometry::robot::HandModel;
 use dexplan_geometry::shapes::{BoxParams, ShapeSpec};
 use dexplan_geometry::{Mesh, PointCloud};
+use dexplan_grasp::Planner;
+use dexplan_grasp::isf::IsfSettings;
 use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::failure::input_error;
 
-/// Run the pipeline on an embedded default scene: a mug on a table seen by a depth camera.
+/// Run the pipeline on an embedded default scene: a cylinder on a table seen by a depth camera.
 #[derive(Debug, Args)]
 pub(crate) struct DemoArgs {
     /// Write the scene mesh, scanned cloud, segmented object and depth images into this folder
@@ -38,10 +42,20 @@ pub(crate) struct DemoArgs {
     seed: u64,
 }
 
-/// Voxel size of the object cloud (m): thesis-like 700-4000 points for a mug.
+/// Voxel size of the object cloud (m).
 const VOXEL: f64 = 0.003;
 /// Number of k-means sampling centres (thesis ch. 2: K = 6).
 const SAMPLING_CENTRES: usize = 6;
+/// The embedded default object: a marker-sized cylinder, 2 cm across and 8 cm
+/// tall, that the 1-3 cm gripper can hold.
+fn demo_object() -> anyhow::Result<Mesh> {
+    let params = [("radius".to_string(), 0.01), ("height".to_string(), 0.08)];
+    Ok(ShapeSpec::from_name_and_params("cylinder", &params)?.mesh()?)
+}
+/// The gripper of the demo (thesis ch. 2: parallel jaws with curved fingertips, 1-3 cm).
+const DEMO_HAND: &str = "parallel-curved";
+/// How many of the best grasps are printed.
+const BEST_SHOWN: usize = 5;
 
 struct Stage {
     name: &'static str,
@@ -57,7 +71,7 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
 
     let t = Instant::now();
     let (object, scene) = default_scene()?;
-    timed("scene", t, format!("mug ({} triangles) on a table", object.num_triangles()));
+    timed("scene", t, format!("cylinder ({} triangles) on a table", object.num_triangles()));
 
     let t = Instant::now();
     let eye = Point3::new(0.35, 0.0, 0.30);
@@ -102,7 +116,20 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
     let km = kmeans(&object_cloud, SAMPLING_CENTRES, &KMeansSettings { seed: a.seed, ..Default::default() })?;
     timed("sampling centres", t, format!("k-means K = {SAMPLING_CENTRES}, inertia {:.2e} m^2", km.inertia));
 
-    println!("dexplan demo: perception pipeline on the embedded mug scene (seed {})", a.seed);
+    let t = Instant::now();
+    let hand = HandModel::builtin(DEMO_HAND)?;
+    let settings = IsfSettings { seed: a.seed, ..IsfSettings::default() };
+    let plan = Planner::new(&hand, &object_cloud, Some(&seg.plane_cloud), &settings)?.plan()?;
+    timed(
+        "ISF grasp planning",
+        t,
+        format!(
+            "{DEMO_HAND}: {} of {} samples valid (collision-free, both fingers touching)",
+            plan.stats.collision_free, plan.stats.samples
+        ),
+    );
+
+    println!("dexplan demo: a cylinder on a table, scanned, segmented and grasped (seed {})", a.seed);
     for s in &stages {
         println!("  {:<24} {:>8.2} ms  {}", s.name, s.millis, s.detail);
     }
@@ -111,25 +138,49 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
     for (i, c) in km.centres.iter().enumerate() {
         println!("  centre {i}: ({:.4}, {:.4}, {:.4}) m", c.x, c.y, c.z);
     }
+    println!("best grasps (palm position, jaw width, fitting error):");
+    for g in plan.grasps.iter().filter(|g| g.is_valid()).take(BEST_SHOWN) {
+        let p = g.config.palm.translation.vector;
+        println!(
+            "  ({:.4}, {:.4}, {:.4}) m  width {:.1} mm  error {:.2} mm",
+            p.x,
+            p.y,
+            p.z,
+            g.width * 1e3,
+            g.fitting_error * 1e3
+        );
+    }
+    if plan.stats.collision_free == 0 {
+        println!("  none: no sample reached a collision-free grasp with both fingers on the object");
+    }
     if let Some(dir) = &a.out_dir {
         write_outputs(dir, a.force, &scene, &scan, &object_cloud, &image)?;
+        let grasps = dexplan_grasp::GraspFile {
+            hand: DEMO_HAND.to_string(),
+            object: "embedded cylinder scan".to_string(),
+            settings,
+            grasps: plan.grasps,
+        };
+        let path = dir.join("grasps.json");
+        crate::output::check_writable(&path, a.force, &[])?;
+        std::fs::write(&path, grasps.to_json()).with_context(|| path.display().to_string())?;
         println!("  outputs written to {}", dir.display());
     }
     Ok(())
 }
 
-/// The default object (a mug standing on z = 0, centred at the origin) and the
-/// scene: that mug on a 40 x 40 cm table whose top is at z = 0.
+/// The default object (standing on z = 0, centred at the origin) and the
+/// scene: that object on a 40 x 40 cm table whose top is at z = 0.
 fn default_scene() -> anyhow::Result<(Mesh, Mesh)> {
-    let mug = ShapeSpec::from_name_and_params("mug", &[])?.mesh()?;
-    let b = mug.aabb().context("default mug has vertices")?;
+    let object = demo_object()?;
+    let b = object.aabb().context("default object has vertices")?;
     let c = b.center();
-    let mug = mug.transformed(&Isometry3::translation(-c.x, -c.y, -b.min.z));
+    let object = object.transformed(&Isometry3::translation(-c.x, -c.y, -b.min.z));
     let table = ShapeSpec::Box(BoxParams { x: 0.4, y: 0.4, z: 0.02 }).mesh()?;
     let tb = table.aabb().context("table has vertices")?;
     let table = table.transformed(&Isometry3::translation(0.0, 0.0, -tb.max.z));
-    let scene = mug.merged(&table)?;
-    Ok((mug, scene))
+    let scene = object.merged(&table)?;
+    Ok((object, scene))
 }
 
 fn write_outputs(
