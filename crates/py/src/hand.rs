@@ -26,6 +26,11 @@ pub(crate) struct PyHand {
 }
 
 impl PyHand {
+    /// Loads a built-in hand or a URDF file (without extra package paths).
+    pub(crate) fn load(name_or_path: &str) -> PyResult<HandModel> {
+        Ok(Self::new(name_or_path, Vec::new())?.inner)
+    }
+
     fn config(&self, q: Option<Vec<f64>>, palm: Option<&Bound<'_, PyAny>>) -> PyResult<HandConfig> {
         let palm = match palm {
             Some(p) if !p.is_none() => isometry_from_py(p, "palm")?,

@@ -7,6 +7,7 @@ mod cloud;
 mod errors;
 mod geometry_fns;
 mod hand;
+mod plan;
 mod pose;
 mod quality;
 
@@ -22,6 +23,11 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<hand::PyHand>()?;
     m.add_function(wrap_pyfunction!(hand::hand_names, m)?)?;
     m.add_function(wrap_pyfunction!(quality::grasp_quality, m)?)?;
+    m.add_class::<plan::PyGrasp>()?;
+    m.add_class::<plan::PyPlanResult>()?;
+    m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::_grasp_from_json, m)?)?;
+    m.add_function(wrap_pyfunction!(plan::_plan_result_from_json, m)?)?;
     use geometry_fns as g;
     m.add_function(wrap_pyfunction!(g::read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(g::write_cloud, m)?)?;
