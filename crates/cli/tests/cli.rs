@@ -1,19 +1,9 @@
 //! End-to-end tests of the `dexplan` binary on real files.
 
-use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn dexplan(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dexplan")).args(args).current_dir(dir).output().expect("binary runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn assert_ok(out: &Output) {
-    assert!(out.status.success(), "failed: {}", stderr(out));
-}
+mod common;
+use common::{assert_ok, dexplan, stderr};
 
 /// A bad-input failure: exit code 2 and a single `error:` line mentioning `needle`.
 fn assert_input_error(out: &Output, needle: &str) {
