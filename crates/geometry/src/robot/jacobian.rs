@@ -65,25 +65,13 @@ impl RobotModel {
             )));
         }
         out.fill(0.0);
-        let p = poses[link] * point_in_link;
-        let mut cur = self.links[link].parent_joint;
-        while let Some(ji) = cur {
-            let j = &self.joints[ji];
-            if let Some(c) = j.coupling {
-                let frame = &poses[j.child];
-                let a = frame.rotation * j.axis.into_inner();
-                let (lin, ang) = match j.kind {
-                    JointKind::Prismatic => (a, Vector3::zeros()),
-                    _ => (a.cross(&(p.coords - frame.translation.vector)), a),
-                };
-                let mut col = out.column_mut(c.dof);
-                for k in 0..3 {
-                    col[k] += c.multiplier * lin[k];
-                    col[k + 3] += c.multiplier * ang[k];
-                }
+        self.for_each_chain_column(poses, link, point_in_link, |dof, multiplier, lin, ang| {
+            let mut col = out.column_mut(dof);
+            for k in 0..3 {
+                col[k] += multiplier * lin[k];
+                col[k + 3] += multiplier * ang[k];
             }
-            cur = self.links[j.parent].parent_joint;
-        }
+        });
         Ok(())
     }
 
@@ -106,6 +94,24 @@ impl RobotModel {
             )));
         }
         out.fill(0.0);
+        self.for_each_chain_column(poses, link, point_in_link, |dof, multiplier, lin, _| {
+            let mut col = out.column_mut(dof);
+            col += lin * multiplier;
+        });
+        Ok(())
+    }
+
+    /// Walks the movable joints from `link` to the root and calls
+    /// `column(dof, multiplier, linear, angular)` with each joint's velocity
+    /// contribution to the world point `poses[link] * point_in_link` (inputs
+    /// already checked by the callers).
+    fn for_each_chain_column(
+        &self,
+        poses: &[Isometry3<f64>],
+        link: usize,
+        point_in_link: &Point3<f64>,
+        mut column: impl FnMut(usize, f64, Vector3<f64>, Vector3<f64>),
+    ) {
         let p = poses[link] * point_in_link;
         let mut cur = self.links[link].parent_joint;
         while let Some(ji) = cur {
@@ -113,15 +119,13 @@ impl RobotModel {
             if let Some(c) = j.coupling {
                 let frame = &poses[j.child];
                 let a = frame.rotation * j.axis.into_inner();
-                let lin = match j.kind {
-                    JointKind::Prismatic => a,
-                    _ => a.cross(&(p.coords - frame.translation.vector)),
+                let (lin, ang) = match j.kind {
+                    JointKind::Prismatic => (a, Vector3::zeros()),
+                    _ => (a.cross(&(p.coords - frame.translation.vector)), a),
                 };
-                let mut col = out.column_mut(c.dof);
-                col += lin * c.multiplier;
+                column(c.dof, c.multiplier, lin, ang);
             }
             cur = self.links[j.parent].parent_joint;
         }
-        Ok(())
     }
 }
