@@ -4,3 +4,5 @@
 //! `DESIGN.md`): rapier worlds built from `RobotModel`s and objects, sensors
 //! (encoders, tactile, wrist force/torque), the grasp lift test, bin scenes and
 //! MCAP recording with Foxglove schemas.
+
+pub mod record;
