@@ -19,6 +19,7 @@ pub mod mesh;
 pub mod obb;
 pub mod process;
 pub mod random;
+pub mod render;
 pub mod robot;
 pub mod shapes;
 

@@ -219,7 +219,7 @@ pub fn jet(t: f64) -> [u8; 3] {
     [channel(3.0), channel(2.0), channel(1.0)]
 }
 
-fn write_png(
+pub(crate) fn write_png(
     path: &Path,
     width: u32,
     height: u32,

@@ -12,6 +12,7 @@ mod image;
 mod intrinsics;
 mod render;
 
+pub(crate) use image::write_png;
 pub use image::{DepthImage, jet};
 pub use intrinsics::{Intrinsics, MAX_IMAGE_SIDE, look_at};
 pub use render::{DepthCamera, DepthNoise, scan};
