@@ -26,7 +26,30 @@ use rayon::prelude::*;
 
 use crate::error::{GraspError, Result};
 use crate::grasp::{ContactPatch, Grasp};
-use crate::isf::{IsfHand, IsfObject, IsfSettings, IsfWorkspace, gripper_collision, isf};
+use crate::isf::{
+    IsfHand, IsfObject, IsfSettings, IsfTrace, IsfWorkspace, gripper_collision, isf, isf_observed,
+};
+
+/// One evaluated sample: the grasp, its error before ISF, its level iterations.
+type SampleOut = (Grasp, f64, Vec<usize>);
+
+/// The state of the bandit of Alg. 3 after some rounds.
+struct Bandit {
+    regret: Vec<f64>,
+    trial: Vec<usize>,
+    results: Vec<SampleOut>,
+}
+
+impl Bandit {
+    /// `(sample index, arm)` of the `n` samples of the round starting at `next`:
+    /// the arms sorted by `(regret, index)`, taken cyclically.
+    fn arms(&self, next: usize, n: usize) -> Vec<(usize, usize)> {
+        let k = self.regret.len();
+        let mut order: Vec<usize> = (0..k).collect();
+        order.sort_by(|&a, &b| self.regret[a].total_cmp(&self.regret[b]).then(a.cmp(&b)));
+        (0..n).map(|j| (next + j, order[j % k])).collect()
+    }
+}
 
 /// Statistics of a plan (Table 2.1, Fig. 2.5).
 #[derive(Debug, Clone, PartialEq)]
@@ -98,45 +121,16 @@ impl Planner {
 
     /// Runs Alg. 3 (in rayon's current pool).
     pub fn plan(&self) -> Result<PlanResult> {
+        self.plan_with_progress(&mut |_, _| {})
+    }
+
+    /// [`Self::plan`] calling `progress(done, total)` after every round of
+    /// `batch_size` samples (for progress bars; called on the calling thread).
+    pub fn plan_with_progress(&self, progress: &mut dyn FnMut(usize, usize)) -> Result<PlanResult> {
         let t0 = Instant::now();
         let s = &self.settings;
-        let k = self.centres.len();
-        let mut ws0 = IsfWorkspace::new(&self.hand);
-        let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws0)?;
-        let mut regret = vec![0.0_f64; k];
-        let mut trial = vec![0usize; k];
-        let mut results: Vec<(Grasp, f64, Vec<usize>)> = Vec::with_capacity(s.samples);
-        let mut next = 0usize;
-        while next < s.samples {
-            let n = s.batch_size.min(s.samples - next);
-            let mut order: Vec<usize> = (0..k).collect();
-            order.sort_by(|&a, &b| regret[a].total_cmp(&regret[b]).then(a.cmp(&b)));
-            let arms: Vec<(usize, usize)> = (0..n).map(|j| (next + j, order[j % k])).collect();
-            let batch: Vec<Result<(Grasp, f64, Vec<usize>)>> = arms
-                .par_iter()
-                .map_init(
-                    || IsfWorkspace::new(&self.hand),
-                    |ws, &(i, arm)| self.sample(i as u64, &self.centres[arm], &centre, ws),
-                )
-                .collect();
-            for ((_, arm), r) in arms.iter().zip(batch) {
-                let r = r?;
-                let col = if r.0.collision { 1.0 } else { 0.0 };
-                // A sample whose fingers do not all touch fitted nothing: count it at the
-                // largest error a correspondence may have, not at its (tiny) one-sided error.
-                let error = if r.0.touches_every_finger() {
-                    r.0.fitting_error
-                } else {
-                    s.max_correspondence_distance
-                };
-                let t = trial[*arm] as f64;
-                regret[*arm] = (regret[*arm] * t + error) / (t + 1.0);
-                regret[*arm] *= 1.0 + s.gamma * col;
-                trial[*arm] += 1;
-                results.push(r);
-            }
-            next += n;
-        }
+        let bandit = self.run_rounds(s.samples, progress)?;
+        let Bandit { results, regret, trial, .. } = bandit;
         let samples = results.len();
         let mut level_iterations = vec![0; s.levels];
         let (mut before, mut after) = (0.0, 0.0);
@@ -168,6 +162,78 @@ impl Planner {
         Ok(PlanResult { grasps, stats })
     }
 
+    /// The iteration trace of sample `index` of [`Self::plan`] (same seed, same
+    /// arm, same result): replays the regret rounds before the sample's round,
+    /// then runs that sample with a recording observer. Costs at most one plan.
+    pub fn trace_sample(&self, index: usize) -> Result<IsfTrace> {
+        let s = &self.settings;
+        if index >= s.samples {
+            return Err(GraspError::invalid(format!(
+                "trace_sample: sample {index} out of range (the plan has {} samples)",
+                s.samples
+            )));
+        }
+        let round_start = index - index % s.batch_size;
+        let bandit = self.run_rounds(round_start, &mut |_, _| {})?;
+        let arm = bandit.arms(round_start, s.batch_size.min(s.samples - round_start))[index - round_start].1;
+        let mut ws = IsfWorkspace::new(&self.hand);
+        let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws)?;
+        let start = self.start_pose(index as u64, &self.centres[arm], &centre);
+        let mut trace = IsfTrace::new(index, start);
+        let fit = isf_observed(&self.hand, &self.object, &start, &self.settings, &mut ws, &mut trace)?;
+        trace.fit = Some(fit);
+        Ok(trace)
+    }
+
+    /// Runs the regret rounds of Alg. 3 until `limit` samples are done
+    /// (`limit` must be a multiple of `batch_size` or `samples`).
+    fn run_rounds(&self, limit: usize, progress: &mut dyn FnMut(usize, usize)) -> Result<Bandit> {
+        let s = &self.settings;
+        let k = self.centres.len();
+        let mut ws0 = IsfWorkspace::new(&self.hand);
+        let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws0)?;
+        let mut bandit =
+            Bandit { regret: vec![0.0; k], trial: vec![0; k], results: Vec::with_capacity(limit) };
+        let mut next = 0usize;
+        while next < limit {
+            let n = s.batch_size.min(limit - next);
+            let arms = bandit.arms(next, n);
+            let batch: Vec<Result<SampleOut>> = arms
+                .par_iter()
+                .map_init(
+                    || IsfWorkspace::new(&self.hand),
+                    |ws, &(i, arm)| self.sample(i as u64, &self.centres[arm], &centre, ws),
+                )
+                .collect();
+            for ((_, arm), r) in arms.iter().zip(batch) {
+                let r = r?;
+                let col = if r.0.collision { 1.0 } else { 0.0 };
+                // A sample whose fingers do not all touch fitted nothing: count it at the
+                // largest error a correspondence may have, not at its (tiny) one-sided error.
+                let error = if r.0.touches_every_finger() {
+                    r.0.fitting_error
+                } else {
+                    s.max_correspondence_distance
+                };
+                let (regret, trial) = (&mut bandit.regret, &mut bandit.trial);
+                let t = trial[*arm] as f64;
+                regret[*arm] = (regret[*arm] * t + error) / (t + 1.0);
+                regret[*arm] *= 1.0 + s.gamma * col;
+                trial[*arm] += 1;
+                bandit.results.push(r);
+            }
+            next += n;
+            progress(next, s.samples);
+        }
+        Ok(bandit)
+    }
+
+    fn start_pose(&self, index: u64, at: &Point3<f64>, grasp_centre: &Point3<f64>) -> Isometry3<f64> {
+        let mut rng = rng_for_item(self.settings.seed, index);
+        let rot = random_rotation(&mut rng);
+        Isometry3::from_parts(Translation3::from(at.coords - rot * grasp_centre.coords), rot)
+    }
+
     /// One sample: random orientation about the centre, ISF, collision check.
     fn sample(
         &self,
@@ -175,16 +241,14 @@ impl Planner {
         at: &Point3<f64>,
         grasp_centre: &Point3<f64>,
         ws: &mut IsfWorkspace,
-    ) -> Result<(Grasp, f64, Vec<usize>)> {
-        let mut rng = rng_for_item(self.settings.seed, index);
-        let rot = random_rotation(&mut rng);
-        let start = Isometry3::from_parts(Translation3::from(at.coords - rot * grasp_centre.coords), rot);
+    ) -> Result<SampleOut> {
+        let start = self.start_pose(index, at, grasp_centre);
         let fit = isf(&self.hand, &self.object, &start, &self.settings, ws)?;
         self.evaluate(fit, ws)
     }
 
     /// Turns an ISF result into a [`Grasp`] (collision, width, contact patches).
-    fn evaluate(&self, fit: crate::isf::IsfFit, ws: &mut IsfWorkspace) -> Result<(Grasp, f64, Vec<usize>)> {
+    fn evaluate(&self, fit: crate::isf::IsfFit, ws: &mut IsfWorkspace) -> Result<SampleOut> {
         let grasp =
             self.grasp_from(&fit.config, fit.error, fit.level_iterations.iter().sum(), &fit.contacts, ws)?;
         Ok((grasp, fit.initial_error, fit.level_iterations))

@@ -21,6 +21,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use super::ipfo::{FitPair, Ipfo, IpfoParams};
 use super::settings::IsfSettings;
+use super::trace::{IsfObserver, IsfStep, NoTrace};
 use crate::error::{GraspError, Result};
 
 /// Finite-difference step of the DOF for `dp/dq` (m or rad).
@@ -158,6 +159,20 @@ impl IsfHand {
         let a = on(0).map(|i| pos(i).coords.dot(&axis)).fold(f64::INFINITY, f64::min);
         let b = on(1).map(|i| pos(i).coords.dot(&axis)).fold(f64::NEG_INFINITY, f64::max);
         Ok((a - b).max(0.0))
+    }
+
+    /// The contact-surface points (world frame) at `config`, written into `out`
+    /// (cleared first), in the order of [`Self::point_fingers`].
+    pub fn contact_points_at(
+        &self,
+        config: &HandConfig,
+        ws: &mut IsfWorkspace,
+        out: &mut Vec<Point3<f64>>,
+    ) -> Result<()> {
+        self.hand.link_poses(config, &mut ws.poses)?;
+        out.clear();
+        out.extend((0..self.len()).map(|i| ws.poses[self.links[i]] * self.points[i]));
+        Ok(())
     }
 
     /// World boxes of all links at `config` (written into `ws`), for collision checks.
@@ -307,6 +322,19 @@ pub fn isf(
     settings: &IsfSettings,
     ws: &mut IsfWorkspace,
 ) -> Result<IsfFit> {
+    isf_observed(hand, object, start, settings, ws, &mut NoTrace)
+}
+
+/// [`isf`] reporting every iteration to `observer` (see [`super::trace`]);
+/// with [`NoTrace`] it is exactly [`isf`].
+pub fn isf_observed<O: IsfObserver>(
+    hand: &IsfHand,
+    object: &IsfObject,
+    start: &Isometry3<f64>,
+    settings: &IsfSettings,
+    ws: &mut IsfWorkspace,
+    observer: &mut O,
+) -> Result<IsfFit> {
     let mut config = HandConfig { palm: *start, q: nalgebra::DVector::from_element(1, hand.q0) };
     let filter = CorrespondenceFilter {
         max_distance: settings.max_correspondence_distance,
@@ -353,6 +381,17 @@ pub fn isf(
             };
             // Lines 10-13.
             let r = ws.ipfo.solve(&ws.pairs, &params);
+            if O::ACTIVE {
+                observer.step(IsfStep {
+                    level: l,
+                    iteration: it,
+                    config: config.clone(),
+                    error: mean_abs_plane(object, ws, filter.max_distance),
+                    pairs: ws.pairs.len(),
+                    ipfo_iterations: r.iterations,
+                    ipfo_error: r.error,
+                });
+            }
             ws.prev.clear();
             ws.prev.extend_from_slice(&ws.points);
             ipfo_iterations += r.iterations;

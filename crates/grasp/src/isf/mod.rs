@@ -5,7 +5,8 @@
 //! * [`fit`]: ISF over a multi-resolution pyramid (Alg. 2);
 //! * [`collision`]: the whole-gripper collision check `f_col` of Alg. 3;
 //! * [`register`]: point-to-plane ICP (eqs. 2.3-2.5) with the same machinery;
-//! * [`settings`]: the thesis parameters.
+//! * [`settings`]: the thesis parameters;
+//! * [`trace`]: per-iteration traces (observers) for logging.
 //!
 //! The guided sampling of Alg. 3 is [`crate::sampling`].
 
@@ -14,9 +15,11 @@ pub mod fit;
 pub mod ipfo;
 pub mod register;
 pub mod settings;
+pub mod trace;
 
 pub use collision::gripper_collision;
-pub use fit::{ContactPair, IsfFit, IsfHand, IsfObject, IsfWorkspace, isf};
+pub use fit::{ContactPair, IsfFit, IsfHand, IsfObject, IsfWorkspace, isf, isf_observed};
 pub use ipfo::{FitPair, Ipfo, IpfoParams, IpfoResult};
 pub use register::{RegisterSettings, Registration, register};
 pub use settings::IsfSettings;
+pub use trace::{IsfObserver, IsfStep, IsfTrace, NoTrace, StepFn};
