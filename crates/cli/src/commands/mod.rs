@@ -6,6 +6,7 @@ mod demo;
 mod hand;
 mod object;
 mod plan;
+mod plan_output;
 mod quality;
 mod register;
 mod scan;

@@ -50,7 +50,16 @@ pub(crate) struct PlanArgs {
     /// Output grasp file (JSON).
     #[arg(long, short = 'o')]
     out: PathBuf,
-    /// Overwrite the output file if it exists.
+    /// Also render the best grasps (hand surface over the cloud, one panel each) to this PNG.
+    #[arg(long, value_name = "PNG")]
+    render: Option<PathBuf>,
+    /// Also log the ISF iterations of the best samples to this MCAP file (Foxglove schemas).
+    #[arg(long, value_name = "MCAP")]
+    mcap: Option<PathBuf>,
+    /// How many of the best grasps --render and --mcap show.
+    #[arg(long, default_value_t = 4)]
+    top: usize,
+    /// Overwrite the output files if they exist.
     #[arg(long)]
     force: bool,
 }
@@ -70,8 +79,30 @@ fn load(path: &std::path::Path, what: &str) -> anyhow::Result<PointCloud> {
         .map_err(|e| input_error(format!("{}: estimating normals failed: {e}", path.display())))
 }
 
+/// Checks every output path like `--out` (no overwrite without `--force`, never
+/// an input) and that no two outputs are the same file.
+fn check_outputs(a: &PlanArgs) -> anyhow::Result<()> {
+    let mut inputs: Vec<&std::path::Path> = vec![&a.cloud];
+    if let Some(s) = &a.scene {
+        inputs.push(s);
+    }
+    let outputs = [("--out", Some(&a.out)), ("--render", a.render.as_ref()), ("--mcap", a.mcap.as_ref())];
+    let given: Vec<(&str, &PathBuf)> = outputs.iter().filter_map(|(n, p)| p.map(|p| (*n, p))).collect();
+    for (i, (name, out)) in given.iter().enumerate() {
+        if let Some((other, _)) = given[..i].iter().find(|(_, p)| p == out) {
+            return Err(input_error(format!("{}: {other} and {name} name the same file", out.display())));
+        }
+        check_writable(out, a.force, &inputs)?;
+        inputs.push(out);
+    }
+    if (a.render.is_some() || a.mcap.is_some()) && a.top == 0 {
+        return Err(input_error("--top must be at least 1"));
+    }
+    Ok(())
+}
+
 pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
-    check_writable(&a.out, a.force, &[&a.cloud])?;
+    check_outputs(&a)?;
     if a.samples == 0 || a.clusters == 0 {
         return Err(input_error("--samples and --clusters must be at least 1"));
     }
@@ -114,6 +145,17 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
             a.cloud.display(),
             stats.samples
         )));
+    }
+    let top: Vec<&dexplan_grasp::Grasp> = result.grasps.iter().filter(|g| g.is_valid()).take(a.top).collect();
+    if let Some(png) = &a.render {
+        pool.install(|| super::plan_output::render(png, &hand, &cloud, scene.as_ref(), &top))?;
+        eprintln!("rendered the best {} grasps to {}", top.len(), png.display());
+    }
+    if let Some(mcap) = &a.mcap {
+        pool.install(|| {
+            super::plan_output::mcap(mcap, &planner, &hand, &cloud, scene.as_ref(), &settings, &top)
+        })?;
+        eprintln!("logged the ISF iterations of the best {} samples to {}", top.len(), mcap.display());
     }
     let file = GraspFile {
         hand: hand.name().to_string(),
