@@ -124,3 +124,29 @@ fn render_and_mcap_follow_the_overwrite_rules() {
     let (w, h, _) = decode_png(&d.join("old.png"));
     assert_eq!((w, h), (480, 480));
 }
+
+#[test]
+fn render_and_mcap_do_not_depend_on_thread_count() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    make_cylinder(d);
+    for threads in ["1", "2"] {
+        let (png, mcap) = (format!("b{threads}.png"), format!("i{threads}.mcap"));
+        let args = [
+            "--out",
+            "g.json",
+            "--force",
+            "--threads",
+            threads,
+            "--top",
+            "2",
+            "--render",
+            &png,
+            "--mcap",
+            &mcap,
+        ];
+        assert_ok(&plan(d, &args));
+    }
+    assert_eq!(std::fs::read(d.join("b1.png")).unwrap(), std::fs::read(d.join("b2.png")).unwrap());
+    assert_eq!(std::fs::read(d.join("i1.mcap")).unwrap(), std::fs::read(d.join("i2.mcap")).unwrap());
+}
