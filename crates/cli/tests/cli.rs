@@ -98,7 +98,12 @@ fn scan_normals_downsample_segment() {
     );
     assert_ok(&scan);
     assert!(d.join("d.png").exists() && d.join("j.png").exists());
-    assert_ok(&dexplan(&["cloud", "normals", "view.ply", "--orient", "0.4,0,0.3", "--out", "n.ply"], d));
+    let normals = dexplan(&["cloud", "normals", "view.ply", "--orient", "0.4,0,0.3", "--out", "n.ply"], d);
+    assert_ok(&normals);
+    // Piped stderr gets the one summary line and no progress-bar output (no escapes, no carriage returns).
+    let log = stderr(&normals);
+    assert_eq!(log.lines().count(), 1, "{log:?}");
+    assert!(log.starts_with("estimated ") && !log.contains('\r') && !log.contains('\u{1b}'), "{log:?}");
     assert_ok(&dexplan(
         &[
             "cloud",

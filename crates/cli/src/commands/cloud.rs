@@ -15,6 +15,7 @@ use serde_json::json;
 
 use super::common::{InputCloud, OutputFile, parse_point3};
 use crate::output::print_json;
+use crate::progress::Progress;
 
 /// Inspect, convert and process point clouds (PLY, PCD, XYZ, CSV; meshes read as their vertices).
 #[derive(Debug, Args)]
@@ -188,8 +189,10 @@ fn normals(a: NormalsArgs) -> anyhow::Result<()> {
         other => NormalOrientation::TowardViewpoint(parse_point3(other, "--orient")?),
     };
     let cloud = a.input.load()?;
+    let progress = Progress::spinner("estimating normals");
     let with_normals =
         estimate_normals(&cloud, a.k, orientation).context(a.input.path.display().to_string())?;
+    progress.finish();
     a.out.write_cloud_by_extension(&with_normals, &[&a.input.path])?;
     eprintln!("estimated {} normals into {}", with_normals.len(), a.out.out.display());
     Ok(())
@@ -213,11 +216,14 @@ struct DownsampleArgs {
 fn downsample(a: DownsampleArgs) -> anyhow::Result<()> {
     let cloud = a.input.load()?;
     let before = cloud.len();
+    let outliers = a.remove_outliers.as_deref().map(parse_k_ratio).transpose()?;
+    let progress = Progress::spinner("downsampling");
     let mut result = voxel_downsample(&cloud, a.voxel)?;
-    if let Some(spec) = &a.remove_outliers {
-        let (k, ratio) = parse_k_ratio(spec)?;
+    if let Some((k, ratio)) = outliers {
+        progress.set_label("removing outliers");
         result = statistical_outlier_removal(&result, k, ratio)?.0;
     }
+    progress.finish();
     a.out.write_cloud_by_extension(&result, &[&a.input.path])?;
     eprintln!("{before} -> {} points into {}", result.len(), a.out.out.display());
     Ok(())
@@ -267,7 +273,9 @@ fn segment(a: SegmentArgs) -> anyhow::Result<()> {
         seed: a.seed,
         ..RansacSettings::default()
     };
+    let progress = Progress::spinner("segmenting the plane");
     let seg = segment_plane(&cloud, &settings).context(a.input.path.display().to_string())?;
+    progress.finish();
     let n = seg.plane.normal;
     eprintln!(
         "plane: normal [{:.4}, {:.4}, {:.4}], offset {:.4} m, {} inliers; {} points remain",

@@ -21,6 +21,7 @@ use super::common::InputCloud;
 use super::hand::HandSpec;
 use crate::failure::input_error;
 use crate::output::{check_writable, print_json};
+use crate::progress::Progress;
 
 /// Margin of the LP force-closure cross-check.
 const LP_DELTA: f64 = 1e-6;
@@ -122,7 +123,9 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     let surface = HandSurface::sample(&hand, &SurfaceOptions::default())?;
     let mut posed = surface.posed_buffers(&hand);
     let mut rows = Vec::with_capacity(file.grasps.len());
+    let progress = Progress::new(file.grasps.len() as u64, "quality");
     for (i, grasp) in file.grasps.iter().enumerate() {
+        progress.inc(1);
         surface.transform_into(&hand, &grasp.config, &mut posed)?;
         let contacts = extractor.extract(&posed.points, &posed.normals, surface.links(), &extraction)?;
         let space = WrenchSpace::new(&contacts, &wrench)?;
@@ -147,6 +150,7 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
             "q_cond": if gsp.q_cond.is_finite() { json!(gsp.q_cond) } else { Value::Null },
         }));
     }
+    progress.finish();
     let report = json!({
         "schema": "dexplan.quality/1",
         "hand": hand.name(),
