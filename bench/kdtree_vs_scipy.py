@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Nearest-neighbour queries: dexplan's KdTree (kiddo) versus scipy.spatial.cKDTree.
+"""Nearest-neighbour queries: dexplan's KdTree versus scipy.spatial.cKDTree.
 
 Both sides use the same seeded random cloud (10k points in the unit cube) and
 the same 100k query points, written once to raw float64 files that the Rust

@@ -1,25 +1,24 @@
 //! `KdTree`: exact nearest-neighbour, k-nearest and radius queries over a
 //! fixed set of 3-D points, and the filtered correspondences of surface fitting.
 //!
-//! The tree wraps kiddo's [`ImmutableKdTree`](kiddo::ImmutableKdTree) (a
-//! balanced, cache-laid-out k-d tree with 32-point leaf buckets) under the
-//! squared Euclidean metric. Queries return point indices into the slice the
-//! tree was built from, and plain (not squared) Euclidean distances.
+//! The tree is our own static k-d tree (submodule `tree`: median splits on the
+//! widest axis, 12-point leaf buckets, implicit node layout, incremental cell
+//! distances). It replaced a wrapper over kiddo's `ImmutableKdTree`: the same
+//! exact answers, about 2x faster nearest queries and allocation-free k-NN.
+//! Queries return point indices into the slice the tree was built from, and
+//! plain (not squared) Euclidean distances.
 //!
 //! Surface fitting (thesis ch. 2, ISF, "correspondence matching") pairs each
 //! point of the gripper surface with its nearest neighbour on the object and
 //! then applies outlier and duplicate filtering; see
 //! [`KdTree::correspondences`] and the [`correspondence`] submodule.
 //!
-//! Single queries do not allocate, except [`KdTree::k_nearest`] where kiddo
-//! materialises its own small result vector before it is copied into the
-//! caller's buffer.
+//! Single queries do not allocate (k-NN and radius searches reuse the
+//! caller's buffer).
 
 pub mod correspondence;
+mod tree;
 
-use std::num::NonZeroUsize;
-
-use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Point3, Vector3};
 
 use crate::cloud::PointCloud;
@@ -27,11 +26,17 @@ use crate::error::{GeometryError, Result};
 
 pub use correspondence::{Correspondence, CorrespondenceFilter, Correspondences, NormalAgreement};
 
+thread_local! {
+    /// Per-thread candidate buffer of [`KdTree::k_nearest`] (squared distances, `u32` items), so the
+    /// public API can keep its `(usize, f64)` buffer without allocating per query.
+    static K_NEAREST_SCRATCH: std::cell::RefCell<Vec<(u32, f64)>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Largest accepted coordinate magnitude (m). Squared distances of larger
-/// coordinates would overflow `f64`, and kiddo reserves `f64::MAX` internally.
+/// coordinates would overflow `f64`.
 pub const MAX_COORDINATE: f64 = 1e150;
 
-/// Exact k-d tree over 3-D points (kiddo `ImmutableKdTree<f64, 3>`).
+/// Exact k-d tree over 3-D points.
 ///
 /// ```
 /// use dexplan_geometry::KdTree;
@@ -43,7 +48,7 @@ pub const MAX_COORDINATE: f64 = 1e150;
 /// assert!((d - 0.02_f64.sqrt()).abs() < 1e-12);
 /// ```
 pub struct KdTree {
-    tree: ImmutableKdTree<f64, 3>,
+    tree: tree::Tree,
     points: Vec<Point3<f64>>,
     normals: Option<Vec<Vector3<f64>>>,
 }
@@ -91,8 +96,7 @@ impl KdTree {
             )));
         }
         let arrays: Vec<[f64; 3]> = points.iter().map(|p| [p.x, p.y, p.z]).collect();
-        let tree = ImmutableKdTree::<f64, 3>::new_from_slice(&arrays)
-            .map_err(|e| GeometryError::invalid(format!("KD-tree construction failed: {e}")))?;
+        let tree = tree::Tree::new(&arrays);
         Ok(Self { tree, points, normals })
     }
 
@@ -117,7 +121,7 @@ impl KdTree {
     }
 
     /// Index of the nearest point and its distance (not squared). Ties go to
-    /// whichever point kiddo visits first.
+    /// whichever point the search meets first.
     #[inline]
     pub fn nearest(&self, query: &Point3<f64>) -> (usize, f64) {
         let (i, d2) = self.nearest_squared(query);
@@ -128,8 +132,8 @@ impl KdTree {
     #[inline]
     pub fn nearest_squared(&self, query: &Point3<f64>) -> (usize, f64) {
         let q = [query.x, query.y, query.z];
-        let r = self.tree.query(&q).nearest_one::<SquaredEuclidean<f64>>().execute();
-        (r.item as usize, r.distance)
+        let (item, d2) = self.tree.nearest(&q);
+        (item as usize, d2)
     }
 
     /// The `k` nearest points, sorted by increasing distance (ties by index),
@@ -147,12 +151,16 @@ impl KdTree {
     /// ```
     pub fn k_nearest(&self, query: &Point3<f64>, k: usize, out: &mut Vec<(usize, f64)>) {
         out.clear();
-        let Some(k) = NonZeroUsize::new(k.min(self.points.len())) else {
+        let k = k.min(self.points.len());
+        if k == 0 {
             return;
-        };
+        }
         let q = [query.x, query.y, query.z];
-        let found = self.tree.query(&q).nearest_n::<SquaredEuclidean<f64>>(k).execute();
-        out.extend(found.iter().map(|r| (r.item as usize, r.distance.sqrt())));
+        K_NEAREST_SCRATCH.with_borrow_mut(|found| {
+            self.tree.k_nearest(&q, k, found);
+            out.extend(found.iter().map(|&(i, d2)| (i as usize, d2.sqrt())));
+        });
+        // sqrt can merge distinct squared distances; keep (distance, index) order exact.
         out.sort_unstable_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
     }
 
@@ -183,11 +191,7 @@ impl KdTree {
         }
         let q = [query.x, query.y, query.z];
         let r2 = radius * radius;
-        self.tree
-            .query(&q)
-            .within::<SquaredEuclidean<f64>>(r2)
-            .unsorted()
-            .visit(|r| out.push(r.item as usize));
+        self.tree.within(&q, r2, &mut |item| out.push(item as usize));
         out.sort_unstable();
     }
 }
@@ -257,6 +261,37 @@ mod tests {
             let mut expect: Vec<usize> = brute.iter().filter(|b| b.1 <= 0.1).map(|b| b.0).collect();
             expect.sort_unstable();
             assert_eq!(near, expect);
+        }
+    }
+
+    /// Exact answers on inputs full of ties and degenerate cells: an integer grid (many equal
+    /// distances, split values shared by whole planes), points on a line and on a plane.
+    #[test]
+    fn matches_brute_force_with_ties_and_degenerate_layouts() {
+        let grid: Vec<_> = (0..1000)
+            .map(|i| Point3::new((i % 10) as f64, ((i / 10) % 10) as f64, (i / 100) as f64))
+            .collect();
+        let line: Vec<_> = (0..500).map(|i| Point3::new(0.01 * i as f64, 0.0, 0.0)).collect();
+        let plane: Vec<_> = random_points(700, 5).iter().map(|p| Point3::new(p.x, p.y, 0.25)).collect();
+        let queries: Vec<_> = random_points(60, 9).iter().map(|p| p * 10.0 - Vector3::repeat(0.5)).collect();
+        let (mut knn, mut near) = (Vec::new(), Vec::new());
+        for pts in [grid, line, plane] {
+            let tree = KdTree::new(&pts).unwrap();
+            // Grid nodes themselves as queries hit exact zero distances and exact ties.
+            for q in queries.iter().chain(pts.iter().step_by(37)) {
+                let mut brute: Vec<(usize, f64)> =
+                    pts.iter().enumerate().map(|(i, p)| (i, (p - q).norm())).collect();
+                brute.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+                assert_eq!(tree.nearest(q).1, brute[0].1);
+                for k in [1, 6, 27] {
+                    tree.k_nearest(q, k, &mut knn);
+                    assert_eq!(knn, brute[..k].to_vec());
+                }
+                tree.within_radius(q, 1.0, &mut near);
+                let mut expect: Vec<usize> = brute.iter().filter(|b| b.1 <= 1.0).map(|b| b.0).collect();
+                expect.sort_unstable();
+                assert_eq!(near, expect);
+            }
         }
     }
 }

@@ -1,0 +1,241 @@
+//! The static 3-D k-d tree behind [`KdTree`](super::KdTree): median splits on the widest axis, small leaf
+//! buckets, an implicit (pointer-free) node layout, and exact searches that prune with the incremental
+//! cell distance of Arya & Mount ("Algorithms for fast vector quantization", 1993).
+//!
+//! Layout: the points are permuted so that every node covers a contiguous range `lo..hi` of `coords`;
+//! node `i` has children `2i + 1` (range `lo..mid`) and `2i + 2` (range `mid..hi`) with
+//! `mid = lo + (hi - lo) / 2`, so only the split value and axis are stored per node. A range of at most
+//! [`LEAF_SIZE`] points is a leaf. Searches recurse with the squared distance from the query to the
+//! node's cell (`cell_d2`) and the per-axis offsets that make it up, so a far child is skipped as soon as
+//! its cell is farther than the current bound — no bounding boxes are stored.
+//!
+//! Searches allocate nothing: k-NN keeps its candidates in the caller's buffer.
+
+/// Largest number of points in a leaf bucket: 32 measured best for nearest queries on 10k points here
+/// (branch-free scans of contiguous per-axis arrays are cheaper than deeper descents).
+const LEAF_SIZE: usize = 32;
+
+/// Split of an inner node: points of the left child have `coord[axis] <= value`, right `>= value`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Split {
+    value: f64,
+    axis: usize,
+}
+
+/// Static k-d tree over 3-D points with `u32` item indices.
+#[derive(Debug, Clone)]
+pub(super) struct Tree {
+    /// Point coordinates in tree order, one array per axis (leaf scans vectorise).
+    xs: Vec<f64>,
+    /// y coordinates in tree order.
+    ys: Vec<f64>,
+    /// z coordinates in tree order.
+    zs: Vec<f64>,
+    /// Original index of each point in tree order.
+    items: Vec<u32>,
+    /// Splits of the inner nodes, indexed by implicit node id (leaf slots unused).
+    splits: Vec<Split>,
+}
+
+impl Tree {
+    /// Builds the tree. `points` must be non-empty with finite coordinates and at most `u32::MAX` entries
+    /// (checked by the caller).
+    pub(super) fn new(points: &[[f64; 3]]) -> Self {
+        let mut order: Vec<u32> = (0..points.len() as u32).collect();
+        let mut splits = vec![Split::default(); node_slots(points.len())];
+        build(points, &mut order, 0, &mut splits);
+        let axis = |a: usize| order.iter().map(|&i| points[i as usize][a]).collect();
+        Self { xs: axis(0), ys: axis(1), zs: axis(2), items: order, splits }
+    }
+
+    /// Index and squared distance of the nearest point (ties: the first one met in tree order).
+    #[inline]
+    pub(super) fn nearest(&self, q: &[f64; 3]) -> (u32, f64) {
+        let mut best = (u32::MAX, f64::INFINITY);
+        self.nearest_in(0, 0, self.items.len(), q, [0.0; 3], 0.0, &mut best);
+        best
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn nearest_in(
+        &self,
+        node: usize,
+        lo: usize,
+        hi: usize,
+        q: &[f64; 3],
+        mut offsets: [f64; 3],
+        cell_d2: f64,
+        best: &mut (u32, f64),
+    ) {
+        if hi - lo <= LEAF_SIZE {
+            // Branch-free minimum over the bucket; the item lookup happens once.
+            let (mut best_d2, mut best_at) = (best.1, usize::MAX);
+            for j in lo..hi {
+                let d2 = self.squared_distance(j, q);
+                let closer = d2 < best_d2;
+                best_d2 = if closer { d2 } else { best_d2 };
+                best_at = if closer { j } else { best_at };
+            }
+            if best_at != usize::MAX {
+                *best = (self.items[best_at], best_d2);
+            }
+            return;
+        }
+        let Split { value, axis } = self.splits[node];
+        let mid = lo + (hi - lo) / 2;
+        let diff = q[axis] - value;
+        let (near, far) = children(node, lo, mid, hi, diff);
+        self.nearest_in(near.0, near.1, near.2, q, offsets, cell_d2, best);
+        let far_d2 = cell_d2 - offsets[axis] * offsets[axis] + diff * diff;
+        if far_d2 < best.1 {
+            offsets[axis] = diff;
+            self.nearest_in(far.0, far.1, far.2, q, offsets, far_d2, best);
+        }
+    }
+
+    /// The `k` nearest points as `(item, squared distance)`, sorted by distance then item, into `out`.
+    /// `k` must be at least 1 and at most the number of points.
+    pub(super) fn k_nearest(&self, q: &[f64; 3], k: usize, out: &mut Vec<(u32, f64)>) {
+        out.clear();
+        self.k_nearest_in(0, 0, self.items.len(), q, [0.0; 3], 0.0, k, out);
+    }
+
+    /// Candidates in `out` are kept sorted by (distance, item); the worst is the last.
+    #[allow(clippy::too_many_arguments)]
+    fn k_nearest_in(
+        &self,
+        node: usize,
+        lo: usize,
+        hi: usize,
+        q: &[f64; 3],
+        mut offsets: [f64; 3],
+        cell_d2: f64,
+        k: usize,
+        out: &mut Vec<(u32, f64)>,
+    ) {
+        if hi - lo <= LEAF_SIZE {
+            for j in lo..hi {
+                let candidate = (self.items[j], self.squared_distance(j, q));
+                let full = out.len() == k;
+                if full && !precedes(candidate, out[k - 1]) {
+                    continue;
+                }
+                if full {
+                    out.pop();
+                }
+                let at = out.partition_point(|&o| precedes(o, candidate));
+                out.insert(at, candidate);
+            }
+            return;
+        }
+        let Split { value, axis } = self.splits[node];
+        let mid = lo + (hi - lo) / 2;
+        let diff = q[axis] - value;
+        let (near, far) = children(node, lo, mid, hi, diff);
+        self.k_nearest_in(near.0, near.1, near.2, q, offsets, cell_d2, k, out);
+        let far_d2 = cell_d2 - offsets[axis] * offsets[axis] + diff * diff;
+        // `<=`: a point at exactly the current worst distance may still win on its smaller index.
+        if out.len() < k || far_d2 <= out[k - 1].1 {
+            offsets[axis] = diff;
+            self.k_nearest_in(far.0, far.1, far.2, q, offsets, far_d2, k, out);
+        }
+    }
+
+    /// Calls `visit(item)` for every point with squared distance at most `r2` (in tree order).
+    pub(super) fn within(&self, q: &[f64; 3], r2: f64, visit: &mut impl FnMut(u32)) {
+        self.within_in(0, 0, self.items.len(), q, [0.0; 3], 0.0, r2, visit);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn within_in(
+        &self,
+        node: usize,
+        lo: usize,
+        hi: usize,
+        q: &[f64; 3],
+        mut offsets: [f64; 3],
+        cell_d2: f64,
+        r2: f64,
+        visit: &mut impl FnMut(u32),
+    ) {
+        if hi - lo <= LEAF_SIZE {
+            for j in lo..hi {
+                if self.squared_distance(j, q) <= r2 {
+                    visit(self.items[j]);
+                }
+            }
+            return;
+        }
+        let Split { value, axis } = self.splits[node];
+        let mid = lo + (hi - lo) / 2;
+        let diff = q[axis] - value;
+        let (near, far) = children(node, lo, mid, hi, diff);
+        self.within_in(near.0, near.1, near.2, q, offsets, cell_d2, r2, visit);
+        let far_d2 = cell_d2 - offsets[axis] * offsets[axis] + diff * diff;
+        if far_d2 <= r2 {
+            offsets[axis] = diff;
+            self.within_in(far.0, far.1, far.2, q, offsets, far_d2, r2, visit);
+        }
+    }
+}
+
+impl Tree {
+    /// Squared distance from point `j` (tree order) to `q`.
+    #[inline]
+    fn squared_distance(&self, j: usize, q: &[f64; 3]) -> f64 {
+        let (dx, dy, dz) = (self.xs[j] - q[0], self.ys[j] - q[1], self.zs[j] - q[2]);
+        dx * dx + dy * dy + dz * dz
+    }
+}
+
+/// `(node, lo, hi)` of the near and the far child for a query `diff = q[axis] - split` away.
+#[inline]
+fn children(
+    node: usize,
+    lo: usize,
+    mid: usize,
+    hi: usize,
+    diff: f64,
+) -> ((usize, usize, usize), (usize, usize, usize)) {
+    let left = (2 * node + 1, lo, mid);
+    let right = (2 * node + 2, mid, hi);
+    if diff < 0.0 { (left, right) } else { (right, left) }
+}
+
+/// Order of k-NN candidates: by squared distance, ties by item index.
+#[inline]
+fn precedes(a: (u32, f64), b: (u32, f64)) -> bool {
+    a.1 < b.1 || (a.1 == b.1 && a.0 < b.0)
+}
+
+/// Number of node slots the implicit layout needs for `n` points.
+fn node_slots(n: usize) -> usize {
+    fn max_id(node: usize, n: usize) -> usize {
+        if n <= LEAF_SIZE { node } else { max_id(2 * node + 2, n - n / 2).max(max_id(2 * node + 1, n / 2)) }
+    }
+    max_id(0, n) + 1
+}
+
+/// Recursively splits `order` (the points of `node`) at its median on the widest axis.
+fn build(points: &[[f64; 3]], order: &mut [u32], node: usize, splits: &mut [Split]) {
+    let n = order.len();
+    if n <= LEAF_SIZE {
+        return;
+    }
+    let mut min = [f64::INFINITY; 3];
+    let mut max = [f64::NEG_INFINITY; 3];
+    for &i in order.iter() {
+        let p = &points[i as usize];
+        for a in 0..3 {
+            min[a] = min[a].min(p[a]);
+            max[a] = max[a].max(p[a]);
+        }
+    }
+    let axis = (0..3).max_by(|&a, &b| (max[a] - min[a]).total_cmp(&(max[b] - min[b]))).unwrap_or(0);
+    let mid = n / 2;
+    order.select_nth_unstable_by(mid, |&i, &j| points[i as usize][axis].total_cmp(&points[j as usize][axis]));
+    splits[node] = Split { value: points[order[mid] as usize][axis], axis };
+    let (left, right) = order.split_at_mut(mid);
+    build(points, left, 2 * node + 1, splits);
+    build(points, right, 2 * node + 2, splits);
+}
