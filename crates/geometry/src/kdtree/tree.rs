@@ -51,103 +51,27 @@ impl Tree {
     /// Index and squared distance of the nearest point (ties: the first one met in tree order).
     #[inline]
     pub(super) fn nearest(&self, q: &[f64; 3]) -> (u32, f64) {
-        let mut best = (u32::MAX, f64::INFINITY);
-        self.nearest_in(0, 0, self.items.len(), q, [0.0; 3], 0.0, &mut best);
-        best
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn nearest_in(
-        &self,
-        node: usize,
-        lo: usize,
-        hi: usize,
-        q: &[f64; 3],
-        mut offsets: [f64; 3],
-        cell_d2: f64,
-        best: &mut (u32, f64),
-    ) {
-        if hi - lo <= LEAF_SIZE {
-            // Branch-free minimum over the bucket; the item lookup happens once.
-            let (mut best_d2, mut best_at) = (best.1, usize::MAX);
-            for j in lo..hi {
-                let d2 = self.squared_distance(j, q);
-                let closer = d2 < best_d2;
-                best_d2 = if closer { d2 } else { best_d2 };
-                best_at = if closer { j } else { best_at };
-            }
-            if best_at != usize::MAX {
-                *best = (self.items[best_at], best_d2);
-            }
-            return;
-        }
-        let Split { value, axis } = self.splits[node];
-        let mid = lo + (hi - lo) / 2;
-        let diff = q[axis] - value;
-        let (near, far) = children(node, lo, mid, hi, diff);
-        self.nearest_in(near.0, near.1, near.2, q, offsets, cell_d2, best);
-        let far_d2 = cell_d2 - offsets[axis] * offsets[axis] + diff * diff;
-        if far_d2 < best.1 {
-            offsets[axis] = diff;
-            self.nearest_in(far.0, far.1, far.2, q, offsets, far_d2, best);
-        }
+        let mut search = Nearest { best: (u32::MAX, f64::INFINITY) };
+        self.search(0, 0, self.items.len(), q, [0.0; 3], 0.0, &mut search);
+        search.best
     }
 
     /// The `k` nearest points as `(item, squared distance)`, sorted by distance then item, into `out`.
     /// `k` must be at least 1 and at most the number of points.
     pub(super) fn k_nearest(&self, q: &[f64; 3], k: usize, out: &mut Vec<(u32, f64)>) {
         out.clear();
-        self.k_nearest_in(0, 0, self.items.len(), q, [0.0; 3], 0.0, k, out);
-    }
-
-    /// Candidates in `out` are kept sorted by (distance, item); the worst is the last.
-    #[allow(clippy::too_many_arguments)]
-    fn k_nearest_in(
-        &self,
-        node: usize,
-        lo: usize,
-        hi: usize,
-        q: &[f64; 3],
-        mut offsets: [f64; 3],
-        cell_d2: f64,
-        k: usize,
-        out: &mut Vec<(u32, f64)>,
-    ) {
-        if hi - lo <= LEAF_SIZE {
-            for j in lo..hi {
-                let candidate = (self.items[j], self.squared_distance(j, q));
-                let full = out.len() == k;
-                if full && !precedes(candidate, out[k - 1]) {
-                    continue;
-                }
-                if full {
-                    out.pop();
-                }
-                let at = out.partition_point(|&o| precedes(o, candidate));
-                out.insert(at, candidate);
-            }
-            return;
-        }
-        let Split { value, axis } = self.splits[node];
-        let mid = lo + (hi - lo) / 2;
-        let diff = q[axis] - value;
-        let (near, far) = children(node, lo, mid, hi, diff);
-        self.k_nearest_in(near.0, near.1, near.2, q, offsets, cell_d2, k, out);
-        let far_d2 = cell_d2 - offsets[axis] * offsets[axis] + diff * diff;
-        // `<=`: a point at exactly the current worst distance may still win on its smaller index.
-        if out.len() < k || far_d2 <= out[k - 1].1 {
-            offsets[axis] = diff;
-            self.k_nearest_in(far.0, far.1, far.2, q, offsets, far_d2, k, out);
-        }
+        self.search(0, 0, self.items.len(), q, [0.0; 3], 0.0, &mut KNearest { k, out });
     }
 
     /// Calls `visit(item)` for every point with squared distance at most `r2` (in tree order).
     pub(super) fn within(&self, q: &[f64; 3], r2: f64, visit: &mut impl FnMut(u32)) {
-        self.within_in(0, 0, self.items.len(), q, [0.0; 3], 0.0, r2, visit);
+        self.search(0, 0, self.items.len(), q, [0.0; 3], 0.0, &mut Within { r2, visit });
     }
 
+    /// The one traversal all searches share: near child first, far child only when its cell (at squared
+    /// distance `cell_d2`, made of the per-axis `offsets`) can still hold an answer.
     #[allow(clippy::too_many_arguments)]
-    fn within_in(
+    fn search<S: Search>(
         &self,
         node: usize,
         lo: usize,
@@ -155,31 +79,25 @@ impl Tree {
         q: &[f64; 3],
         mut offsets: [f64; 3],
         cell_d2: f64,
-        r2: f64,
-        visit: &mut impl FnMut(u32),
+        s: &mut S,
     ) {
         if hi - lo <= LEAF_SIZE {
-            for j in lo..hi {
-                if self.squared_distance(j, q) <= r2 {
-                    visit(self.items[j]);
-                }
-            }
+            s.leaf(self, lo..hi, q);
             return;
         }
         let Split { value, axis } = self.splits[node];
         let mid = lo + (hi - lo) / 2;
         let diff = q[axis] - value;
-        let (near, far) = children(node, lo, mid, hi, diff);
-        self.within_in(near.0, near.1, near.2, q, offsets, cell_d2, r2, visit);
+        let (left, right) = ((2 * node + 1, lo, mid), (2 * node + 2, mid, hi));
+        let (near, far) = if diff < 0.0 { (left, right) } else { (right, left) };
+        self.search(near.0, near.1, near.2, q, offsets, cell_d2, s);
         let far_d2 = cell_d2 - offsets[axis] * offsets[axis] + diff * diff;
-        if far_d2 <= r2 {
+        if s.admits(far_d2) {
             offsets[axis] = diff;
-            self.within_in(far.0, far.1, far.2, q, offsets, far_d2, r2, visit);
+            self.search(far.0, far.1, far.2, q, offsets, far_d2, s);
         }
     }
-}
 
-impl Tree {
     /// Squared distance from point `j` (tree order) to `q`.
     #[inline]
     fn squared_distance(&self, j: usize, q: &[f64; 3]) -> f64 {
@@ -188,18 +106,90 @@ impl Tree {
     }
 }
 
-/// `(node, lo, hi)` of the near and the far child for a query `diff = q[axis] - split` away.
-#[inline]
-fn children(
-    node: usize,
-    lo: usize,
-    mid: usize,
-    hi: usize,
-    diff: f64,
-) -> ((usize, usize, usize), (usize, usize, usize)) {
-    let left = (2 * node + 1, lo, mid);
-    let right = (2 * node + 2, mid, hi);
-    if diff < 0.0 { (left, right) } else { (right, left) }
+/// What a search does in a leaf and which cells it still needs to visit.
+trait Search {
+    /// Considers the points `range` (tree order) of a leaf.
+    fn leaf(&mut self, tree: &Tree, range: std::ops::Range<usize>, q: &[f64; 3]);
+    /// Whether a cell at squared distance `cell_d2` can hold an answer.
+    fn admits(&self, cell_d2: f64) -> bool;
+}
+
+/// Nearest-point search: the best `(item, squared distance)` so far.
+struct Nearest {
+    best: (u32, f64),
+}
+
+impl Search for Nearest {
+    #[inline]
+    fn leaf(&mut self, tree: &Tree, range: std::ops::Range<usize>, q: &[f64; 3]) {
+        // Branch-free minimum over the bucket; the item lookup happens once.
+        let (mut best_d2, mut best_at) = (self.best.1, usize::MAX);
+        for j in range {
+            let d2 = tree.squared_distance(j, q);
+            let closer = d2 < best_d2;
+            best_d2 = if closer { d2 } else { best_d2 };
+            best_at = if closer { j } else { best_at };
+        }
+        if best_at != usize::MAX {
+            self.best = (tree.items[best_at], best_d2);
+        }
+    }
+
+    #[inline]
+    fn admits(&self, cell_d2: f64) -> bool {
+        cell_d2 < self.best.1
+    }
+}
+
+/// k-NN search: candidates in `out` sorted by (distance, item); the worst is the last.
+struct KNearest<'a> {
+    k: usize,
+    out: &'a mut Vec<(u32, f64)>,
+}
+
+impl Search for KNearest<'_> {
+    fn leaf(&mut self, tree: &Tree, range: std::ops::Range<usize>, q: &[f64; 3]) {
+        let k = self.k;
+        for j in range {
+            let candidate = (tree.items[j], tree.squared_distance(j, q));
+            let full = self.out.len() == k;
+            if full && !precedes(candidate, self.out[k - 1]) {
+                continue;
+            }
+            if full {
+                self.out.pop();
+            }
+            let at = self.out.partition_point(|&o| precedes(o, candidate));
+            self.out.insert(at, candidate);
+        }
+    }
+
+    #[inline]
+    fn admits(&self, cell_d2: f64) -> bool {
+        // `<=`: a point at exactly the current worst distance may still win on its smaller index.
+        self.out.len() < self.k || cell_d2 <= self.out[self.k - 1].1
+    }
+}
+
+/// Radius search: every point within squared distance `r2` goes to `visit`.
+struct Within<'a, F> {
+    r2: f64,
+    visit: &'a mut F,
+}
+
+impl<F: FnMut(u32)> Search for Within<'_, F> {
+    fn leaf(&mut self, tree: &Tree, range: std::ops::Range<usize>, q: &[f64; 3]) {
+        for j in range {
+            if tree.squared_distance(j, q) <= self.r2 {
+                (self.visit)(tree.items[j]);
+            }
+        }
+    }
+
+    #[inline]
+    fn admits(&self, cell_d2: f64) -> bool {
+        cell_d2 <= self.r2
+    }
 }
 
 /// Order of k-NN candidates: by squared distance, ties by item index.
