@@ -141,6 +141,7 @@ fn trace_top_samples(
     let grasp_centre = hand.grasp_centre(hand.q0(), &mut ws)?;
     let (mut regret, mut trial) = (vec![0.0f64; k], vec![0usize; k]);
     let mut found: Vec<Option<IsfTrace>> = vec![None; wanted.len()];
+    let progress = crate::progress::Progress::new(settings.samples as u64, "tracing ISF samples");
     let mut next = 0;
     while next < settings.samples && found.iter().any(Option::is_none) {
         let n = settings.batch_size.min(settings.samples - next);
@@ -183,7 +184,9 @@ fn trace_top_samples(
             trial[arm] += 1;
         }
         next += n;
+        progress.inc(n as u64);
     }
+    progress.finish();
     Ok(found.into_iter().collect())
 }
 
