@@ -3,15 +3,15 @@
 //! 2 cm diameter, single-threaded. Before the criterion runs, prints a
 //! Table 2.1-style summary (collision-free / total samples, time per
 //! collision-free grasp) on benchmark objects scaled so that a part of them
-//! is 1-3 cm wide (the gripper's range):
+//! is 1-3 cm wide (the gripper's range; `dexplan bench isf` is the full suite):
 //!
 //! | object | scale | graspable part |
 //! |---|---|---|
 //! | soup_can | 0.3 | body, 2.0 cm diameter |
 //! | tennis_ball | 0.3 | 2.0 cm diameter |
 //! | screwdriver | 0.8 | handle 2.2 cm, shaft 0.5 cm (too thin) |
-//! | dumbbell | 1.0 | bar 2 cm (balls 5 cm too wide) |
-//! | bottle | 0.6 | neck 1.6 cm, cap 1.8 cm (body 4.2 cm too wide) |
+//! | dumbbell | 0.55 | bar 1.1 cm, balls 2.75 cm |
+//! | bottle | 0.4 | body 2.8 cm, neck 1.0 cm, cap 1.2 cm |
 //! | star | 1.0 | plate thickness 2 cm |
 
 use std::time::Instant;
@@ -28,8 +28,8 @@ const TABLE: &[(&str, f64)] = &[
     ("soup_can", 0.3),
     ("tennis_ball", 0.3),
     ("screwdriver", 0.8),
-    ("dumbbell", 1.0),
-    ("bottle", 0.6),
+    ("dumbbell", 0.55),
+    ("bottle", 0.4),
     ("star", 1.0),
 ];
 

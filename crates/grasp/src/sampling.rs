@@ -30,8 +30,16 @@ use crate::isf::{
     IsfHand, IsfObject, IsfSettings, IsfTrace, IsfWorkspace, gripper_collision, isf, isf_observed,
 };
 
-/// One evaluated sample: the grasp, its error before ISF, its level iterations.
-type SampleOut = (Grasp, f64, Vec<usize>);
+/// One evaluated sample.
+struct SampleOut {
+    grasp: Grasp,
+    /// Fitting error before ISF.
+    before: f64,
+    /// ISF iterations per level.
+    levels: Vec<usize>,
+    /// IPFO iterations summed and the most of one call.
+    ipfo: (usize, usize),
+}
 
 /// The state of the bandit of Alg. 3 after some rounds.
 struct Bandit {
@@ -63,6 +71,12 @@ pub struct PlanStats {
     pub total_seconds: f64,
     /// ISF iterations per pyramid level summed over samples (finest first).
     pub level_iterations: Vec<usize>,
+    /// IPFO calls (one per ISF iteration) summed over samples.
+    pub ipfo_calls: usize,
+    /// IPFO palm-finger iterations summed over samples.
+    pub ipfo_iterations: usize,
+    /// Most IPFO iterations of any one call (Fig. 2.5b).
+    pub ipfo_max_iterations: usize,
     /// Mean fitting error before ISF over samples (m).
     pub mean_error_before: f64,
     /// Mean fitting error after ISF over samples (m).
@@ -134,14 +148,18 @@ impl Planner {
         let samples = results.len();
         let mut level_iterations = vec![0; s.levels];
         let (mut before, mut after) = (0.0, 0.0);
-        for (g, b, lv) in &results {
-            for (acc, v) in level_iterations.iter_mut().zip(lv) {
+        let (mut ipfo_iterations, mut ipfo_max_iterations) = (0, 0);
+        for r in &results {
+            for (acc, v) in level_iterations.iter_mut().zip(&r.levels) {
                 *acc += v;
             }
-            before += b;
-            after += g.fitting_error;
+            before += r.before;
+            after += r.grasp.fitting_error;
+            ipfo_iterations += r.ipfo.0;
+            ipfo_max_iterations = ipfo_max_iterations.max(r.ipfo.1);
         }
-        let mut grasps: Vec<Grasp> = results.into_iter().map(|r| r.0).collect();
+        let ipfo_calls = level_iterations.iter().sum();
+        let mut grasps: Vec<Grasp> = results.into_iter().map(|r| r.grasp).collect();
         // Valid grasps (collision-free, every finger touching) first, then by fitting error.
         grasps.sort_by(|a, b| {
             (!a.is_valid(), a.collision)
@@ -154,6 +172,9 @@ impl Planner {
             collision_free,
             total_seconds: t0.elapsed().as_secs_f64(),
             level_iterations,
+            ipfo_calls,
+            ipfo_iterations,
+            ipfo_max_iterations,
             mean_error_before: before / samples.max(1) as f64,
             mean_error_after: after / samples.max(1) as f64,
             regrets: regret,
@@ -178,7 +199,7 @@ impl Planner {
         let arm = bandit.arms(round_start, s.batch_size.min(s.samples - round_start))[index - round_start].1;
         let mut ws = IsfWorkspace::new(&self.hand);
         let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws)?;
-        let start = self.start_pose(index as u64, &self.centres[arm], &centre);
+        let start = self.start_pose(index as u64, arm, &centre);
         let mut trace = IsfTrace::new(index, start);
         let fit = isf_observed(&self.hand, &self.object, &start, &self.settings, &mut ws, &mut trace)?;
         trace.fit = Some(fit);
@@ -202,16 +223,16 @@ impl Planner {
                 .par_iter()
                 .map_init(
                     || IsfWorkspace::new(&self.hand),
-                    |ws, &(i, arm)| self.sample(i as u64, &self.centres[arm], &centre, ws),
+                    |ws, &(i, arm)| self.sample(i as u64, arm, &centre, ws),
                 )
                 .collect();
             for ((_, arm), r) in arms.iter().zip(batch) {
                 let r = r?;
-                let col = if r.0.collision { 1.0 } else { 0.0 };
+                let col = if r.grasp.collision { 1.0 } else { 0.0 };
                 // A sample whose fingers do not all touch fitted nothing: count it at the
                 // largest error a correspondence may have, not at its (tiny) one-sided error.
-                let error = if r.0.touches_every_finger() {
-                    r.0.fitting_error
+                let error = if r.grasp.touches_every_finger() {
+                    r.grasp.fitting_error
                 } else {
                     s.max_correspondence_distance
                 };
@@ -228,9 +249,12 @@ impl Planner {
         Ok(bandit)
     }
 
-    fn start_pose(&self, index: u64, at: &Point3<f64>, grasp_centre: &Point3<f64>) -> Isometry3<f64> {
+    /// Initial palm pose of sample `index` at centre `arm` (Alg. 3 line 4):
+    /// the grasp centre on the k-means centre, a uniformly random orientation.
+    fn start_pose(&self, index: u64, arm: usize, grasp_centre: &Point3<f64>) -> Isometry3<f64> {
         let mut rng = rng_for_item(self.settings.seed, index);
         let rot = random_rotation(&mut rng);
+        let at = &self.centres[arm];
         Isometry3::from_parts(Translation3::from(at.coords - rot * grasp_centre.coords), rot)
     }
 
@@ -238,11 +262,11 @@ impl Planner {
     fn sample(
         &self,
         index: u64,
-        at: &Point3<f64>,
+        arm: usize,
         grasp_centre: &Point3<f64>,
         ws: &mut IsfWorkspace,
     ) -> Result<SampleOut> {
-        let start = self.start_pose(index, at, grasp_centre);
+        let start = self.start_pose(index, arm, grasp_centre);
         let fit = isf(&self.hand, &self.object, &start, &self.settings, ws)?;
         self.evaluate(fit, ws)
     }
@@ -251,7 +275,12 @@ impl Planner {
     fn evaluate(&self, fit: crate::isf::IsfFit, ws: &mut IsfWorkspace) -> Result<SampleOut> {
         let grasp =
             self.grasp_from(&fit.config, fit.error, fit.level_iterations.iter().sum(), &fit.contacts, ws)?;
-        Ok((grasp, fit.initial_error, fit.level_iterations))
+        Ok(SampleOut {
+            grasp,
+            before: fit.initial_error,
+            levels: fit.level_iterations,
+            ipfo: (fit.ipfo_iterations, fit.ipfo_max_iterations),
+        })
     }
 
     /// Evaluates a given configuration (collision, width) without fitting; the

@@ -1,5 +1,6 @@
 //! The subcommands of `dexplan`, one module each.
 
+mod bench;
 mod cloud;
 mod common;
 mod demo;
@@ -31,6 +32,8 @@ pub(crate) enum Command {
     Plan(plan::PlanArgs),
     /// Align two clouds by point-to-plane ICP.
     Register(register::RegisterArgs),
+    /// Reproduce the thesis tables (e.g. `bench isf`: Table 2.1).
+    Bench(bench::BenchArgs),
 }
 
 /// Runs a parsed command.
@@ -44,5 +47,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Quality(a) => quality::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Register(a) => register::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }

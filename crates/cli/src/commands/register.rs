@@ -24,6 +24,12 @@ pub(crate) struct RegisterArgs {
     /// Maximum iterations.
     #[arg(long, default_value_t = 100)]
     iterations: usize,
+    /// Stop when an iteration moves the source by less than this (RMS, m); 0 runs all iterations.
+    #[arg(long, default_value_t = 1e-7)]
+    tolerance: f64,
+    /// Print the result as JSON (schema dexplan.registration/1) instead of text.
+    #[arg(long)]
+    json: bool,
     /// Write the aligned source cloud here.
     #[arg(long, short = 'o')]
     out: Option<PathBuf>,
@@ -44,8 +50,15 @@ pub(crate) fn run(a: RegisterArgs) -> anyhow::Result<()> {
         target = estimate_normals(&target, 15, NormalOrientation::Outward)
             .map_err(|e| input_error(format!("{}: estimating normals failed: {e}", a.target.display())))?;
     }
-    let settings =
-        RegisterSettings { max_distance: a.max_distance, max_iterations: a.iterations, ..Default::default() };
+    if !(a.tolerance.is_finite() && a.tolerance >= 0.0) || a.iterations == 0 {
+        return Err(input_error("--tolerance must be finite and >= 0, --iterations at least 1"));
+    }
+    let settings = RegisterSettings {
+        max_distance: a.max_distance,
+        max_iterations: a.iterations,
+        tolerance: a.tolerance,
+    };
+    let started = std::time::Instant::now();
     let reg = register(&source, &target, &settings).map_err(|e| {
         if e.is_input_error() {
             input_error(format!("{} -> {}: {e}", a.source.display(), a.target.display()))
@@ -53,6 +66,39 @@ pub(crate) fn run(a: RegisterArgs) -> anyhow::Result<()> {
             e.into()
         }
     })?;
+    let seconds = started.elapsed().as_secs_f64();
+    if a.json {
+        let t = reg.transform.translation.vector;
+        let q = reg.transform.rotation;
+        let m = reg.transform.to_homogeneous();
+        let rows: Vec<Vec<f64>> = (0..4).map(|i| (0..4).map(|j| m[(i, j)]).collect()).collect();
+        crate::output::print_json(&serde_json::json!({
+            "schema": "dexplan.registration/1",
+            "source": a.source.display().to_string(),
+            "target": a.target.display().to_string(),
+            "source_points": source.len(),
+            "target_points": target.len(),
+            "rmse": reg.rmse,
+            "pairs": reg.pairs,
+            "iterations": reg.iterations,
+            "seconds": seconds,
+            "seconds_per_iteration": seconds / reg.iterations.max(1) as f64,
+            "translation": [t.x, t.y, t.z],
+            "quaternion": [q.i, q.j, q.k, q.w],
+            "matrix": rows,
+        }))?;
+    } else {
+        print_text(&reg, seconds);
+    }
+    if let Some(o) = &out {
+        let aligned = source.transformed(&reg.transform);
+        o.write_cloud_by_extension(&aligned, &[&a.source, &a.target])?;
+        eprintln!("wrote {}", o.out.display());
+    }
+    Ok(())
+}
+
+fn print_text(reg: &dexplan_grasp::isf::Registration, seconds: f64) {
     let t = reg.transform.translation.vector;
     let r = reg.transform.rotation.scaled_axis();
     println!("rmse:        {:.6} m", reg.rmse);
@@ -60,10 +106,9 @@ pub(crate) fn run(a: RegisterArgs) -> anyhow::Result<()> {
     println!("pairs:       {}", reg.pairs);
     println!("translation: [{:.6}, {:.6}, {:.6}] m", t.x, t.y, t.z);
     println!("rotation:    [{:.6}, {:.6}, {:.6}] (axis-angle, rad)", r.x, r.y, r.z);
-    if let Some(o) = &out {
-        let aligned = source.transformed(&reg.transform);
-        o.write_cloud_by_extension(&aligned, &[&a.source, &a.target])?;
-        eprintln!("wrote {}", o.out.display());
-    }
-    Ok(())
+    println!(
+        "time:        {:.2} ms ({:.3} ms per iteration)",
+        seconds * 1e3,
+        seconds * 1e3 / reg.iterations.max(1) as f64
+    );
 }

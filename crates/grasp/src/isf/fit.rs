@@ -283,6 +283,8 @@ pub struct IsfFit {
     pub level_iterations: Vec<usize>,
     /// IPFO iterations summed over the run.
     pub ipfo_iterations: usize,
+    /// Most IPFO iterations of one IPFO call (Fig. 2.5b: the thesis converges within 7).
+    pub ipfo_max_iterations: usize,
     /// Final contact pairs (object side), by finger.
     pub contacts: Vec<ContactPair>,
 }
@@ -344,6 +346,7 @@ pub fn isf_observed<O: IsfObserver>(
     let levels = settings.levels;
     let mut level_iterations = vec![0; levels];
     let mut ipfo_iterations = 0;
+    let mut ipfo_max_iterations = 0;
     let mut initial_error = None;
     for l in (0..levels).rev() {
         let stride = 1usize << l;
@@ -378,6 +381,8 @@ pub fn isf_observed<O: IsfObserver>(
                 max_iterations: settings.ipfo_max_iterations,
                 dq_range: [hand.q_range[0] - q, hand.q_range[1] - q],
                 max_translation: settings.max_correspondence_distance,
+                damping: settings.damping,
+                max_rotation: f64::INFINITY,
             };
             // Lines 10-13.
             let r = ws.ipfo.solve(&ws.pairs, &params);
@@ -395,6 +400,7 @@ pub fn isf_observed<O: IsfObserver>(
             ws.prev.clear();
             ws.prev.extend_from_slice(&ws.points);
             ipfo_iterations += r.iterations;
+            ipfo_max_iterations = ipfo_max_iterations.max(r.iterations);
             config.palm = r.motion() * config.palm;
             config.q[0] = (q + r.dq).clamp(hand.q_range[0], hand.q_range[1]);
             pose_active(hand, &config, ws)?;
@@ -458,6 +464,7 @@ pub fn isf_observed<O: IsfObserver>(
         initial_error: initial_error.unwrap_or(error),
         level_iterations,
         ipfo_iterations,
+        ipfo_max_iterations,
         contacts,
     })
 }

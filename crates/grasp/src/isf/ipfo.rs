@@ -57,6 +57,13 @@ pub struct IpfoParams {
     pub dq_range: [f64; 2],
     /// Largest translation of one palm step (m; trust region, `INFINITY` for none).
     pub max_translation: f64,
+    /// Levenberg damping of the palm step relative to the per-pair stiffness
+    /// ([`DEFAULT_DAMPING`] for ISF; near 0 for plain ICP, whose well-posed
+    /// rigid problems converge fastest undamped).
+    pub damping: f64,
+    /// Largest total rotation of one call (rad; trust region over all its
+    /// iterations, `INFINITY` for none).
+    pub max_rotation: f64,
 }
 
 /// The optimised incremental motion: `x -> rotation (x - centre) + centre + translation`
@@ -92,8 +99,15 @@ impl IpfoResult {
 #[derive(Debug, Clone, Default)]
 pub struct Ipfo;
 
-/// Levenberg damping factor (relative to the per-pair stiffness scale).
-const DAMPING: f64 = 0.01;
+/// Default Levenberg damping factor of ISF (relative to the per-pair stiffness scale).
+/// Measured on the Table 2.1 objects (`examples/isf_profile.rs`): 0.01 let
+/// the palm swing by up to 170 degrees per ISF iteration about directions
+/// the point-to-plane rows leave free (sliding along a cylinder), so ISF needed
+/// ~60 finest-level iterations per sample; 1.0 keeps the collision-free rate
+/// and needs ~4x fewer iterations (4x faster plans); 3.0 and more raised the
+/// final fitting error. The price: on a flat box face the damped steps stop
+/// ~0.4 mm short of the exact fit (0.01: exact).
+pub const DEFAULT_DAMPING: f64 = 1.0;
 /// Largest rotation (rad) of one palm step (trust region for the small-angle model).
 const MAX_STEP_ANGLE: f64 = 0.3;
 
@@ -125,7 +139,8 @@ impl Ipfo {
         let mut err = energy(pairs, &rot, &centre, &res.translation, 0.0, alpha);
         res.initial_error = err;
         let mut prev = f64::INFINITY;
-        while prev - err > params.delta_e && res.iterations < params.max_iterations.max(1) {
+        let mut capped = false;
+        while !capped && prev - err > params.delta_e && res.iterations < params.max_iterations.max(1) {
             prev = err;
             res.iterations += 1;
             // Palm step (eq. 2.10), linearised about the current estimate.
@@ -151,8 +166,9 @@ impl Ipfo {
             // correspondences do not constrain (e.g. rotation about a
             // cylinder's axis) cannot take huge noise-driven steps.
             let m = pairs.len() as f64;
-            let lt = DAMPING * m + 1e-300;
-            let lr = DAMPING * m * radius2 + 1e-300;
+            let damping = if params.damping.is_finite() { params.damping.max(0.0) } else { DEFAULT_DAMPING };
+            let lt = damping * m + 1e-300;
+            let lr = damping * m * radius2 + 1e-300;
             for k in 0..3 {
                 ata[(k, k)] += lr;
                 ata[(k + 3, k + 3)] += lt;
@@ -168,21 +184,28 @@ impl Ipfo {
                 if r.iter().chain(dt.iter()).all(|v| v.is_finite()) {
                     rot = UnitQuaternion::from_scaled_axis(r).to_rotation_matrix() * rot;
                     res.translation += dt;
+                    let total = rot.angle();
+                    if total > params.max_rotation {
+                        rot = Rotation3::from_scaled_axis(rot.scaled_axis() * (params.max_rotation / total));
+                        capped = true;
+                    }
                 }
             }
-            // Finger step (eqs. 2.11-2.13).
-            let (mut saa, mut sab) = (0.0, 0.0);
-            for pr in pairs {
-                let x0 = rot * (pr.p - centre) + centre.coords + res.translation;
-                let a = (rot * pr.u).dot(&pr.nq);
-                let b = (Point3::from(x0) - pr.q).dot(&pr.nq);
-                saa += a * a;
-                sab += a * b;
-            }
-            if saa > 1e-18 {
-                let dq = -sab / saa;
-                if dq.is_finite() {
-                    res.dq = dq.clamp(lo, hi);
+            // Finger step (eqs. 2.11-2.13); skipped when the DOF may not move (registration).
+            if hi > lo {
+                let (mut saa, mut sab) = (0.0, 0.0);
+                for pr in pairs {
+                    let x0 = rot * (pr.p - centre) + centre.coords + res.translation;
+                    let a = (rot * pr.u).dot(&pr.nq);
+                    let b = (Point3::from(x0) - pr.q).dot(&pr.nq);
+                    saa += a * a;
+                    sab += a * b;
+                }
+                if saa > 1e-18 {
+                    let dq = -sab / saa;
+                    if dq.is_finite() {
+                        res.dq = dq.clamp(lo, hi);
+                    }
                 }
             }
             err = energy(pairs, &rot, &centre, &res.translation, res.dq, alpha);
@@ -239,6 +262,8 @@ mod tests {
             max_iterations: 100,
             dq_range: [-0.01, 0.01],
             max_translation: f64::INFINITY,
+            damping: 1e-6,
+            max_rotation: f64::INFINITY,
         }
     }
 

@@ -5,6 +5,7 @@
 //! * [`fit`]: ISF over a multi-resolution pyramid (Alg. 2);
 //! * [`collision`]: the whole-gripper collision check `f_col` of Alg. 3;
 //! * [`register`]: point-to-plane ICP (eqs. 2.3-2.5) with the same machinery;
+//! * [`grid`]: exact voxel-grid nearest neighbours for large ICP clouds;
 //! * [`settings`]: the thesis parameters;
 //! * [`trace`]: per-iteration traces (observers) for logging.
 //!
@@ -12,6 +13,7 @@
 
 pub mod collision;
 pub mod fit;
+pub mod grid;
 pub mod ipfo;
 pub mod register;
 pub mod settings;
@@ -19,7 +21,7 @@ pub mod trace;
 
 pub use collision::gripper_collision;
 pub use fit::{ContactPair, IsfFit, IsfHand, IsfObject, IsfWorkspace, isf, isf_observed};
-pub use ipfo::{FitPair, Ipfo, IpfoParams, IpfoResult};
-pub use register::{RegisterSettings, Registration, register};
+pub use ipfo::{DEFAULT_DAMPING, FitPair, Ipfo, IpfoParams, IpfoResult};
+pub use register::{PARALLEL_MIN_POINTS, RegisterSettings, Registration, register};
 pub use settings::IsfSettings;
 pub use trace::{IsfObserver, IsfStep, IsfTrace, NoTrace, StepFn};

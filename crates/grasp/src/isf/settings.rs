@@ -21,6 +21,9 @@ pub struct IsfSettings {
     pub alpha: f64,
     /// IPFO convergence threshold `Delta_e` on the error reduction (Alg. 1; thesis 1e-5, m^2).
     pub delta_e: f64,
+    /// Levenberg damping of the IPFO palm step, relative to the per-pair
+    /// stiffness (not in the thesis; see [`crate::isf::ipfo::DEFAULT_DAMPING`]).
+    pub damping: f64,
     /// Safety cap on IPFO iterations per call (not in the thesis).
     pub ipfo_max_iterations: usize,
     /// Pyramid levels `L` (Alg. 2; thesis 4).
@@ -30,7 +33,9 @@ pub struct IsfSettings {
     /// Convergence tolerance `epsilon_0` of the ratio test (Alg. 2; thesis 0.008); level `l` uses `2^l epsilon_0`.
     pub epsilon: f64,
     /// Also stop a level when one iteration moves the fitted points by less
-    /// than this (RMS, m; not in the thesis, see [`crate::isf::fit`]).
+    /// than this (RMS, m; not in the thesis, see [`crate::isf::fit`]). 0.1 mm
+    /// would be 1.6x faster at the same collision-free rate, but stops the
+    /// damped steps short of the optimum on flat faces (0.5-1 mm error).
     pub step_tolerance: f64,
     /// Correspondences farther apart than this are outliers (m; filter of Alg. 2 line 9, value not given in the thesis).
     pub max_correspondence_distance: f64,
@@ -62,6 +67,7 @@ impl Default for IsfSettings {
             q_range: None,
             alpha: 0.01,
             delta_e: 1e-5,
+            damping: super::ipfo::DEFAULT_DAMPING,
             ipfo_max_iterations: 50,
             levels: 4,
             max_iterations: 200,
@@ -90,6 +96,9 @@ impl IsfSettings {
         }
         if !(self.delta_e.is_finite() && self.delta_e >= 0.0) {
             return bad("delta_e must be finite and >= 0");
+        }
+        if !(self.damping.is_finite() && self.damping >= 0.0) {
+            return bad("damping must be finite and >= 0");
         }
         if self.levels == 0 || self.levels > 12 {
             return bad("levels must be in 1..=12");

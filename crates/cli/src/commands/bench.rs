@@ -1,0 +1,333 @@
+//! `dexplan bench`: reproductions of the thesis tables.
+//!
+//! `dexplan bench isf` runs the Table 2.1 protocol of thesis ch. 2 (Sec. 2.4):
+//! for each object, Alg. 3 with `K = 6` k-means centres and `K_s` samples of
+//! the parallel-curved gripper (width 1-3 cm, `d0 = 2 cm`); a sample counts
+//! when the fitted gripper is collision-free and touches the object with every
+//! finger. Reported per object: collision-free / total samples, total time
+//! (hand surface, k-d tree, k-means and Alg. 3, like the thesis' `t_total`),
+//! time per collision-free grasp, the mean point-to-surface distance before
+//! and after ISF (Fig. 2.5a: 10 mm -> 1 mm) and the IPFO iterations per call
+//! (Fig. 2.5b: within 7). Objects are scaled, as in the thesis, so that a
+//! part fits the gripper; procedural objects are sampled to 700-4000 points,
+//! and scanned partial clouds come from the simulated depth camera (one view,
+//! 35 degrees above the object, depth noise 0.5 mm + 1e-3 z^2).
+//!
+//! | object | scale | graspable part (width range 1-3 cm) |
+//! |---|---|---|
+//! | soup_can | 0.3 | body, 2.0 cm diameter |
+//! | tennis_ball | 0.3 | 2.0 cm diameter |
+//! | screwdriver | 0.8 | handle 2.2 cm (shaft 0.5 cm too thin) |
+//! | dumbbell | 0.55 | bar 1.1 cm, balls 2.75 cm |
+//! | bottle | 0.4 | body 2.8 cm, neck 1.0 cm, cap 1.2 cm |
+//! | star | 1.0 | plate thickness 2 cm |
+//! | donut | 0.6 | tube 1.8 cm |
+
+use std::time::Instant;
+
+use clap::{Args, Subcommand};
+use dexplan_geometry::PointCloud;
+use dexplan_geometry::camera::{DepthCamera, DepthNoise, Intrinsics, look_at};
+use dexplan_geometry::process::{NormalOrientation, estimate_normals, voxel_downsample};
+use dexplan_geometry::robot::HandModel;
+use dexplan_geometry::shapes::benchmark_objects;
+use dexplan_grasp::Planner;
+use dexplan_grasp::isf::IsfSettings;
+use nalgebra::{Point3, Vector3};
+use serde_json::{Value, json};
+
+use crate::failure::input_error;
+use crate::output::print_json;
+
+/// Schema tag of `dexplan bench isf --json`.
+pub(crate) const ISF_SCHEMA: &str = "dexplan.bench.isf/1";
+
+/// Benchmark suites.
+#[derive(Debug, Args)]
+pub(crate) struct BenchArgs {
+    #[command(subcommand)]
+    suite: Suite,
+}
+
+#[derive(Debug, Subcommand)]
+enum Suite {
+    /// Table 2.1 of thesis ch. 2: ISF grasp planning on 10 objects (7 sampled, 3 scanned).
+    Isf(IsfBenchArgs),
+}
+
+/// Options of `dexplan bench isf`.
+#[derive(Debug, Args)]
+struct IsfBenchArgs {
+    /// Print machine-readable results (schema dexplan.bench.isf/1) instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Also write the JSON results to this file.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// Samples K_s per object.
+    #[arg(long, default_value_t = 60)]
+    samples: usize,
+    /// Random seed (planner and scans).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (the Table 2.1 timing is single-threaded).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Only these objects (comma-separated names from the table).
+    #[arg(long, value_delimiter = ',')]
+    objects: Vec<String>,
+}
+
+/// How a benchmark cloud is made.
+#[derive(Debug, Clone, Copy)]
+enum Source {
+    /// Uniform surface sample of the scaled mesh with this many points.
+    Sampled(usize),
+    /// One view of the simulated depth camera at this distance (m).
+    Scan(f64),
+}
+
+/// One row of the suite: name, benchmark object, scale, source.
+struct Entry {
+    name: &'static str,
+    object: &'static str,
+    scale: f64,
+    source: Source,
+}
+
+const ENTRIES: &[Entry] = &[
+    Entry { name: "soup_can", object: "soup_can", scale: 0.3, source: Source::Sampled(2000) },
+    Entry { name: "tennis_ball", object: "tennis_ball", scale: 0.3, source: Source::Sampled(800) },
+    Entry { name: "screwdriver", object: "screwdriver", scale: 0.8, source: Source::Sampled(930) },
+    Entry { name: "dumbbell", object: "dumbbell", scale: 0.55, source: Source::Sampled(2200) },
+    Entry { name: "bottle", object: "bottle", scale: 0.4, source: Source::Sampled(1700) },
+    Entry { name: "star", object: "star", scale: 1.0, source: Source::Sampled(2300) },
+    Entry { name: "donut", object: "donut", scale: 0.6, source: Source::Sampled(3700) },
+    Entry { name: "soup_can_scan", object: "soup_can", scale: 0.3, source: Source::Scan(0.35) },
+    Entry { name: "bottle_scan", object: "bottle", scale: 0.4, source: Source::Scan(0.3) },
+    Entry { name: "dumbbell_scan", object: "dumbbell", scale: 0.55, source: Source::Scan(0.3) },
+];
+
+/// Table 2.1 averages (thesis ch. 2).
+const THESIS_FREE: f64 = 36.2;
+const THESIS_SECONDS: f64 = 2.33;
+const THESIS_PER_FREE: f64 = 0.0644;
+const THESIS_POINTS: f64 = 2022.1;
+/// Fig. 2.5: mean point-to-surface distance before / after ISF (m), IPFO iterations.
+const THESIS_ERROR: [f64; 2] = [0.010, 0.001];
+const THESIS_IPFO: usize = 7;
+/// Issue targets: collision-free samples out of 60, seconds per collision-free grasp.
+const TARGET_FREE: f64 = 36.0;
+const TARGET_PER_FREE: f64 = 0.002;
+/// Largest cloud of the protocol; larger scans are voxel-downsampled.
+const MAX_POINTS: usize = 4000;
+
+pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
+    match a.suite {
+        Suite::Isf(a) => run_isf(a),
+    }
+}
+
+fn run_isf(a: IsfBenchArgs) -> anyhow::Result<()> {
+    if a.samples == 0 || a.threads == 0 {
+        return Err(input_error("--samples and --threads must be at least 1"));
+    }
+    if let Some(out) = &a.out {
+        crate::output::check_writable(out, true, &[])?;
+    }
+    for name in &a.objects {
+        if !ENTRIES.iter().any(|e| e.name == name) {
+            let names: Vec<&str> = ENTRIES.iter().map(|e| e.name).collect();
+            return Err(input_error(format!(
+                "--objects: unknown object '{name}' (one of {})",
+                names.join(", ")
+            )));
+        }
+    }
+    let hand = HandModel::builtin("parallel-curved")?;
+    let settings = IsfSettings { samples: a.samples, seed: a.seed, ..Default::default() };
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
+    let mut rows = Vec::new();
+    for e in ENTRIES.iter().filter(|e| a.objects.is_empty() || a.objects.iter().any(|n| n == e.name)) {
+        let cloud = make_cloud(e, a.seed)?;
+        rows.push(pool.install(|| bench_object(e, &cloud, &hand, &settings))?);
+        if !a.json {
+            eprintln!("  {} done", e.name);
+        }
+    }
+    let report = json!({
+        "schema": ISF_SCHEMA,
+        "hand": hand.name(),
+        "samples": a.samples,
+        "clusters": settings.clusters,
+        "seed": a.seed,
+        "threads": a.threads,
+        "objects": rows,
+        "summary": summary(&rows, a.samples),
+        "thesis": {
+            "collision_free_mean": THESIS_FREE, "samples": 60, "total_seconds_mean": THESIS_SECONDS,
+            "seconds_per_collision_free": THESIS_PER_FREE, "points_mean": THESIS_POINTS,
+            "error_before_mm": THESIS_ERROR[0] * 1e3, "error_after_mm": THESIS_ERROR[1] * 1e3,
+            "ipfo_max_iterations": THESIS_IPFO,
+        },
+        "targets": { "collision_free_mean_of_60": TARGET_FREE, "seconds_per_collision_free": TARGET_PER_FREE },
+    });
+    if let Some(out) = &a.out {
+        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
+            .map_err(|e| input_error(format!("{}: cannot write: {e}", out.display())))?;
+    }
+    if a.json {
+        print_json(&report)
+    } else {
+        print_table(&report);
+        Ok(())
+    }
+}
+
+/// The benchmark cloud of `e` (with normals).
+fn make_cloud(e: &Entry, seed: u64) -> anyhow::Result<PointCloud> {
+    let spec = benchmark_objects()
+        .into_iter()
+        .find(|(n, _)| n == e.object)
+        .ok_or_else(|| anyhow::anyhow!("benchmark object '{}' is missing", e.object))?
+        .1;
+    let mesh = spec.mesh()?.scaled(Vector3::repeat(e.scale))?;
+    match e.source {
+        Source::Sampled(n) => Ok(mesh.sample_surface(n, seed)?),
+        Source::Scan(distance) => {
+            let bounds = mesh.aabb().ok_or_else(|| anyhow::anyhow!("{}: empty mesh", e.name))?;
+            let target = bounds.center();
+            let el = 35f64.to_radians();
+            let eye: Point3<f64> = target + Vector3::new(el.cos(), 0.3, el.sin()).normalize() * distance;
+            let camera = DepthCamera::new(
+                Intrinsics::from_hfov(640, 480, 60f64.to_radians())?,
+                look_at(eye, target, Vector3::z())?,
+            )?;
+            let noise = DepthNoise { sigma_base: 0.0005, sigma_quadratic: 0.001 };
+            let image = camera.render_noisy(&mesh, &noise, seed)?;
+            let mut cloud = image.to_cloud(camera.intrinsics(), camera.world_from_camera())?;
+            let mut voxel = 0.001;
+            while cloud.len() > MAX_POINTS {
+                cloud = voxel_downsample(&cloud, voxel)?;
+                voxel *= 1.25;
+            }
+            Ok(estimate_normals(&cloud, 15, NormalOrientation::TowardViewpoint(eye))?)
+        }
+    }
+}
+
+fn bench_object(
+    e: &Entry,
+    cloud: &PointCloud,
+    hand: &HandModel,
+    settings: &IsfSettings,
+) -> anyhow::Result<Value> {
+    let t = Instant::now();
+    let planner = Planner::new(hand, cloud, None, settings)?;
+    let result = planner.plan()?;
+    let seconds = t.elapsed().as_secs_f64();
+    let st = &result.stats;
+    let valid: Vec<f64> = result.grasps.iter().filter(|g| g.is_valid()).map(|g| g.fitting_error).collect();
+    let (source, scale) = match e.source {
+        Source::Sampled(_) => ("sampled", e.scale),
+        Source::Scan(_) => ("scan", e.scale),
+    };
+    Ok(json!({
+        "name": e.name,
+        "object": e.object,
+        "source": source,
+        "scale": scale,
+        "points": cloud.len(),
+        "samples": st.samples,
+        "collision_free": st.collision_free,
+        "total_seconds": seconds,
+        "plan_seconds": st.total_seconds,
+        "seconds_per_collision_free": (st.collision_free > 0).then(|| seconds / st.collision_free as f64),
+        "error_before_mm": st.mean_error_before * 1e3,
+        "error_after_mm": st.mean_error_after * 1e3,
+        "error_after_valid_mm": mean(&valid).map(|v| v * 1e3),
+        "isf_iterations_per_sample": st.ipfo_calls as f64 / st.samples.max(1) as f64,
+        "ipfo_mean_iterations": st.ipfo_iterations as f64 / st.ipfo_calls.max(1) as f64,
+        "ipfo_max_iterations": st.ipfo_max_iterations,
+    }))
+}
+
+fn mean(v: &[f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+fn summary(rows: &[Value], samples: usize) -> Value {
+    let col = |k: &str| rows.iter().filter_map(|r| r[k].as_f64()).collect::<Vec<f64>>();
+    let free: f64 = col("collision_free").iter().sum();
+    let seconds: f64 = col("total_seconds").iter().sum();
+    let n = rows.len().max(1) as f64;
+    let free_mean = free / n;
+    json!({
+        "objects": rows.len(),
+        "collision_free_mean": free_mean,
+        "collision_free_mean_of_60": free_mean * 60.0 / samples as f64,
+        "total_seconds_mean": seconds / n,
+        "seconds_per_collision_free": (free > 0.0).then(|| seconds / free),
+        "points_mean": mean(&col("points")),
+        "error_before_mm": mean(&col("error_before_mm")),
+        "error_after_mm": mean(&col("error_after_mm")),
+        "error_after_valid_mm": mean(&col("error_after_valid_mm")),
+        "ipfo_mean_iterations": mean(&col("ipfo_mean_iterations")),
+        "ipfo_max_iterations": col("ipfo_max_iterations").iter().copied().fold(0.0, f64::max),
+    })
+}
+
+fn print_table(r: &Value) {
+    let f = |v: &Value, scale: f64, digits: usize| {
+        v.as_f64().map_or_else(|| "-".to_string(), |x| format!("{:.*}", digits, x * scale))
+    };
+    println!(
+        "Table 2.1 protocol ({}, K = {}, K_s = {}, seed {}, {} thread(s))",
+        r["hand"].as_str().unwrap_or(""),
+        r["clusters"],
+        r["samples"],
+        r["seed"],
+        r["threads"]
+    );
+    println!(
+        "{:<14} {:>7} {:>6} {:>10} {:>9} {:>10} {:>15} {:>9}",
+        "object", "source", "points", "free/total", "total ms", "ms / free", "error mm", "IPFO avg/max"
+    );
+    for o in r["objects"].as_array().into_iter().flatten() {
+        println!(
+            "{:<14} {:>7} {:>6} {:>10} {:>9} {:>10} {:>15} {:>9}",
+            o["name"].as_str().unwrap_or(""),
+            o["source"].as_str().unwrap_or(""),
+            o["points"],
+            format!("{}/{}", o["collision_free"], o["samples"]),
+            f(&o["total_seconds"], 1e3, 1),
+            f(&o["seconds_per_collision_free"], 1e3, 2),
+            format!("{} -> {}", f(&o["error_before_mm"], 1.0, 2), f(&o["error_after_mm"], 1.0, 2)),
+            format!("{}/{}", f(&o["ipfo_mean_iterations"], 1.0, 1), o["ipfo_max_iterations"]),
+        );
+    }
+    let s = &r["summary"];
+    let t = &r["thesis"];
+    println!(
+        "average        ours: {}/60 collision-free, {} ms total, {} ms per collision-free grasp, \
+         error {} -> {} mm, IPFO max {} iterations, {} points",
+        f(&s["collision_free_mean_of_60"], 1.0, 1),
+        f(&s["total_seconds_mean"], 1e3, 1),
+        f(&s["seconds_per_collision_free"], 1e3, 2),
+        f(&s["error_before_mm"], 1.0, 2),
+        f(&s["error_after_mm"], 1.0, 2),
+        s["ipfo_max_iterations"],
+        f(&s["points_mean"], 1.0, 0),
+    );
+    println!(
+        "               thesis: {}/60, {} ms total, {} ms per collision-free grasp (Matlab), \
+         error {} -> {} mm, IPFO within {} iterations, {} points",
+        t["collision_free_mean"],
+        f(&t["total_seconds_mean"], 1e3, 0),
+        f(&t["seconds_per_collision_free"], 1e3, 1),
+        t["error_before_mm"],
+        t["error_after_mm"],
+        t["ipfo_max_iterations"],
+        t["points_mean"],
+    );
+}

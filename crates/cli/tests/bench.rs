@@ -1,0 +1,81 @@
+//! End-to-end tests of `dexplan bench isf` (Table 2.1 protocol).
+
+mod common;
+use common::{assert_ok, dexplan, stderr};
+
+#[test]
+fn bench_isf_json_has_sane_rows_and_a_consistent_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let out = dexplan(&["bench", "isf", "--json", "--samples", "6", "--out", "isf.json"], d);
+    assert_ok(&out);
+    let printed: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("isf.json")).unwrap()).unwrap();
+    assert_eq!(printed, file);
+    let r = printed;
+    assert_eq!(r["schema"], "dexplan.bench.isf/1");
+    assert_eq!(r["samples"], 6);
+    assert_eq!(r["threads"], 1);
+    let rows = r["objects"].as_array().unwrap();
+    assert!(rows.len() >= 9, "{} objects", rows.len());
+    let sources: Vec<&str> = rows.iter().map(|o| o["source"].as_str().unwrap()).collect();
+    assert!(sources.contains(&"sampled") && sources.contains(&"scan"));
+    let mut free_sum = 0.0;
+    for o in rows {
+        let name = o["name"].as_str().unwrap();
+        let points = o["points"].as_u64().unwrap();
+        assert!((700..=4000).contains(&points), "{name}: {points} points");
+        assert_eq!(o["samples"], 6);
+        let free = o["collision_free"].as_u64().unwrap();
+        assert!(free <= 6);
+        free_sum += free as f64;
+        let secs = o["total_seconds"].as_f64().unwrap();
+        assert!(secs > 0.0 && secs >= o["plan_seconds"].as_f64().unwrap());
+        match o["seconds_per_collision_free"].as_f64() {
+            Some(per) => assert!((per * free as f64 - secs).abs() < 1e-9 * secs.max(1.0), "{name}"),
+            None => assert_eq!(free, 0, "{name}"),
+        }
+        let (before, after) = (o["error_before_mm"].as_f64().unwrap(), o["error_after_mm"].as_f64().unwrap());
+        assert!(before > 0.0 && before <= 10.0 + 1e-9, "{name}: before {before} mm");
+        assert!(after >= 0.0 && after <= 10.0 + 1e-9, "{name}: after {after} mm");
+        let ipfo = o["ipfo_max_iterations"].as_u64().unwrap();
+        assert!((1..=50).contains(&ipfo), "{name}: ipfo {ipfo}");
+        let mean = o["ipfo_mean_iterations"].as_f64().unwrap();
+        assert!(mean >= 1.0 && mean <= ipfo as f64, "{name}");
+        assert!(o["isf_iterations_per_sample"].as_f64().unwrap() >= 1.0);
+    }
+    // The 2 cm soup can (scaled) is graspable.
+    let can = rows.iter().find(|o| o["name"] == "soup_can").unwrap();
+    assert!(can["collision_free"].as_u64().unwrap() >= 1);
+    assert!(can["error_after_mm"].as_f64().unwrap() < can["error_before_mm"].as_f64().unwrap());
+    let s = &r["summary"];
+    let mean = free_sum / rows.len() as f64;
+    assert!((s["collision_free_mean"].as_f64().unwrap() - mean).abs() < 1e-9);
+    assert!((s["collision_free_mean_of_60"].as_f64().unwrap() - mean * 10.0).abs() < 1e-9);
+    assert!(s["error_after_mm"].as_f64().unwrap() < s["error_before_mm"].as_f64().unwrap());
+    assert_eq!(r["thesis"]["collision_free_mean"], 36.2);
+    assert_eq!(r["thesis"]["ipfo_max_iterations"], 7);
+}
+
+#[test]
+fn bench_isf_table_and_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let out = dexplan(&["bench", "isf", "--samples", "3", "--objects", "soup_can,tennis_ball"], d);
+    assert_ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("soup_can") && text.contains("tennis_ball") && !text.contains("dumbbell"),
+        "{text}"
+    );
+    assert!(text.contains("thesis: 36.2/60"), "{text}");
+    for (args, needle) in [
+        (vec!["bench", "isf", "--samples", "0"], "--samples"),
+        (vec!["bench", "isf", "--objects", "teapot"], "unknown object 'teapot'"),
+    ] {
+        let out = dexplan(&args, d);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        assert!(stderr(&out).contains(needle), "{}", stderr(&out));
+    }
+}
