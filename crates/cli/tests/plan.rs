@@ -49,11 +49,8 @@ fn plan_a_2cm_cylinder_end_to_end() {
 fn plan_errors_are_clear() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    // A 6 cm cube cannot fit a 1-3 cm gripper.
-    let make = [
-        "object", "gen", "box", "--param", "x=0.06", "--param", "y=0.06", "--param", "z=0.06", "--out",
-        "b.stl",
-    ];
+    // A 6 cm ball cannot fit a 1-3 cm gripper (a cube can: the curved pads pinch its edges).
+    let make = ["object", "gen", "sphere", "--param", "radius=0.03", "--out", "b.stl"];
     assert_ok(&dexplan(&make, d));
     assert_ok(&dexplan(&["cloud", "sample", "b.stl", "-n", "1000", "--out", "b.ply"], d));
     let out = dexplan(

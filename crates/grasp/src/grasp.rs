@@ -51,7 +51,8 @@ pub struct Grasp {
     pub iterations: usize,
 }
 
-/// Fewest contact points on a finger for it to count as touching the object.
+/// Fewest contact points on a finger for it to count as touching the object
+/// (points within [`crate::isf::IsfSettings::contact_distance`] of the object's surface).
 pub const MIN_FINGER_CONTACTS: usize = 3;
 
 impl Grasp {

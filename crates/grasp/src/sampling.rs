@@ -305,7 +305,7 @@ impl Planner {
         let nf = self.hand.hand().fingers().len();
         let mut patches: Vec<ContactPatch> =
             (0..nf).map(|f| ContactPatch { finger: f, points: Vec::new(), normals: Vec::new() }).collect();
-        for c in contacts {
+        for c in contacts.iter().filter(|c| c.distance <= self.settings.contact_distance) {
             if let Some(p) = patches.get_mut(c.finger) {
                 p.points.push([c.point.x, c.point.y, c.point.z]);
                 p.normals.push([c.normal.x, c.normal.y, c.normal.z]);

@@ -49,13 +49,13 @@ fn plan_finds_collision_free_grasps_of_a_2cm_cylinder_ranked_first() {
     assert_eq!(res.stats.samples, 24);
     assert_eq!(res.grasps.len(), 24);
     assert_eq!(res.stats.trials.iter().sum::<usize>(), 24);
-    let free = res.grasps.iter().filter(|g| !g.collision).count();
+    let free = res.grasps.iter().filter(|g| g.is_valid()).count();
     assert_eq!(free, res.stats.collision_free);
-    assert!(free >= 8, "only {free} of 24 collision-free");
-    // Collision-free first, then by error.
-    let first_col = res.grasps.iter().position(|g| g.collision).unwrap_or(res.grasps.len());
-    assert!(res.grasps[first_col..].iter().all(|g| g.collision));
-    assert!(res.grasps[..first_col].windows(2).all(|w| w[0].fitting_error <= w[1].fitting_error));
+    assert!(free >= 8, "only {free} of 24 valid");
+    // Valid (collision-free, every finger touching) first, then by error.
+    let first_bad = res.grasps.iter().position(|g| !g.is_valid()).unwrap_or(res.grasps.len());
+    assert!(res.grasps[first_bad..].iter().all(|g| !g.is_valid()));
+    assert!(res.grasps[..first_bad].windows(2).all(|w| w[0].fitting_error <= w[1].fitting_error));
     // The best grasp spans the 2 cm diameter with both fingers in contact.
     let best = &res.grasps[0];
     assert!((best.width - 0.02).abs() < 1.5e-3, "width {}", best.width);
@@ -95,4 +95,41 @@ fn one_sided_contacts_never_rank_first() {
     if let Some(best) = result.grasps.first().filter(|g| g.is_valid()) {
         assert!(best.contacts.iter().all(|c| c.points.len() >= dexplan_grasp::grasp::MIN_FINGER_CONTACTS));
     }
+}
+
+/// Regression: a finger counted as touching when its points had correspondences
+/// within the 10 mm outlier distance, so a finger hovering millimetres away from
+/// the object made a "valid" grasp. Only pairs within `contact_distance` of the
+/// object's surface form the contact patches now.
+#[test]
+fn hovering_fingers_do_not_count_as_contact() {
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let cloud = cylinder(0.01, 0.05, 800);
+    let settings = IsfSettings::default();
+    let planner = Planner::new(&hand, &cloud, None, &settings).unwrap();
+    let mut ws = dexplan_grasp::isf::IsfWorkspace::new(planner.hand());
+    let pair = |finger: usize, distance: f64| dexplan_grasp::isf::ContactPair {
+        finger,
+        point: nalgebra::Point3::new(0.0, 0.0, 0.0),
+        normal: nalgebra::Vector3::z(),
+        distance,
+    };
+    // Finger 0 touches with 3 points; finger 1 has 5 pairs 4 mm away (hovering) and 2 touching.
+    let mut pairs: Vec<_> = (0..3).map(|_| pair(0, 0.0005)).collect();
+    pairs.extend((0..5).map(|_| pair(1, 0.004)));
+    pairs.extend((0..2).map(|_| pair(1, 0.001)));
+    let far = dexplan_geometry::robot::HandConfig {
+        palm: nalgebra::Isometry3::translation(1.0, 0.0, 0.0),
+        q: nalgebra::DVector::from_element(1, 0.01),
+    };
+    let g = planner.grasp_from(&far, 0.001, 1, &pairs, &mut ws).unwrap();
+    assert!(!g.collision);
+    assert_eq!(g.contacts[0].points.len(), 3);
+    assert_eq!(g.contacts[1].points.len(), 2);
+    assert!(!g.touches_every_finger() && !g.is_valid());
+    let loose = IsfSettings { contact_distance: 0.005, ..settings };
+    let planner = Planner::new(&hand, &cloud, None, &loose).unwrap();
+    let g = planner.grasp_from(&far, 0.001, 1, &pairs, &mut ws).unwrap();
+    assert_eq!(g.contacts[1].points.len(), 7);
+    assert!(g.is_valid());
 }

@@ -39,6 +39,11 @@ pub struct IsfSettings {
     pub step_tolerance: f64,
     /// Correspondences farther apart than this are outliers (m; filter of Alg. 2 line 9, value not given in the thesis).
     pub max_correspondence_distance: f64,
+    /// A finger point counts as touching the object when its point-to-plane
+    /// distance is at most this (m; not in the thesis). Only touching pairs
+    /// form the contact patches, and a valid grasp needs
+    /// [`crate::grasp::MIN_FINGER_CONTACTS`] of them on every finger.
+    pub contact_distance: f64,
     /// Number of points sampled on the desired contact surfaces of all fingers (`partial F`; not given in the thesis).
     pub contact_points: usize,
     /// k-means centres `K` (Alg. 3; thesis 6).
@@ -74,6 +79,7 @@ impl Default for IsfSettings {
             epsilon: 0.008,
             step_tolerance: 5e-5,
             max_correspondence_distance: 0.01,
+            contact_distance: 0.002,
             contact_points: 128,
             clusters: 6,
             samples: 60,
@@ -114,6 +120,9 @@ impl IsfSettings {
         }
         if !pos(self.max_correspondence_distance) {
             return bad("max_correspondence_distance must be > 0");
+        }
+        if !pos(self.contact_distance) {
+            return bad("contact_distance must be > 0");
         }
         if self.contact_points < 3 {
             return bad("contact_points must be >= 3");
