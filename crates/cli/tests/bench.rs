@@ -38,11 +38,11 @@ fn bench_isf_json_has_sane_rows_and_a_consistent_summary() {
         }
         let (before, after) = (o["error_before_mm"].as_f64().unwrap(), o["error_after_mm"].as_f64().unwrap());
         assert!(before > 0.0 && before <= 10.0 + 1e-9, "{name}: before {before} mm");
-        assert!(after >= 0.0 && after <= 10.0 + 1e-9, "{name}: after {after} mm");
+        assert!((0.0..=10.0 + 1e-9).contains(&after), "{name}: after {after} mm");
         let ipfo = o["ipfo_max_iterations"].as_u64().unwrap();
         assert!((1..=50).contains(&ipfo), "{name}: ipfo {ipfo}");
         let mean = o["ipfo_mean_iterations"].as_f64().unwrap();
-        assert!(mean >= 1.0 && mean <= ipfo as f64, "{name}");
+        assert!((1.0..=ipfo as f64).contains(&mean), "{name}");
         assert!(o["isf_iterations_per_sample"].as_f64().unwrap() >= 1.0);
     }
     // The 2 cm soup can (scaled) is graspable.

@@ -30,7 +30,9 @@ fn main() {
                 .collect(),
         )
     };
-    let tree_ms = time(&mut || drop(KdTree::new(target.points()).unwrap()));
+    let tree_ms = time(&mut || {
+        std::hint::black_box(KdTree::new(target.points()).unwrap());
+    });
     let tree = KdTree::new(target.points()).unwrap();
     let filter = CorrespondenceFilter { max_distance: 0.02, remove_duplicates: true, ..Default::default() };
     let mut corr = Correspondences::new();
@@ -103,7 +105,9 @@ fn main() {
         std::hint::black_box(ipfo.solve(&pairs, &params));
     });
     let settings = RegisterSettings { max_distance: 0.02, max_iterations: 30, tolerance: 0.0 };
-    let reg_ms = time(&mut || drop(register(&source, &target, &settings).unwrap()));
+    let reg_ms = time(&mut || {
+        std::hint::black_box(register(&source, &target, &settings).unwrap());
+    });
     println!(
         "10k points: tree build {tree_ms:.3} ms, correspondences {seq_ms:.3} ms (parallel {par_ms:.3} ms), \
          IPFO step {ipfo_ms:.3} ms, register 30 iterations {reg_ms:.2} ms = {:.3} ms/iteration (threads {})",
