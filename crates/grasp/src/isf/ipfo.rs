@@ -109,7 +109,7 @@ pub struct Ipfo;
 /// ~0.4 mm short of the exact fit (0.01: exact).
 pub const DEFAULT_DAMPING: f64 = 1.0;
 /// Largest rotation (rad) of one palm step (trust region for the small-angle model).
-const MAX_STEP_ANGLE: f64 = 0.3;
+pub(crate) const MAX_STEP_ANGLE: f64 = 0.3;
 
 impl Ipfo {
     /// A solver.

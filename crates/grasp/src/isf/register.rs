@@ -2,8 +2,8 @@
 //! nearest-neighbour correspondences with outlier/duplicate filtering (the
 //! filter of Alg. 2 line 9: pairs farther than `max_distance` dropped, one pair
 //! per target point, the closest, ties to the lowest source index), then the
-//! IPFO palm step with no finger DOF and no normal term, until the transform
-//! stops changing.
+//! IPFO palm step (eq. 2.10) with no finger DOF and no normal term, in one pass
+//! over the matches, until the transform stops changing.
 //!
 //! The nearest neighbours come from an exact voxel-grid search
 //! ([`super::grid::NearestGrid`], k-d tree fallback). A source point that moved
@@ -18,7 +18,9 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use rayon::prelude::*;
 
 use super::grid::NearestGrid;
-use super::ipfo::{FitPair, Ipfo, IpfoParams};
+use nalgebra::{Matrix6, UnitQuaternion, Vector6};
+
+use super::ipfo::MAX_STEP_ANGLE;
 use crate::error::{GraspError, Result};
 
 /// Sources with at least this many points search their neighbours in parallel.
@@ -162,35 +164,16 @@ pub fn register(
     }
     let tree = KdTree::new(target.points())?;
     let mut matcher = Matcher::new(&tree, settings.max_distance, source.len());
-    let mut pairs = Vec::with_capacity(source.len());
     let mut moved: Vec<Point3<f64>> = source.points().to_vec();
     let mut transform = Isometry3::identity();
-    let mut ipfo = Ipfo::new();
-    let params = IpfoParams {
-        alpha: 0.0,
-        delta_e: 0.0,
-        max_iterations: 1,
-        dq_range: [0.0, 0.0],
-        max_translation: f64::INFINITY,
-        damping: 1e-9,
-        max_rotation: f64::INFINITY,
-    };
     let mut iterations = 0;
     while iterations < settings.max_iterations {
         iterations += 1;
         matcher.matches(&moved);
-        pairs.clear();
-        pairs.extend(matcher.kept.iter().map(|&(s, t)| FitPair {
-            p: moved[s],
-            u: Vector3::zeros(),
-            np: Vector3::zeros(),
-            q: tree.points()[t],
-            nq: normals[t],
-        }));
-        if pairs.len() < 3 {
+        if matcher.kept.len() < 3 {
             break;
         }
-        let m = ipfo.solve(&pairs, &params).motion();
+        let m = palm_step(&moved, &matcher.kept, tree.points(), normals);
         let mut shift = 0.0;
         for p in &mut moved {
             let np = m * *p;
@@ -213,4 +196,97 @@ pub fn register(
     let s: f64 = kept.iter().map(|&(s, t)| (moved[s] - tree.points()[t]).dot(&normals[t]).powi(2)).sum();
     let rmse = (s / kept.len() as f64).sqrt();
     Ok(Registration { transform, rmse, pairs: kept.len(), iterations })
+}
+
+/// One IPFO palm step (eq. 2.10) without finger DOF or normal term (`alpha = 0`),
+/// exactly what [`super::Ipfo::solve`] does for one iteration on these pairs, in
+/// one pass over the matches (no per-pair records): rows
+/// `a_i = [((x_i - c) x n_i)^T, n_i^T]`, `b_i = (q_i - x_i)^T n_i` about the
+/// centroid `c` of the matched points, a negligible damping against degenerate
+/// input, the rotation composed as `exp(r)`.
+fn palm_step(
+    moved: &[Point3<f64>],
+    kept: &[(usize, usize)],
+    targets: &[Point3<f64>],
+    normals: &[Vector3<f64>],
+) -> Isometry3<f64> {
+    let n = kept.len() as f64;
+    let c = kept.iter().fold(Vector3::zeros(), |acc, &(s, _)| acc + moved[s].coords) / n;
+    let mut ata = Matrix6::<f64>::zeros();
+    let mut atb = Vector6::<f64>::zeros();
+    let mut radius2 = 0.0;
+    for &(s, t) in kept {
+        let x = moved[s].coords - c;
+        let nq = normals[t];
+        let a = x.cross(&nq);
+        let row = Vector6::new(a.x, a.y, a.z, nq.x, nq.y, nq.z);
+        let b = (targets[t].coords - moved[s].coords).dot(&nq);
+        ata.ger(1.0, &row, &row, 1.0);
+        atb.axpy(b, &row, 1.0);
+        radius2 += x.norm_squared();
+    }
+    let (lt, lr) = (1e-9 * n + 1e-300, 1e-9 * radius2 + 1e-300);
+    for k in 0..3 {
+        ata[(k, k)] += lr;
+        ata[(k + 3, k + 3)] += lt;
+    }
+    let Some(ch) = ata.cholesky() else { return Isometry3::identity() };
+    let x = ch.solve(&atb);
+    if !x.iter().all(|v| v.is_finite()) {
+        return Isometry3::identity();
+    }
+    // The same small-angle trust region as IPFO.
+    let r = Vector3::new(x[0], x[1], x[2]);
+    let r = if r.norm() > MAX_STEP_ANGLE { r * (MAX_STEP_ANGLE / r.norm()) } else { r };
+    let rot = UnitQuaternion::from_scaled_axis(r);
+    let t = Vector3::new(x[3], x[4], x[5]);
+    Isometry3::from_parts((c + t).into(), rot) * nalgebra::Translation3::from(-c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::isf::{FitPair, Ipfo, IpfoParams};
+
+    #[test]
+    fn palm_step_equals_one_ipfo_iteration() {
+        let mut moved = Vec::new();
+        let mut targets = Vec::new();
+        let mut normals = Vec::new();
+        for i in 0..200 {
+            let f = i as f64;
+            moved.push(Point3::new(
+                (f * 0.37).sin() * 0.05,
+                (f * 0.11).cos() * 0.04,
+                (f * 0.23).sin() * 0.03,
+            ));
+            targets.push(moved[i] + Vector3::new(0.002, -0.001, 0.0015) * (f * 0.05).cos());
+            normals.push(Vector3::new((f * 0.7).cos(), (f * 0.3).sin(), 0.5).normalize());
+        }
+        let kept: Vec<(usize, usize)> = (0..200).map(|i| (i, i)).collect();
+        let fast = palm_step(&moved, &kept, &targets, &normals);
+        let pairs: Vec<FitPair> = kept
+            .iter()
+            .map(|&(s, t)| FitPair {
+                p: moved[s],
+                u: Vector3::zeros(),
+                np: Vector3::zeros(),
+                q: targets[t],
+                nq: normals[t],
+            })
+            .collect();
+        let params = IpfoParams {
+            alpha: 0.0,
+            delta_e: 0.0,
+            max_iterations: 1,
+            dq_range: [0.0, 0.0],
+            max_translation: f64::INFINITY,
+            damping: 1e-9,
+            max_rotation: f64::INFINITY,
+        };
+        let slow = Ipfo::new().solve(&pairs, &params).motion();
+        for p in &moved {
+            assert!((fast * p - slow * p).norm() < 1e-12);
+        }
+    }
 }
