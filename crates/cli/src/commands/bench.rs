@@ -148,13 +148,16 @@ fn run_isf(a: IsfBenchArgs) -> anyhow::Result<()> {
     let settings = IsfSettings { samples: a.samples, seed: a.seed, ..Default::default() };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let mut rows = Vec::new();
-    for e in ENTRIES.iter().filter(|e| a.objects.is_empty() || a.objects.iter().any(|n| n == e.name)) {
+    let chosen: Vec<&Entry> =
+        ENTRIES.iter().filter(|e| a.objects.is_empty() || a.objects.iter().any(|n| n == e.name)).collect();
+    let progress = crate::progress::Progress::new(chosen.len() as u64, "bench isf");
+    for e in chosen {
+        progress.set_label(e.name);
         let cloud = make_cloud(e, a.seed)?;
         rows.push(pool.install(|| bench_object(e, &cloud, &hand, &settings))?);
-        if !a.json {
-            eprintln!("  {} done", e.name);
-        }
+        progress.inc(1);
     }
+    progress.finish();
     let report = json!({
         "schema": ISF_SCHEMA,
         "hand": hand.name(),
