@@ -11,8 +11,25 @@
 use nalgebra::Point3;
 
 use super::contact::{Contact, WrenchSettings, primitive_wrenches};
-use super::hull::WrenchHull;
+use super::hull::{WrenchHull, summarize};
+use super::hull6::Hull6;
 use crate::error::Result;
+
+/// Caller-owned buffers of the wrench-space metrics ([`ferrari_canny_epsilon_with`],
+/// [`super::gsp::gsp_quality_with`]): repeated evaluations do not allocate once
+/// the buffers have grown.
+#[derive(Debug, Clone, Default)]
+pub struct QualityScratch {
+    pub(crate) wrenches: Vec<[f64; 6]>,
+    pub(crate) hull: Hull6,
+}
+
+impl QualityScratch {
+    /// Empty buffers.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
 
 /// The primitive wrenches of a grasp and their convex hull.
 #[derive(Debug, Clone, PartialEq)]
@@ -35,16 +52,15 @@ impl WrenchSpace {
     /// ```
     pub fn new(contacts: &[Contact], settings: &WrenchSettings) -> Result<Self> {
         let mut wrenches = Vec::new();
-        let mut scratch = Vec::new();
         primitive_wrenches(contacts, settings, &mut wrenches)?;
-        let hull = WrenchHull::build(&wrenches, &mut scratch);
+        let hull = WrenchHull::build(&wrenches);
         Ok(WrenchSpace { wrenches, hull })
     }
 
     /// Wrench space of arbitrary 6-D wrenches (e.g. from another cone model).
     /// Non-finite wrenches give a flat (empty) space.
     pub fn from_wrenches(wrenches: Vec<[f64; 6]>) -> Self {
-        let hull = WrenchHull::build(&wrenches, &mut Vec::new());
+        let hull = WrenchHull::build(&wrenches);
         WrenchSpace { wrenches, hull }
     }
 
@@ -66,7 +82,7 @@ impl WrenchSpace {
 
     /// Hull volume (6-D), 0 when flat.
     pub fn volume(&self) -> f64 {
-        self.hull.as_ref().map_or(0.0, |h| h.volume(&self.wrenches))
+        self.hull.as_ref().map_or(0.0, WrenchHull::volume)
     }
 
     /// Force closure by the hull: the origin lies inside with margin `tol`
@@ -90,7 +106,18 @@ impl WrenchSpace {
 /// assert!(eps > 0.0);
 /// ```
 pub fn ferrari_canny_epsilon(contacts: &[Contact], settings: &WrenchSettings) -> Result<f64> {
-    Ok(WrenchSpace::new(contacts, settings)?.epsilon())
+    ferrari_canny_epsilon_with(contacts, settings, &mut QualityScratch::new())
+}
+
+/// [`ferrari_canny_epsilon`] with caller-owned buffers (no facet list is
+/// materialised; allocation-free once `scratch` has grown).
+pub fn ferrari_canny_epsilon_with(
+    contacts: &[Contact],
+    settings: &WrenchSettings,
+    scratch: &mut QualityScratch,
+) -> Result<f64> {
+    primitive_wrenches(contacts, settings, &mut scratch.wrenches)?;
+    Ok(summarize(&scratch.wrenches, &mut scratch.hull).map_or(0.0, |h| (-h.max_offset()).max(0.0)))
 }
 
 /// Centroid of the contact positions (origin for no contacts); a common default

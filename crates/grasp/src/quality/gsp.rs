@@ -14,9 +14,10 @@
 use nalgebra::{Matrix6, Point3, SymmetricEigen, Vector3, Vector6};
 
 use super::contact::{Contact, WrenchSettings, primitive_wrenches};
+use super::epsilon::QualityScratch;
 use super::extraction::{ContactExtractor, ExtractionSettings};
 use super::force_closure::DEFAULT_HULL_TOL;
-use super::hull::WrenchHull;
+use super::hull::summarize;
 use crate::error::Result;
 
 /// Weights of eq. 6.13.
@@ -67,17 +68,28 @@ impl GspQuality {
 /// assert!(q.q_in && q.q_gsp > 11.0);
 /// ```
 pub fn gsp_quality(contacts: &[Contact], settings: &WrenchSettings) -> Result<GspQuality> {
-    let mut wrenches = Vec::new();
-    primitive_wrenches(contacts, settings, &mut wrenches)?;
-    let Some(hull) = WrenchHull::build(&wrenches, &mut Vec::new()) else {
+    gsp_quality_with(contacts, settings, &mut QualityScratch::new())
+}
+
+/// [`gsp_quality`] with caller-owned buffers (allocation-free once they have grown).
+pub fn gsp_quality_with(
+    contacts: &[Contact],
+    settings: &WrenchSettings,
+    scratch: &mut QualityScratch,
+) -> Result<GspQuality> {
+    primitive_wrenches(contacts, settings, &mut scratch.wrenches)?;
+    let wrenches = &scratch.wrenches;
+    let Some(hull) = summarize(wrenches, &mut scratch.hull) else {
         return Ok(GspQuality::flat(contacts.len()));
     };
-    let q_in = hull.contains_origin(DEFAULT_HULL_TOL);
-    let q_vol = hull.volume(&wrenches);
+    let q_in = hull.max_offset() < -DEFAULT_HULL_TOL;
+    let q_vol = hull.volume();
     let mut wwt = Matrix6::zeros();
-    for &i in hull.vertices() {
-        let w = Vector6::from_column_slice(&wrenches[i]);
-        wwt.syger(1.0, &w, &w, 1.0);
+    for (i, w) in wrenches.iter().enumerate() {
+        if hull.is_vertex(i) {
+            let w = Vector6::from_column_slice(w);
+            wwt.syger(1.0, &w, &w, 1.0);
+        }
     }
     let eig = SymmetricEigen::new(wwt).eigenvalues;
     let (lo, hi) = eig.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));

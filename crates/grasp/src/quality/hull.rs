@@ -1,18 +1,20 @@
 //! 6-D convex hulls of wrench sets (the grasp wrench space, thesis ch. 6 "GWS").
 //!
-//! The hull is computed by Qhull (Barber, Dobkin & Huhdanpaa 1996) through the
-//! `qhull` crate with triangulated output (`Qt`), so every facet is a 5-simplex
-//! with an outward unit normal `a` and offset `b` (`a . x + b = 0` on the facet,
-//! `< 0` inside). Before calling Qhull the affine rank of the input is checked
-//! from the eigenvalues of its centred 6x6 scatter matrix: a set spanning fewer
-//! than 6 dimensions (one contact, collinear or coplanar contacts without
-//! torsion, zero friction, ...) has no interior, so it is reported as flat
-//! (`None`) instead of letting Qhull fail. If Qhull still reports a precision
-//! error on nearly-flat input, the hull is retried once with joggled input
-//! (`QJ`); a second failure is reported as flat as well.
+//! The hull is computed by the specialised 6-D Quickhull of [`super::hull6`];
+//! if one of its precision checks fails, by Qhull (Barber, Dobkin & Huhdanpaa
+//! 1996) through the `qhull` crate with triangulated output (`Qt`), retried once
+//! with joggled input (`QJ`); a second failure is reported as flat. Either way
+//! every facet is a 5-simplex with an outward unit normal `a` and offset `b`
+//! (`a . x + b = 0` on the facet, `< 0` inside). Before either hull code runs the
+//! affine rank of the input is checked from the eigenvalues of its centred 6x6
+//! scatter matrix: a set spanning fewer than 6 dimensions (one contact,
+//! collinear or coplanar contacts without torsion, zero friction, ...) has no
+//! interior, so it is reported as flat (`None`).
 
 use nalgebra::{Matrix6, SymmetricEigen, Vector6};
 use qhull::Qh;
+
+use super::hull6::{Hull6, Hull6Status};
 
 /// Relative eigenvalue threshold of the centred scatter below which the wrench
 /// set counts as lower-dimensional (`lambda_min <= FLAT_TOL * lambda_max`).
@@ -37,6 +39,7 @@ pub struct WrenchHull {
     /// Input-point indices of the hull vertices, ascending.
     vertices: Vec<usize>,
     joggled: bool,
+    volume: f64,
 }
 
 /// Affine-rank test: true if `points` span all 6 dimensions (see [`FLAT_TOL`]).
@@ -64,22 +67,45 @@ pub fn is_full_dimensional(points: &[[f64; 6]]) -> bool {
 
 impl WrenchHull {
     /// Hull of `points`, or `None` when they do not span 6 dimensions (no interior).
-    /// `scratch` is reused for the flattened coordinates.
-    pub fn build(points: &[[f64; 6]], scratch: &mut Vec<f64>) -> Option<WrenchHull> {
+    /// Uses the specialised 6-D hull ([`Hull6`]) and falls back to Qhull when its
+    /// precision checks fail; see [`WrenchHull::build_with`] to reuse buffers.
+    pub fn build(points: &[[f64; 6]]) -> Option<WrenchHull> {
+        Self::build_with(points, &mut Hull6::new())
+    }
+
+    /// [`WrenchHull::build`] with a caller-owned workspace.
+    pub fn build_with(points: &[[f64; 6]], ws: &mut Hull6) -> Option<WrenchHull> {
+        match summarize(points, ws)? {
+            HullView::Fast(h) => {
+                let mut facets = Vec::with_capacity(h.num_facets());
+                let mut facet_vertices = Vec::with_capacity(6 * h.num_facets());
+                for (normal, offset, v) in h.facets() {
+                    facets.push(HullFacet { normal: *normal, offset });
+                    facet_vertices.extend_from_slice(v);
+                }
+                let vertices = (0..points.len()).filter(|&i| h.is_vertex(i)).collect();
+                Some(WrenchHull { facets, facet_vertices, vertices, joggled: false, volume: h.volume() })
+            }
+            HullView::Qhull(h) => Some(h),
+        }
+    }
+
+    /// Hull of `points` computed by Qhull (`Qt`, retried with `QJ` on a precision
+    /// error), the reference implementation and the fallback of [`WrenchHull::build`].
+    pub fn qhull(points: &[[f64; 6]]) -> Option<WrenchHull> {
         if !is_full_dimensional(points) {
             return None;
         }
-        scratch.clear();
-        scratch.extend(points.iter().flatten());
-        if let Some(h) = Self::run_qhull(scratch, "Qt", false) {
+        let mut coords: Vec<f64> = points.iter().flatten().copied().collect();
+        if let Some(h) = Self::run_qhull(&mut coords, points, "Qt", false) {
             return Some(h);
         }
-        scratch.clear();
-        scratch.extend(points.iter().flatten());
-        Self::run_qhull(scratch, "QJ", true)
+        coords.clear();
+        coords.extend(points.iter().flatten());
+        Self::run_qhull(&mut coords, points, "QJ", true)
     }
 
-    fn run_qhull(coords: &mut [f64], option: &str, joggled: bool) -> Option<WrenchHull> {
+    fn run_qhull(coords: &mut [f64], points: &[[f64; 6]], option: &str, joggled: bool) -> Option<WrenchHull> {
         let builder = Qh::builder().capture_stderr(true).capture_stdout(false).qhull_args([option]).ok()?;
         let num_points = coords.len() / 6;
         let qh = builder.build(6, coords).ok()?;
@@ -113,8 +139,10 @@ impl WrenchHull {
         if facets.is_empty() {
             return None;
         }
-        let vertices = is_vertex.iter().enumerate().filter_map(|(i, &b)| b.then_some(i)).collect();
-        Some(WrenchHull { facets, facet_vertices, vertices, joggled })
+        let vertices: Vec<usize> =
+            is_vertex.iter().enumerate().filter_map(|(i, &b)| b.then_some(i)).collect();
+        let volume = simplex_volume(points, &facet_vertices, &vertices);
+        Some(WrenchHull { facets, facet_vertices, vertices, joggled, volume })
     }
 
     /// The facets.
@@ -150,24 +178,76 @@ impl WrenchHull {
         (-self.max_offset()).max(0.0)
     }
 
-    /// 6-D volume: sum over simplicial facets of `|det(v_1 - c, ..., v_6 - c)| / 6!`
-    /// with `c` the centroid of the hull vertices. `points` must be the input of
-    /// [`WrenchHull::build`].
-    pub fn volume(&self, points: &[[f64; 6]]) -> f64 {
-        let mut c = Vector6::zeros();
-        for &i in &self.vertices {
-            c += Vector6::from_column_slice(&points[i]);
+    /// 6-D volume of the hull.
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+}
+
+/// `sum |det(v_1 - c, ..., v_6 - c)| / 6!` over the simplicial facets, with `c`
+/// the centroid of the hull vertices.
+fn simplex_volume(points: &[[f64; 6]], facet_vertices: &[u32], vertices: &[usize]) -> f64 {
+    let mut c = Vector6::zeros();
+    for &i in vertices {
+        c += Vector6::from_column_slice(&points[i]);
+    }
+    c /= vertices.len().max(1) as f64;
+    let mut total = 0.0;
+    for simplex in facet_vertices.chunks_exact(6) {
+        if simplex[0] == u32::MAX {
+            continue;
         }
-        c /= self.vertices.len().max(1) as f64;
-        let mut total = 0.0;
-        for simplex in self.facet_vertices.chunks_exact(6) {
-            if simplex[0] == u32::MAX {
-                continue;
-            }
-            let m = Matrix6::from_fn(|r, k| points[simplex[k] as usize][r] - c[r]);
-            total += m.determinant().abs();
+        let m = Matrix6::from_fn(|r, k| points[simplex[k] as usize][r] - c[r]);
+        total += m.determinant().abs();
+    }
+    total / 720.0
+}
+
+/// A hull as the metrics see it: the specialised workspace or a Qhull fallback.
+#[derive(Debug)]
+pub enum HullView<'a> {
+    /// Built by [`Hull6`].
+    Fast(&'a Hull6),
+    /// Built by Qhull after [`Hull6`] gave up.
+    Qhull(WrenchHull),
+}
+
+impl HullView<'_> {
+    /// See [`WrenchHull::max_offset`].
+    pub fn max_offset(&self) -> f64 {
+        match self {
+            HullView::Fast(h) => h.max_offset(),
+            HullView::Qhull(h) => h.max_offset(),
         }
-        total / 720.0
+    }
+
+    /// See [`WrenchHull::volume`].
+    pub fn volume(&self) -> f64 {
+        match self {
+            HullView::Fast(h) => h.volume(),
+            HullView::Qhull(h) => h.volume(),
+        }
+    }
+
+    /// Whether input point `i` is a hull vertex.
+    pub fn is_vertex(&self, i: usize) -> bool {
+        match self {
+            HullView::Fast(h) => h.is_vertex(i),
+            HullView::Qhull(h) => h.vertices.binary_search(&i).is_ok(),
+        }
+    }
+}
+
+/// The hull of `points` without materialising its facets: `None` when flat (see
+/// [`is_full_dimensional`]), else the [`Hull6`] result or, if its precision checks
+/// failed, the Qhull one. Allocation-free on the fast path once `ws` has grown.
+pub fn summarize<'a>(points: &[[f64; 6]], ws: &'a mut Hull6) -> Option<HullView<'a>> {
+    if !is_full_dimensional(points) {
+        return None;
+    }
+    match ws.build(points) {
+        Hull6Status::Full => Some(HullView::Fast(ws)),
+        Hull6Status::Flat | Hull6Status::Failed => WrenchHull::qhull(points).map(HullView::Qhull),
     }
 }
 
@@ -192,9 +272,9 @@ mod tests {
         // Facets of the cross-polytope |x|_1 <= s are at distance s / sqrt(6);
         // its volume is 2^6 s^6 / 6!.
         let pts = cross_polytope(2.0);
-        let hull = WrenchHull::build(&pts, &mut Vec::new()).unwrap();
+        let hull = WrenchHull::build(&pts).unwrap();
         assert!((hull.origin_depth() - 2.0 / 6f64.sqrt()).abs() < 1e-12);
-        assert!((hull.volume(&pts) - 64.0 * 64.0 / 720.0).abs() < 1e-9);
+        assert!((hull.volume() - 64.0 * 64.0 / 720.0).abs() < 1e-9);
         assert_eq!(hull.vertices().len(), 12);
         assert_eq!(hull.facets().len(), 64);
     }
@@ -208,7 +288,7 @@ mod tests {
                 p
             })
             .collect();
-        let hull = WrenchHull::build(&pts, &mut Vec::new()).unwrap();
+        let hull = WrenchHull::build(&pts).unwrap();
         assert!(!hull.contains_origin(0.0));
         assert_eq!(hull.origin_depth(), 0.0);
     }
@@ -219,8 +299,8 @@ mod tests {
         for p in &mut pts {
             p[5] = 0.0;
         }
-        assert!(WrenchHull::build(&pts, &mut Vec::new()).is_none());
-        assert!(WrenchHull::build(&[], &mut Vec::new()).is_none());
-        assert!(WrenchHull::build(&[[f64::NAN; 6]; 8], &mut Vec::new()).is_none());
+        assert!(WrenchHull::build(&pts).is_none());
+        assert!(WrenchHull::build(&[]).is_none());
+        assert!(WrenchHull::build(&[[f64::NAN; 6]; 8]).is_none());
     }
 }

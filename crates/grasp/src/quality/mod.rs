@@ -4,7 +4,8 @@
 //!   and their linearised friction cones / primitive wrenches;
 //! - [`grasp_map`]: grasp map `G`, hand Jacobian `J_h`, `Q_vol = sqrt(det G G^T)`
 //!   and isotropy (thesis ch. 4 Fig. 4.9, ch. 7 eq. 7.2);
-//! - [`hull`], [`epsilon`]: the 6-D grasp wrench space (Qhull) and the
+//! - [`hull6`], [`hull`], [`epsilon`]: the 6-D grasp wrench space (a dedicated
+//!   6-D Quickhull with a Qhull fallback) and the
 //!   Ferrari-Canny epsilon (ref. [30]);
 //! - [`force_closure`]: force closure by the hull and, independently, by an LP;
 //! - [`metrics`]: contact-polygon quality `Q_o` and joint-centre quality `Q_h`
@@ -24,16 +25,20 @@ pub mod force_closure;
 pub mod grasp_map;
 pub mod gsp;
 pub mod hull;
+pub mod hull6;
 pub mod kmeans;
 pub mod metrics;
 pub mod robust;
 
 pub use contact::{Contact, ContactModel, WrenchSettings, characteristic_length, primitive_wrenches};
-pub use epsilon::{WrenchSpace, contact_centroid, ferrari_canny_epsilon};
+pub use epsilon::{
+    QualityScratch, WrenchSpace, contact_centroid, ferrari_canny_epsilon, ferrari_canny_epsilon_with,
+};
 pub use extraction::{ContactExtractor, ExtractionSettings};
 pub use force_closure::{LpForceClosure, force_closure_lp, is_force_closure, is_force_closure_lp};
 pub use grasp_map::{GraspMap, hand_jacobian};
-pub use gsp::{GspQuality, GspSettings, gsp_quality};
+pub use gsp::{GspQuality, GspSettings, gsp_quality, gsp_quality_with};
 pub use hull::WrenchHull;
+pub use hull6::{Hull6, Hull6Status};
 pub use metrics::{contact_polygon_quality, joint_centre_quality};
 pub use robust::{RobustSettings, robust_quality};

@@ -1,0 +1,650 @@
+//! A dedicated convex hull in six dimensions (the grasp wrench space, thesis ch. 4
+//! Fig. 4.9(d) and ch. 6 eq. 6.13), replacing the general Qhull call on the hot path.
+//!
+//! Algorithm: Quickhull (Barber, Dobkin & Huhdanpaa 1996) specialised to `d = 6`
+//! and simplicial facets. An initial 6-simplex is chosen greedily (each vertex
+//! the point farthest from the affine hull of the previous ones); every other
+//! point goes to the outside set of the first facet it lies above. Repeatedly the
+//! farthest point of a non-empty outside set is added: the facets it sees are
+//! found by a breadth-first search over facet neighbours, the horizon ridges
+//! (5-vertex faces between a visible and a non-visible facet) are coned to the
+//! new point, the new facets are linked across their shared ridges, and the
+//! orphaned outside points are redistributed over the new facets only (exact:
+//! a point above a visible facet that is below every new facet lies in
+//! `conv(p, visible facets)`, hence inside the new hull).
+//!
+//! Facet planes come from a Householder QR of the five edge vectors (unit normal
+//! = last column of `Q`, backward stable; `|det R| = 5!` times the facet's 5-volume),
+//! oriented away from the centroid of the initial simplex, which stays interior.
+//! The volume is `sum_f area_f h_f / 6` with `h_f` the centroid's distance to
+//! facet `f`, so no final triangulation pass is needed.
+//!
+//! Robustness: a point counts as above a facet only if its distance exceeds
+//! `eps = 32 u S` (`u` the unit round-off, `S` the largest coordinate sum); points
+//! within `eps` of the hull are treated as inside (the hull then differs from the
+//! exact one by at most `eps` in every facet offset). Every new facet must leave
+//! the interior point strictly inside and be locally convex with each neighbour
+//! (the neighbour's opposite vertex below it within `1e3 eps`), and every new
+//! ridge must be shared by exactly two new facets. If any check fails the build
+//! reports [`Hull6Status::Failed`] and the caller falls back to Qhull (with its
+//! joggle retry), see [`super::hull`]. All buffers live in [`Hull6`] and are
+//! reused, so repeated builds do not allocate once they have grown.
+
+/// Dimension.
+const D: usize = 6;
+/// Missing index.
+const NONE: u32 = u32::MAX;
+/// Facet-count cap (a safety net against runaway input; far above any grasp).
+const MAX_FACETS: usize = 2_000_000;
+/// Largest distance of an input point above a final facet, relative to the
+/// coordinate scale `S`, that the certificate accepts.
+const CERTIFICATE_TOL: f64 = 1e-12;
+/// Smallest residual of a facet normal, orthogonalised against the normals seen
+/// before at the same vertex, that counts as a new direction.
+const VERTEX_RANK_TOL: f64 = 1e-9;
+
+#[derive(Debug, Clone, Copy)]
+struct Facet {
+    /// Vertex indices; `nb[k]` is the neighbour across the ridge without `v[k]`.
+    v: [u32; D],
+    nb: [u32; D],
+    normal: [f64; D],
+    offset: f64,
+    /// `|det R|` of the edge QR: `5!` times the facet's 5-volume.
+    area: f64,
+    /// Head of the outside-point list (linked through `Hull6::next`).
+    outside: u32,
+    furthest: u32,
+    furthest_dist: f64,
+    alive: bool,
+    /// Epoch of the last visibility test and its outcome.
+    mark: u32,
+    visible: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Horizon {
+    /// The ridge, ascending vertex indices.
+    ridge: [u32; 5],
+    /// The non-visible facet across it and the visible facet it replaces.
+    g: u32,
+    f: u32,
+}
+
+/// Outcome of [`Hull6::build`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hull6Status {
+    /// A full-dimensional hull was built; query it with the accessors.
+    Full,
+    /// The points do not span six dimensions (or fewer than seven were given).
+    Flat,
+    /// A precision check failed; use a general hull code instead.
+    Failed,
+}
+
+/// Reusable workspace and result of the specialised 6-D hull (see the module docs).
+#[derive(Debug, Clone, Default)]
+pub struct Hull6 {
+    facets: Vec<Facet>,
+    free: Vec<u32>,
+    next: Vec<u32>,
+    pending: Vec<u32>,
+    stack: Vec<u32>,
+    visible: Vec<u32>,
+    horizon: Vec<Horizon>,
+    new_facets: Vec<u32>,
+    ridges: Vec<([u32; 4], u32, u8)>,
+    orphans: Vec<u32>,
+    is_vertex: Vec<bool>,
+    rank: Vec<u8>,
+    basis: Vec<[[f64; D]; D]>,
+    epoch: u32,
+    interior: [f64; D],
+    eps: f64,
+}
+
+#[inline]
+fn dot(a: &[f64; D], b: &[f64; D]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+}
+
+#[inline]
+fn distance(f: &Facet, q: &[f64; D]) -> f64 {
+    dot(&f.normal, q) + f.offset
+}
+
+/// Unit normal, offset and `|det R|` of the hyperplane through six points,
+/// oriented so that `interior` is on the negative side. `None` if the points are
+/// (numerically) affinely dependent or the interior point is on the plane.
+fn plane(points: &[[f64; D]], v: &[u32; D], interior: &[f64; D]) -> Option<([f64; D], f64, f64)> {
+    let p0 = &points[v[0] as usize];
+    let mut a = [[0.0; D]; 5];
+    for (c, col) in a.iter_mut().enumerate() {
+        let q = &points[v[c + 1] as usize];
+        for r in 0..D {
+            col[r] = q[r] - p0[r];
+        }
+    }
+    // Householder QR of the 6x5 matrix with columns a[c]; reflectors kept in a[c][c..].
+    let mut betas = [0.0; 5];
+    let mut area = 1.0;
+    for j in 0..5 {
+        let norm2: f64 = a[j][j..].iter().map(|x| x * x).sum();
+        let norm = norm2.sqrt();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return None;
+        }
+        let alpha = if a[j][j] > 0.0 { -norm } else { norm };
+        area *= norm;
+        a[j][j] -= alpha;
+        let u2 = norm2 - 2.0 * alpha * (a[j][j] + alpha) + alpha * alpha;
+        // u = x - alpha e1, |u|^2 = |x|^2 - 2 alpha x_0 + alpha^2 (x_0 before the update).
+        let beta = if u2 > 0.0 { 2.0 / u2 } else { 0.0 };
+        betas[j] = beta;
+        let (head, tail) = a.split_at_mut(j + 1);
+        let u = &head[j];
+        for col in tail.iter_mut() {
+            let s: f64 = (j..D).map(|r| u[r] * col[r]).sum::<f64>() * beta;
+            for r in j..D {
+                col[r] -= s * u[r];
+            }
+        }
+    }
+    // Normal = Q e_6 = H_0 H_1 ... H_4 e_6.
+    let mut n = [0.0; D];
+    n[D - 1] = 1.0;
+    for j in (0..5).rev() {
+        let u = &a[j];
+        let s: f64 = (j..D).map(|r| u[r] * n[r]).sum::<f64>() * betas[j];
+        for r in j..D {
+            n[r] -= s * u[r];
+        }
+    }
+    let len = dot(&n, &n).sqrt();
+    if !(len > 0.5 && len.is_finite()) {
+        return None;
+    }
+    n.iter_mut().for_each(|x| *x /= len);
+    let mut offset = -v.iter().map(|&i| dot(&n, &points[i as usize])).sum::<f64>() / D as f64;
+    let dc = dot(&n, interior) + offset;
+    if !(dc.is_finite() && dc != 0.0 && area.is_finite() && area > 0.0) {
+        return None;
+    }
+    if dc > 0.0 {
+        n.iter_mut().for_each(|x| *x = -*x);
+        offset = -offset;
+    }
+    Some((n, offset, area))
+}
+
+impl Hull6 {
+    /// An empty workspace.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Builds the hull of `points` (see the module docs). Non-finite input is
+    /// reported as [`Hull6Status::Flat`].
+    pub fn build(&mut self, points: &[[f64; D]]) -> Hull6Status {
+        self.facets.clear();
+        self.free.clear();
+        self.pending.clear();
+        self.is_vertex.clear();
+        let n = points.len();
+        if n <= D || n >= NONE as usize || !points.iter().flatten().all(|x| x.is_finite()) {
+            return Hull6Status::Flat;
+        }
+        let scale = points.iter().map(|p| p.iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+        if scale == 0.0 {
+            return Hull6Status::Flat;
+        }
+        self.eps = 32.0 * f64::EPSILON * scale;
+        let Some(simplex) = self.initial_simplex(points, scale) else { return Hull6Status::Flat };
+        if !self.init_facets(points, &simplex) {
+            return Hull6Status::Failed;
+        }
+        self.next.clear();
+        self.next.resize(n, NONE);
+        self.is_vertex.resize(n, false);
+        for &s in &simplex {
+            self.is_vertex[s as usize] = true;
+        }
+        for q in 0..n as u32 {
+            if self.is_vertex[q as usize] {
+                continue;
+            }
+            let mut best = (NONE, self.eps);
+            for fi in 0..self.facets.len() as u32 {
+                let d = distance(&self.facets[fi as usize], &points[q as usize]);
+                if d > best.1 {
+                    best = (fi, d);
+                }
+            }
+            if best.0 != NONE {
+                self.push_outside(best.0, q, best.1);
+            }
+        }
+        self.pending.extend(0..self.facets.len() as u32);
+        while let Some(fi) = self.pending.pop() {
+            let f = &self.facets[fi as usize];
+            if !f.alive || f.outside == NONE {
+                continue;
+            }
+            let p = f.furthest;
+            if !self.add_point(points, p, fi) {
+                return Hull6Status::Failed;
+            }
+        }
+        // Certificate: every input point below every facet (see the module docs).
+        if !(self.max_violation(points) <= CERTIFICATE_TOL * scale) {
+            return Hull6Status::Failed;
+        }
+        self.mark_extreme_vertices();
+        Hull6Status::Full
+    }
+
+    /// A facet vertex is a hull vertex only if the normals of its incident facets
+    /// span all six dimensions; otherwise it lies in the relative interior of a
+    /// flat face (several coplanar simplicial facets) and is not extreme.
+    fn mark_extreme_vertices(&mut self) {
+        let n = self.is_vertex.len();
+        self.rank.clear();
+        self.rank.resize(n, 0);
+        self.basis.resize(n, [[0.0; D]; D]);
+        for f in self.facets.iter().filter(|f| f.alive) {
+            for &v in &f.v {
+                let (k, b) = (&mut self.rank[v as usize], &mut self.basis[v as usize]);
+                if *k as usize == D {
+                    continue;
+                }
+                let mut r = f.normal;
+                for _ in 0..2 {
+                    for bi in &b[..*k as usize] {
+                        let s = dot(bi, &r);
+                        r.iter_mut().zip(bi).for_each(|(x, y)| *x -= s * y);
+                    }
+                }
+                let len = dot(&r, &r).sqrt();
+                if len > VERTEX_RANK_TOL {
+                    b[*k as usize] = r.map(|x| x / len);
+                    *k += 1;
+                }
+            }
+        }
+        for (flag, &k) in self.is_vertex.iter_mut().zip(&self.rank) {
+            *flag = k as usize == D;
+        }
+    }
+
+    fn push_outside(&mut self, fi: u32, q: u32, d: f64) {
+        let f = &mut self.facets[fi as usize];
+        self.next[q as usize] = f.outside;
+        f.outside = q;
+        if f.furthest == NONE || d > f.furthest_dist {
+            f.furthest = q;
+            f.furthest_dist = d;
+        }
+    }
+
+    /// Greedy initial simplex: seven points, each farthest from the affine hull
+    /// of the previous ones. `None` if some residual is below `1e-10 scale`.
+    fn initial_simplex(&self, points: &[[f64; D]], scale: f64) -> Option<[u32; D + 1]> {
+        let mut simplex = [0u32; D + 1];
+        let first = (0..points.len()).min_by(|&a, &b| points[a][0].total_cmp(&points[b][0]))?;
+        simplex[0] = first as u32;
+        let o = points[first];
+        let mut basis = [[0.0; D]; D];
+        for k in 0..D {
+            let mut best = (0usize, -1.0f64, [0.0; D]);
+            for (i, p) in points.iter().enumerate() {
+                let mut r = [0.0; D];
+                for c in 0..D {
+                    r[c] = p[c] - o[c];
+                }
+                for b in &basis[..k] {
+                    let s = dot(b, &r);
+                    for c in 0..D {
+                        r[c] -= s * b[c];
+                    }
+                }
+                let len2 = dot(&r, &r);
+                if len2 > best.1 {
+                    best = (i, len2, r);
+                }
+            }
+            let len = best.1.sqrt();
+            if !(len > 1e-10 * scale) {
+                return None;
+            }
+            // Re-orthogonalise once for accuracy.
+            let mut r = best.2;
+            for b in &basis[..k] {
+                let s = dot(b, &r);
+                for c in 0..D {
+                    r[c] -= s * b[c];
+                }
+            }
+            let len = dot(&r, &r).sqrt();
+            for c in 0..D {
+                basis[k][c] = r[c] / len;
+            }
+            simplex[k + 1] = best.0 as u32;
+        }
+        Some(simplex)
+    }
+
+    fn init_facets(&mut self, points: &[[f64; D]], simplex: &[u32; D + 1]) -> bool {
+        let mut c = [0.0; D];
+        for &s in simplex {
+            for (cc, x) in c.iter_mut().zip(&points[s as usize]) {
+                *cc += x / (D + 1) as f64;
+            }
+        }
+        self.interior = c;
+        // Facet i omits simplex vertex i; its neighbour across the ridge without
+        // simplex vertex j is facet j.
+        for i in 0..=D {
+            let mut v = [0u32; D];
+            let mut nb = [0u32; D];
+            let mut k = 0;
+            for j in 0..=D {
+                if j != i {
+                    v[k] = simplex[j];
+                    nb[k] = j as u32;
+                    k += 1;
+                }
+            }
+            let Some((normal, offset, area)) = plane(points, &v, &self.interior) else { return false };
+            self.facets.push(Facet {
+                v,
+                nb,
+                normal,
+                offset,
+                area,
+                outside: NONE,
+                furthest: NONE,
+                furthest_dist: 0.0,
+                alive: true,
+                mark: 0,
+                visible: false,
+            });
+        }
+        self.epoch = 0;
+        true
+    }
+
+    /// Adds point `p` (in the outside set of facet `f0`). False on a failed check.
+    fn add_point(&mut self, points: &[[f64; D]], p: u32, f0: u32) -> bool {
+        let eps = self.eps;
+        let pp = &points[p as usize];
+        self.epoch = self.epoch.wrapping_add(1);
+        let e = self.epoch;
+        self.stack.clear();
+        self.visible.clear();
+        self.horizon.clear();
+        {
+            let f = &mut self.facets[f0 as usize];
+            f.mark = e;
+            f.visible = true;
+        }
+        self.stack.push(f0);
+        while let Some(fi) = self.stack.pop() {
+            self.visible.push(fi);
+            let f = self.facets[fi as usize];
+            for k in 0..D {
+                let gi = f.nb[k];
+                let g = &mut self.facets[gi as usize];
+                if g.mark != e {
+                    g.mark = e;
+                    g.visible = distance(g, pp) > eps;
+                    if g.visible {
+                        self.stack.push(gi);
+                    }
+                }
+                if !g.visible {
+                    let mut ridge = [0u32; 5];
+                    let mut m = 0;
+                    for (kk, &vv) in f.v.iter().enumerate() {
+                        if kk != k {
+                            ridge[m] = vv;
+                            m += 1;
+                        }
+                    }
+                    ridge.sort_unstable();
+                    self.horizon.push(Horizon { ridge, g: gi, f: fi });
+                }
+            }
+        }
+        // Orphaned outside points.
+        self.orphans.clear();
+        for &fi in &self.visible {
+            let mut q = self.facets[fi as usize].outside;
+            while q != NONE {
+                if q != p {
+                    self.orphans.push(q);
+                }
+                q = self.next[q as usize];
+            }
+        }
+        // Cone the horizon to p. Dead slots are recycled only after this step so
+        // that neighbour replacement by old index stays unambiguous.
+        self.new_facets.clear();
+        self.ridges.clear();
+        let tol = 1e3 * eps;
+        for h in 0..self.horizon.len() {
+            let Horizon { ridge, g, f } = self.horizon[h];
+            let v = [p, ridge[0], ridge[1], ridge[2], ridge[3], ridge[4]];
+            let Some((normal, offset, area)) = plane(points, &v, &self.interior) else { return false };
+            let facet = Facet {
+                v,
+                nb: [g, NONE, NONE, NONE, NONE, NONE],
+                normal,
+                offset,
+                area,
+                outside: NONE,
+                furthest: NONE,
+                furthest_dist: 0.0,
+                alive: true,
+                mark: 0,
+                visible: false,
+            };
+            let nf = match self.free.pop() {
+                Some(slot) => {
+                    self.facets[slot as usize] = facet;
+                    slot
+                }
+                None => {
+                    if self.facets.len() >= MAX_FACETS {
+                        return false;
+                    }
+                    self.facets.push(facet);
+                    (self.facets.len() - 1) as u32
+                }
+            };
+            let gf = &mut self.facets[g as usize];
+            let Some(m) = gf.nb.iter().position(|&x| x == f) else { return false };
+            gf.nb[m] = nf;
+            let apex = gf.v[m];
+            if distance(&self.facets[nf as usize], &points[apex as usize]) > tol {
+                return false;
+            }
+            self.new_facets.push(nf);
+            for j in 0..5 {
+                let mut key = [0u32; 4];
+                let mut m = 0;
+                for (jj, &r) in ridge.iter().enumerate() {
+                    if jj != j {
+                        key[m] = r;
+                        m += 1;
+                    }
+                }
+                self.ridges.push((key, nf, (j + 1) as u8));
+            }
+        }
+        // Link the new facets across the ridges through p.
+        self.ridges.sort_unstable_by_key(|r| r.0);
+        if self.ridges.len() % 2 != 0 {
+            return false;
+        }
+        for pair in self.ridges.chunks_exact(2) {
+            let ((ka, a, ja), (kb, b, jb)) = (pair[0], pair[1]);
+            if ka != kb || a == b {
+                return false;
+            }
+            self.facets[a as usize].nb[ja as usize] = b;
+            self.facets[b as usize].nb[jb as usize] = a;
+            let apex_b = self.facets[b as usize].v[jb as usize];
+            let apex_a = self.facets[a as usize].v[ja as usize];
+            if distance(&self.facets[a as usize], &points[apex_b as usize]) > tol
+                || distance(&self.facets[b as usize], &points[apex_a as usize]) > tol
+            {
+                return false;
+            }
+        }
+        // A ridge key seen more than twice shows up as equal neighbouring pairs.
+        for w in self.ridges.windows(3) {
+            if w[0].0 == w[2].0 {
+                return false;
+            }
+        }
+        for &fi in &self.visible {
+            self.facets[fi as usize].alive = false;
+            self.free.push(fi);
+        }
+        // Redistribute the orphans over the new facets only (see the module docs).
+        for oi in 0..self.orphans.len() {
+            let q = self.orphans[oi];
+            let mut best = (NONE, eps);
+            for ni in 0..self.new_facets.len() {
+                let nf = self.new_facets[ni];
+                let d = distance(&self.facets[nf as usize], &points[q as usize]);
+                if d > best.1 {
+                    best = (nf, d);
+                }
+            }
+            if best.0 != NONE {
+                self.push_outside(best.0, q, best.1);
+            }
+        }
+        for &nf in &self.new_facets {
+            if self.facets[nf as usize].outside != NONE {
+                self.pending.push(nf);
+            }
+        }
+        true
+    }
+
+    fn alive(&self) -> impl Iterator<Item = &Facet> {
+        self.facets.iter().filter(|f| f.alive)
+    }
+
+    /// Number of (simplicial) facets of the last full build.
+    pub fn num_facets(&self) -> usize {
+        self.alive().count()
+    }
+
+    /// Facets of the last full build: `(outward unit normal, offset, vertices)`
+    /// with `normal . x + offset = 0` on the facet and `< 0` inside.
+    pub fn facets(&self) -> impl Iterator<Item = (&[f64; D], f64, &[u32; D])> {
+        self.alive().map(|f| (&f.normal, f.offset, &f.v))
+    }
+
+    /// Whether input point `i` is a hull vertex (last full build).
+    pub fn is_vertex(&self, i: usize) -> bool {
+        self.is_vertex.get(i).copied().unwrap_or(false)
+    }
+
+    /// Largest facet offset: minus the origin's distance to the boundary when it
+    /// is inside (negative), positive when outside. `-inf` before a full build.
+    pub fn max_offset(&self) -> f64 {
+        self.alive().map(|f| f.offset).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// 6-D volume, `sum_f (area_f / 5!) h_f / 6` over the facets.
+    pub fn volume(&self) -> f64 {
+        let c = &self.interior;
+        self.alive().map(|f| f.area * -(dot(&f.normal, c) + f.offset)).sum::<f64>() / 720.0
+    }
+
+    /// Largest signed distance of any point above any facet (0 or tiny for a
+    /// correct hull); a verification aid for tests, O(facets x points).
+    pub fn max_violation(&self, points: &[[f64; D]]) -> f64 {
+        let mut worst = f64::NEG_INFINITY;
+        for f in self.alive() {
+            for p in points {
+                worst = worst.max(distance(f, p));
+            }
+        }
+        worst
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cross_polytope(scale: f64) -> Vec<[f64; 6]> {
+        let mut pts = Vec::new();
+        for k in 0..6 {
+            for s in [-1.0, 1.0] {
+                let mut p = [0.0; 6];
+                p[k] = s * scale;
+                pts.push(p);
+            }
+        }
+        pts
+    }
+
+    #[test]
+    fn cross_polytope_facets_depth_volume() {
+        let pts = cross_polytope(2.0);
+        let mut h = Hull6::new();
+        assert_eq!(h.build(&pts), Hull6Status::Full);
+        assert_eq!(h.num_facets(), 64);
+        assert!((h.max_offset() + 2.0 / 6f64.sqrt()).abs() < 1e-14);
+        assert!((h.volume() - 64.0 * 64.0 / 720.0).abs() < 1e-11);
+        assert!((0..12).all(|i| h.is_vertex(i)));
+        assert!(h.max_violation(&pts) < 1e-14);
+    }
+
+    #[test]
+    fn hypercube_with_interior_and_coplanar_points() {
+        // 64 cube corners, plus face centres (coplanar) and interior points:
+        // 2^6 volume, depth 1, only the corners are vertices.
+        let mut pts = Vec::new();
+        for m in 0..64u32 {
+            pts.push(std::array::from_fn(|k| if m >> k & 1 == 1 { 1.0 } else { -1.0 }));
+        }
+        for k in 0..6 {
+            let mut p = [0.0; 6];
+            p[k] = 1.0;
+            pts.push(p);
+            pts.push([0.1 * k as f64; 6]);
+        }
+        let mut h = Hull6::new();
+        assert_eq!(h.build(&pts), Hull6Status::Full);
+        assert!((h.volume() - 64.0).abs() < 1e-10);
+        assert!((h.max_offset() + 1.0).abs() < 1e-14);
+        let wrong: Vec<usize> = (0..pts.len()).filter(|&i| h.is_vertex(i) != (i < 64)).collect();
+        assert!(wrong.is_empty(), "{wrong:?}");
+        assert!(h.max_violation(&pts) < 1e-13);
+        // Workspace reuse gives the same answer.
+        let v = h.volume();
+        assert_eq!(h.build(&pts), Hull6Status::Full);
+        assert_eq!(h.volume(), v);
+    }
+
+    #[test]
+    fn flat_and_bad_input() {
+        let mut h = Hull6::new();
+        let mut pts = cross_polytope(1.0);
+        for p in &mut pts {
+            p[5] = 0.0;
+        }
+        assert_eq!(h.build(&pts), Hull6Status::Flat);
+        assert_eq!(h.build(&[]), Hull6Status::Flat);
+        assert_eq!(h.build(&[[f64::NAN; 6]; 8]), Hull6Status::Flat);
+        assert_eq!(h.build(&[[0.0; 6]; 9]), Hull6Status::Flat);
+        assert_eq!(h.num_facets(), 0);
+    }
+}

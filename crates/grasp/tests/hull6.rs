@@ -1,0 +1,100 @@
+//! The specialised 6-D hull (`quality::hull6`) against the Qhull reference on
+//! random and degenerate wrench sets: facet offsets (epsilon), volume, vertices,
+//! force-closure verdicts, and how often the Qhull fallback is needed.
+use dexplan_geometry::random::rng_from_seed;
+use dexplan_grasp::quality::hull::is_full_dimensional;
+use dexplan_grasp::quality::{
+    Contact, ContactModel, Hull6, Hull6Status, WrenchHull, WrenchSettings, primitive_wrenches,
+};
+use nalgebra::{Point3, Vector3};
+use rand::{Rng, RngExt};
+
+fn unit(rng: &mut impl Rng) -> Vector3<f64> {
+    loop {
+        let v = Vector3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5);
+        if v.norm() > 0.05 && v.norm() < 0.5 {
+            return v.normalize();
+        }
+    }
+}
+
+/// Random grasps like bench/quality_vs_scipy.py: 2-5 contacts on a sphere or a
+/// box (axis-aligned normals: many exactly coplanar wrenches), random friction,
+/// point or soft contacts.
+fn random_grasp(rng: &mut impl Rng) -> (Vec<Contact>, WrenchSettings) {
+    let k = rng.random_range(2..6);
+    let sphere = rng.random::<f64>() < 0.5;
+    let mu = rng.random::<f64>() * 1.0;
+    let model = if rng.random::<f64>() < 0.3 {
+        ContactModel::SoftFinger { mu, torsional_mu: 0.002 + 0.01 * rng.random::<f64>() }
+    } else {
+        ContactModel::PointWithFriction { mu }
+    };
+    let half = [0.04, 0.03, 0.02];
+    let contacts = (0..k)
+        .map(|_| {
+            let (p, n) = if sphere {
+                let u = unit(rng);
+                (u * 0.05, -u)
+            } else {
+                let axis = rng.random_range(0..3);
+                let sign = if rng.random::<f64>() < 0.5 { -1.0 } else { 1.0 };
+                let mut p = Vector3::from_fn(|i, _| (rng.random::<f64>() * 2.0 - 1.0) * half[i]);
+                p[axis] = sign * half[axis];
+                let mut n = Vector3::zeros();
+                n[axis] = -sign;
+                (p, n)
+            };
+            Contact::new(Point3::from(p), n, model).unwrap().with_tangent(unit(rng))
+        })
+        .collect();
+    let edges = [4, 6, 8][rng.random_range(0..3)];
+    (contacts, WrenchSettings { cone_edges: edges, torque_scale: 0.05, ..Default::default() })
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / a.abs().max(b.abs()).max(1e-300)
+}
+
+#[test]
+fn agrees_with_qhull_on_random_grasps() {
+    let mut rng = rng_from_seed(42);
+    let mut ws = Hull6::new();
+    let (mut full, mut failed, mut fc) = (0, 0, 0);
+    let mut w = Vec::new();
+    for i in 0..1500 {
+        let (contacts, settings) = random_grasp(&mut rng);
+        primitive_wrenches(&contacts, &settings, &mut w).unwrap();
+        let reference = WrenchHull::qhull(&w);
+        if !is_full_dimensional(&w) {
+            assert!(reference.is_none(), "grasp {i}");
+            continue;
+        }
+        let status = ws.build(&w);
+        if status == Hull6Status::Failed {
+            failed += 1;
+            continue;
+        }
+        assert_eq!(status, Hull6Status::Full, "grasp {i}");
+        let reference = reference.expect("qhull hull of a full-dimensional set");
+        full += 1;
+        let viol = ws.max_violation(&w);
+        assert!(viol < 1e-11, "grasp {i}: a point {viol:e} above a facet");
+        let (ours, theirs) = (-ws.max_offset(), -reference.max_offset());
+        if ours > 1e-9 && theirs > 1e-9 {
+            fc += 1;
+            assert!(rel(ours, theirs) < 1e-9, "grasp {i}: epsilon {ours} vs qhull {theirs}");
+        } else {
+            assert!(ours <= 1e-9 && theirs <= 1e-9, "grasp {i}: depth {ours} vs {theirs}");
+            assert!(ours.max(0.0) < 1e-12 && theirs.max(0.0) < 1e-11, "grasp {i}: boundary origin");
+        }
+        assert!(rel(ws.volume(), reference.volume()) < 1e-9, "grasp {i}: volume");
+        if !reference.joggled() {
+            let ours_v: Vec<usize> = (0..w.len()).filter(|&j| ws.is_vertex(j)).collect();
+            assert_eq!(ours_v, reference.vertices(), "grasp {i}: vertices");
+        }
+    }
+    eprintln!("full {full}, force closure {fc}, fallback to qhull {failed}");
+    assert!(full > 1000 && fc > 300, "full {full}, fc {fc}");
+    assert!(failed * 100 <= full, "fallback rate too high: {failed} of {}", full + failed);
+}
