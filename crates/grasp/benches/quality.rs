@@ -1,9 +1,11 @@
 //! Criterion benches of the grasp-quality metrics (targets: epsilon for 4 contacts
 //! x 8 cone edges <= 0.3 ms; Q_gsp of a typical grasp <= 50 us).
 use criterion::{Criterion, criterion_group, criterion_main};
+use dexplan_grasp::quality::hull::is_full_dimensional;
 use dexplan_grasp::quality::{
     Contact, ContactModel, GraspMap, WrenchSettings, ferrari_canny_epsilon, gsp_quality, is_force_closure_lp,
 };
+use dexplan_grasp::quality::{Hull6, WrenchHull, primitive_wrenches};
 use nalgebra::{Point3, Vector3};
 use std::hint::black_box;
 
@@ -26,6 +28,13 @@ fn bench(c: &mut Criterion) {
         &[[1.0, 0.0, 0.1], [-0.5, 0.87, -0.1], [-0.5, -0.87, 0.05]],
         ContactModel::SoftFinger { mu: 0.5, torsional_mu: 0.005 },
     );
+    let mut w = Vec::new();
+    primitive_wrenches(&four, &settings, &mut w).unwrap();
+    let mut ws = Hull6::new();
+    eprintln!("4x8: {:?}, {} facets", ws.build(&w), ws.num_facets());
+    c.bench_function("hull6_build_4x8", |b| b.iter(|| ws.build(black_box(&w))));
+    c.bench_function("qhull_4x8", |b| b.iter(|| WrenchHull::qhull(black_box(&w))));
+    c.bench_function("full_dim_4x8", |b| b.iter(|| is_full_dimensional(black_box(&w))));
     c.bench_function("epsilon_4x8", |b| {
         b.iter(|| ferrari_canny_epsilon(black_box(&four), &settings).unwrap())
     });

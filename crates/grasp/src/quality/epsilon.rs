@@ -11,7 +11,7 @@
 use nalgebra::Point3;
 
 use super::contact::{Contact, WrenchSettings, primitive_wrenches};
-use super::hull::{WrenchHull, summarize};
+use super::hull::{WrenchHull, summarize_depth};
 use super::hull6::Hull6;
 use crate::error::Result;
 
@@ -117,7 +117,7 @@ pub fn ferrari_canny_epsilon_with(
     scratch: &mut QualityScratch,
 ) -> Result<f64> {
     primitive_wrenches(contacts, settings, &mut scratch.wrenches)?;
-    Ok(summarize(&scratch.wrenches, &mut scratch.hull).map_or(0.0, |h| (-h.max_offset()).max(0.0)))
+    Ok(summarize_depth(&scratch.wrenches, &mut scratch.hull).map_or(0.0, |h| (-h.max_offset()).max(0.0)))
 }
 
 /// Centroid of the contact positions (origin for no contacts); a common default

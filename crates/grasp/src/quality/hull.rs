@@ -242,10 +242,21 @@ impl HullView<'_> {
 /// [`is_full_dimensional`]), else the [`Hull6`] result or, if its precision checks
 /// failed, the Qhull one. Allocation-free on the fast path once `ws` has grown.
 pub fn summarize<'a>(points: &[[f64; 6]], ws: &'a mut Hull6) -> Option<HullView<'a>> {
+    summarize_impl(points, ws, true)
+}
+
+/// [`summarize`] for [`HullView::max_offset`] only (see [`Hull6::build_depth_only`]):
+/// volume and vertices of a fast result are not meaningful.
+pub fn summarize_depth<'a>(points: &[[f64; 6]], ws: &'a mut Hull6) -> Option<HullView<'a>> {
+    summarize_impl(points, ws, false)
+}
+
+fn summarize_impl<'a>(points: &[[f64; 6]], ws: &'a mut Hull6, full: bool) -> Option<HullView<'a>> {
     if !is_full_dimensional(points) {
         return None;
     }
-    match ws.build(points) {
+    let status = if full { ws.build(points) } else { ws.build_depth_only(points) };
+    match status {
         Hull6Status::Full => Some(HullView::Fast(ws)),
         Hull6Status::Flat | Hull6Status::Failed => WrenchHull::qhull(points).map(HullView::Qhull),
     }

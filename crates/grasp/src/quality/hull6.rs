@@ -13,11 +13,16 @@
 //! a point above a visible facet that is below every new facet lies in
 //! `conv(p, visible facets)`, hence inside the new hull).
 //!
-//! Facet planes come from a Householder QR of the five edge vectors (unit normal
-//! = last column of `Q`, backward stable; `|det R| = 5!` times the facet's 5-volume),
+//! Planes during the build: a new facet contains a horizon ridge shared by the
+//! visible facet `f` and the kept facet `g`, so its plane is the combination
+//! `pi = -d_g(p) pi_f + d_f(p) pi_g` that vanishes at the new point `p` (about 20
+//! flops instead of a factorisation). These planes steer only the combinatorial
+//! decisions; at the end every surviving facet's plane is recomputed from its six
+//! vertices by a Householder QR of the five edge vectors (unit normal = last
+//! column of `Q`, backward stable; `|det R| = 5!` times the facet's 5-volume),
 //! oriented away from the centroid of the initial simplex, which stays interior.
 //! The volume is `sum_f area_f h_f / 6` with `h_f` the centroid's distance to
-//! facet `f`, so no final triangulation pass is needed.
+//! facet `f`, so no separate triangulation pass is needed.
 //!
 //! Robustness: a point counts as above a facet only if its distance exceeds
 //! `eps = 32 u S` (`u` the unit round-off, `S` the largest coordinate sum); points
@@ -25,7 +30,10 @@
 //! exact one by at most `eps` in every facet offset). Every new facet must leave
 //! the interior point strictly inside and be locally convex with each neighbour
 //! (the neighbour's opposite vertex below it within `1e3 eps`), and every new
-//! ridge must be shared by exactly two new facets. If any check fails the build
+//! ridge must be shared by exactly two new facets. Finally a certificate checks
+//! every input point against every exact facet plane (at most `1e-12 S` above):
+//! with the closed, outward-oriented facet complex this proves the facets cover
+//! the boundary of the convex hull. If any check fails the build
 //! reports [`Hull6Status::Failed`] and the caller falls back to Qhull (with its
 //! joggle retry), see [`super::hull`]. All buffers live in [`Hull6`] and are
 //! reused, so repeated builds do not allocate once they have grown.
@@ -60,6 +68,8 @@ struct Facet {
     /// Epoch of the last visibility test and its outcome.
     mark: u32,
     visible: bool,
+    /// Distance of the point being added (valid when `mark` is the current epoch).
+    dist: f64,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -69,6 +79,14 @@ struct Horizon {
     /// The non-visible facet across it and the visible facet it replaces.
     g: u32,
     f: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    key: [u32; 4],
+    facet: u32,
+    j: u8,
+    stamp: u32,
 }
 
 /// Outcome of [`Hull6::build`].
@@ -94,6 +112,8 @@ pub struct Hull6 {
     horizon: Vec<Horizon>,
     new_facets: Vec<u32>,
     ridges: Vec<([u32; 4], u32, u8)>,
+    table: Vec<Slot>,
+    stamp: u32,
     orphans: Vec<u32>,
     is_vertex: Vec<bool>,
     rank: Vec<u8>,
@@ -183,9 +203,21 @@ impl Hull6 {
         Self::default()
     }
 
-    /// Builds the hull of `points` (see the module docs). Non-finite input is
-    /// reported as [`Hull6Status::Flat`].
+    /// Builds the hull of `points` (see the module docs) with exact planes and
+    /// areas of every facet and the hull vertices. Non-finite input is reported
+    /// as [`Hull6Status::Flat`].
     pub fn build(&mut self, points: &[[f64; D]]) -> Hull6Status {
+        self.build_impl(points, true)
+    }
+
+    /// Like [`Hull6::build`], but the hull vertices are not classified
+    /// ([`Hull6::is_vertex`] is then not meaningful): enough for epsilon, force
+    /// closure and the volume.
+    pub fn build_depth_only(&mut self, points: &[[f64; D]]) -> Hull6Status {
+        self.build_impl(points, false)
+    }
+
+    fn build_impl(&mut self, points: &[[f64; D]], full: bool) -> Hull6Status {
         self.facets.clear();
         self.free.clear();
         self.pending.clear();
@@ -235,9 +267,25 @@ impl Hull6 {
                 return Hull6Status::Failed;
             }
         }
-        // Certificate: every input point below every facet (see the module docs).
+        // Exact planes (and areas) of the final facets, then the certificate:
+        // every input point below every facet (see the module docs).
+        for fi in 0..self.facets.len() {
+            if !self.facets[fi].alive {
+                continue;
+            }
+            let Some((normal, offset, area)) = plane(points, &self.facets[fi].v, &self.interior) else {
+                return Hull6Status::Failed;
+            };
+            let f = &mut self.facets[fi];
+            f.normal = normal;
+            f.offset = offset;
+            f.area = area;
+        }
         if !(self.max_violation(points) <= CERTIFICATE_TOL * scale) {
             return Hull6Status::Failed;
+        }
+        if !full {
+            return Hull6Status::Full;
         }
         self.mark_extreme_vertices();
         Hull6Status::Full
@@ -367,6 +415,7 @@ impl Hull6 {
                 alive: true,
                 mark: 0,
                 visible: false,
+                dist: 0.0,
             });
         }
         self.epoch = 0;
@@ -386,6 +435,7 @@ impl Hull6 {
             let f = &mut self.facets[f0 as usize];
             f.mark = e;
             f.visible = true;
+            f.dist = distance(f, pp);
         }
         self.stack.push(f0);
         while let Some(fi) = self.stack.pop() {
@@ -396,7 +446,8 @@ impl Hull6 {
                 let g = &mut self.facets[gi as usize];
                 if g.mark != e {
                     g.mark = e;
-                    g.visible = distance(g, pp) > eps;
+                    g.dist = distance(g, pp);
+                    g.visible = g.dist > eps;
                     if g.visible {
                         self.stack.push(gi);
                     }
@@ -434,7 +485,22 @@ impl Hull6 {
         for h in 0..self.horizon.len() {
             let Horizon { ridge, g, f } = self.horizon[h];
             let v = [p, ridge[0], ridge[1], ridge[2], ridge[3], ridge[4]];
-            let Some((normal, offset, area)) = plane(points, &v, &self.interior) else { return false };
+            // The new plane contains the ridge, so it is a combination of the two
+            // planes through it: pi = -d_g pi_f + d_f pi_g vanishes at p (see the
+            // module docs; the final planes are recomputed exactly).
+            let (ff, gg) = (&self.facets[f as usize], &self.facets[g as usize]);
+            let (df, dg) = (ff.dist, gg.dist);
+            let mut normal = [0.0; D];
+            for r in 0..D {
+                normal[r] = -dg * ff.normal[r] + df * gg.normal[r];
+            }
+            let len = dot(&normal, &normal).sqrt();
+            let offset = (-dg * ff.offset + df * gg.offset) / len;
+            normal.iter_mut().for_each(|x| *x /= len);
+            if !(len > 0.0 && len.is_finite() && dot(&normal, &self.interior) + offset < -eps) {
+                return false;
+            }
+            let area = 0.0;
             let facet = Facet {
                 v,
                 nb: [g, NONE, NONE, NONE, NONE, NONE],
@@ -447,6 +513,7 @@ impl Hull6 {
                 alive: true,
                 mark: 0,
                 visible: false,
+                dist: 0.0,
             };
             let nf = match self.free.pop() {
                 Some(slot) => {
@@ -481,29 +548,52 @@ impl Hull6 {
                 self.ridges.push((key, nf, (j + 1) as u8));
             }
         }
-        // Link the new facets across the ridges through p.
-        self.ridges.sort_unstable_by_key(|r| r.0);
-        if self.ridges.len() % 2 != 0 {
-            return false;
+        // Link the new facets across the ridges through p (open-addressing table;
+        // every key must occur exactly twice).
+        let size = (4 * self.ridges.len()).next_power_of_two().max(16);
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.table.len() < size || self.stamp == 0 {
+            self.table.clear();
+            self.table.resize(size.max(self.table.len()), Slot { key: [0; 4], facet: NONE, j: 0, stamp: 0 });
+            self.stamp = 1;
         }
-        for pair in self.ridges.chunks_exact(2) {
-            let ((ka, a, ja), (kb, b, jb)) = (pair[0], pair[1]);
-            if ka != kb || a == b {
-                return false;
+        let mask = size - 1;
+        for ri in 0..self.ridges.len() {
+            let (key, a, ja) = self.ridges[ri];
+            let mut hsh = 0xcbf2_9ce4_8422_2325u64;
+            for &k in &key {
+                hsh = (hsh ^ k as u64).wrapping_mul(0x0000_0100_0000_01b3);
             }
-            self.facets[a as usize].nb[ja as usize] = b;
-            self.facets[b as usize].nb[jb as usize] = a;
-            let apex_b = self.facets[b as usize].v[jb as usize];
-            let apex_a = self.facets[a as usize].v[ja as usize];
-            if distance(&self.facets[a as usize], &points[apex_b as usize]) > tol
-                || distance(&self.facets[b as usize], &points[apex_a as usize]) > tol
-            {
-                return false;
+            let mut i = (hsh ^ (hsh >> 29)) as usize & mask;
+            loop {
+                let slot = &mut self.table[i];
+                if slot.stamp != self.stamp {
+                    *slot = Slot { key, facet: a, j: ja, stamp: self.stamp };
+                    break;
+                }
+                if slot.key == key {
+                    let (b, jb) = (slot.facet, slot.j);
+                    if b == NONE || b == a {
+                        return false;
+                    }
+                    slot.facet = NONE;
+                    self.facets[a as usize].nb[ja as usize] = b;
+                    self.facets[b as usize].nb[jb as usize] = a;
+                    let apex_b = self.facets[b as usize].v[jb as usize];
+                    let apex_a = self.facets[a as usize].v[ja as usize];
+                    if distance(&self.facets[a as usize], &points[apex_b as usize]) > tol
+                        || distance(&self.facets[b as usize], &points[apex_a as usize]) > tol
+                    {
+                        return false;
+                    }
+                    break;
+                }
+                i = (i + 1) & mask;
             }
         }
-        // A ridge key seen more than twice shows up as equal neighbouring pairs.
-        for w in self.ridges.windows(3) {
-            if w[0].0 == w[2].0 {
+        for ri in 0..self.ridges.len() {
+            let (_, a, ja) = self.ridges[ri];
+            if self.facets[a as usize].nb[ja as usize] == NONE {
                 return false;
             }
         }
