@@ -4,7 +4,7 @@
 Generates seeded random grasps (3-5 point contacts with friction on a sphere or a
 box), computes the L1 epsilon with the reference written below and with dexplan
 (crates/grasp/examples/epsilon_json.rs, release build), and prints the largest
-relative difference where both are positive, the number of zero/positive
+relative difference where both are positive (above the NOISE floor below), the number of zero/positive
 disagreements and the speed ratio (time in the metric only, excluding JSON I/O).
 
 Usage: python3 bench/quality_vs_scipy.py [--grasps 1000] [--seed 0]
@@ -23,6 +23,9 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 CONE_EDGES = 8
 TORQUE_SCALE = 0.05
 FLAT_TOL = 1e-12
+# Epsilons below this are rounding noise of an origin lying on a facet plane
+# (true epsilon 0): qhull may report e.g. 7e-18 where dexplan reports 0.
+NOISE = 1e-12
 
 
 def random_grasp(rng):
@@ -95,17 +98,17 @@ def main():
     ours = np.array(res["epsilon"])
     t_ours = res["seconds"]
 
-    both = (ref > 0) & (ours > 0)
+    both = (ref > NOISE) & (ours > NOISE)
     rel = np.abs(ours[both] - ref[both]) / ref[both]
-    disagree = int(np.sum((ref > 0) != (ours > 0)))
+    disagree = int(np.sum((ref > NOISE) != (ours > NOISE)))
     max_rel = float(rel.max()) if rel.size else 0.0
     print(f"grasps: {len(grasps)}  force-closure (both): {int(both.sum())}  zero (both): "
-          f"{int(np.sum((ref == 0) & (ours == 0)))}  zero/positive disagreements: {disagree}")
+          f"{int(np.sum((ref <= NOISE) & (ours <= NOISE)))}  zero/positive disagreements: {disagree}")
     print(f"max relative difference (both > 0): {max_rel:.3e}")
     print(f"scipy reference: {t_ref * 1e3 / len(grasps):.3f} ms/grasp   dexplan: "
           f"{t_ours * 1e3 / len(grasps):.3f} ms/grasp   speed ratio: {t_ref / t_ours:.1f}x")
     if disagree:
-        idx = np.nonzero((ref > 0) != (ours > 0))[0][:5]
+        idx = np.nonzero((ref > NOISE) != (ours > NOISE))[0][:5]
         print("disagreements (index, scipy, dexplan):", [(int(i), ref[i], ours[i]) for i in idx])
     ok = max_rel < 1e-9 and disagree == 0
     print("PASS" if ok else "FAIL")

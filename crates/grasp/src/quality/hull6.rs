@@ -281,7 +281,8 @@ impl Hull6 {
             f.offset = offset;
             f.area = area;
         }
-        if !(self.max_violation(points) <= CERTIFICATE_TOL * scale) {
+        let violation = self.max_violation(points);
+        if violation.is_nan() || violation > CERTIFICATE_TOL * scale {
             return Hull6Status::Failed;
         }
         if !full {
@@ -361,7 +362,7 @@ impl Hull6 {
                 }
             }
             let len = best.1.sqrt();
-            if !(len > 1e-10 * scale) {
+            if len.is_nan() || len <= 1e-10 * scale {
                 return None;
             }
             // Re-orthogonalise once for accuracy.
@@ -395,9 +396,9 @@ impl Hull6 {
             let mut v = [0u32; D];
             let mut nb = [0u32; D];
             let mut k = 0;
-            for j in 0..=D {
+            for (j, &sj) in simplex.iter().enumerate() {
                 if j != i {
-                    v[k] = simplex[j];
+                    v[k] = sj;
                     nb[k] = j as u32;
                     k += 1;
                 }
@@ -490,10 +491,7 @@ impl Hull6 {
             // module docs; the final planes are recomputed exactly).
             let (ff, gg) = (&self.facets[f as usize], &self.facets[g as usize]);
             let (df, dg) = (ff.dist, gg.dist);
-            let mut normal = [0.0; D];
-            for r in 0..D {
-                normal[r] = -dg * ff.normal[r] + df * gg.normal[r];
-            }
+            let mut normal: [f64; D] = std::array::from_fn(|r| -dg * ff.normal[r] + df * gg.normal[r]);
             let len = dot(&normal, &normal).sqrt();
             let offset = (-dg * ff.offset + df * gg.offset) / len;
             normal.iter_mut().for_each(|x| *x /= len);
