@@ -101,3 +101,68 @@ fn agrees_with_qhull_on_random_grasps() {
     assert!(full > 1000 && fc > 300, "full {full}, fc {fc}");
     assert!(failed * 100 <= 3 * full, "fallback rate too high: {failed} of {}", full + failed);
 }
+
+fn cross_polytope(scale: f64) -> Vec<[f64; 6]> {
+    let mut pts = Vec::new();
+    for k in 0..6 {
+        for s in [-1.0, 1.0] {
+            let mut p = [0.0; 6];
+            p[k] = s * scale;
+            pts.push(p);
+        }
+    }
+    pts
+}
+
+#[test]
+fn cross_polytope_facets_depth_volume() {
+    let pts = cross_polytope(2.0);
+    let mut h = Hull6::new();
+    assert_eq!(h.build(&pts), Hull6Status::Full);
+    assert_eq!(h.num_facets(), 64);
+    assert!((h.max_offset() + 2.0 / 6f64.sqrt()).abs() < 1e-14);
+    assert!((h.volume() - 64.0 * 64.0 / 720.0).abs() < 1e-11);
+    assert!((0..12).all(|i| h.is_vertex(i)));
+    assert!(h.max_violation(&pts) < 1e-14);
+}
+
+#[test]
+fn hypercube_with_interior_and_coplanar_points() {
+    // 64 cube corners, plus face centres (coplanar) and interior points:
+    // 2^6 volume, depth 1, only the corners are vertices.
+    let mut pts = Vec::new();
+    for m in 0..64u32 {
+        pts.push(std::array::from_fn(|k| if m >> k & 1 == 1 { 1.0 } else { -1.0 }));
+    }
+    for k in 0..6 {
+        let mut p = [0.0; 6];
+        p[k] = 1.0;
+        pts.push(p);
+        pts.push([0.1 * k as f64; 6]);
+    }
+    let mut h = Hull6::new();
+    assert_eq!(h.build(&pts), Hull6Status::Full);
+    assert!((h.volume() - 64.0).abs() < 1e-10);
+    assert!((h.max_offset() + 1.0).abs() < 1e-14);
+    let wrong: Vec<usize> = (0..pts.len()).filter(|&i| h.is_vertex(i) != (i < 64)).collect();
+    assert!(wrong.is_empty(), "{wrong:?}");
+    assert!(h.max_violation(&pts) < 1e-13);
+    // Workspace reuse gives the same answer.
+    let v = h.volume();
+    assert_eq!(h.build(&pts), Hull6Status::Full);
+    assert_eq!(h.volume(), v);
+}
+
+#[test]
+fn flat_and_bad_input() {
+    let mut h = Hull6::new();
+    let mut pts = cross_polytope(1.0);
+    for p in &mut pts {
+        p[5] = 0.0;
+    }
+    assert_eq!(h.build(&pts), Hull6Status::Flat);
+    assert_eq!(h.build(&[]), Hull6Status::Flat);
+    assert_eq!(h.build(&[[f64::NAN; 6]; 8]), Hull6Status::Flat);
+    assert_eq!(h.build(&[[0.0; 6]; 9]), Hull6Status::Flat);
+    assert_eq!(h.num_facets(), 0);
+}

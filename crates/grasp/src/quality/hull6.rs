@@ -38,8 +38,7 @@
 //! joggle retry), see [`super::hull`]. All buffers live in [`Hull6`] and are
 //! reused, so repeated builds do not allocate once they have grown.
 
-/// Dimension.
-const D: usize = 6;
+use super::facet_plane::{D, dot, plane};
 /// Missing index.
 const NONE: u32 = u32::MAX;
 /// Facet-count cap (a safety net against runaway input; far above any grasp).
@@ -124,77 +123,8 @@ pub struct Hull6 {
 }
 
 #[inline]
-fn dot(a: &[f64; D], b: &[f64; D]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
-}
-
-#[inline]
 fn distance(f: &Facet, q: &[f64; D]) -> f64 {
     dot(&f.normal, q) + f.offset
-}
-
-/// Unit normal, offset and `|det R|` of the hyperplane through six points,
-/// oriented so that `interior` is on the negative side. `None` if the points are
-/// (numerically) affinely dependent or the interior point is on the plane.
-fn plane(points: &[[f64; D]], v: &[u32; D], interior: &[f64; D]) -> Option<([f64; D], f64, f64)> {
-    let p0 = &points[v[0] as usize];
-    let mut a = [[0.0; D]; 5];
-    for (c, col) in a.iter_mut().enumerate() {
-        let q = &points[v[c + 1] as usize];
-        for r in 0..D {
-            col[r] = q[r] - p0[r];
-        }
-    }
-    // Householder QR of the 6x5 matrix with columns a[c]; reflectors kept in a[c][c..].
-    let mut betas = [0.0; 5];
-    let mut area = 1.0;
-    for j in 0..5 {
-        let norm2: f64 = a[j][j..].iter().map(|x| x * x).sum();
-        let norm = norm2.sqrt();
-        if !(norm > 0.0 && norm.is_finite()) {
-            return None;
-        }
-        let alpha = if a[j][j] > 0.0 { -norm } else { norm };
-        area *= norm;
-        a[j][j] -= alpha;
-        let u2 = norm2 - 2.0 * alpha * (a[j][j] + alpha) + alpha * alpha;
-        // u = x - alpha e1, |u|^2 = |x|^2 - 2 alpha x_0 + alpha^2 (x_0 before the update).
-        let beta = if u2 > 0.0 { 2.0 / u2 } else { 0.0 };
-        betas[j] = beta;
-        let (head, tail) = a.split_at_mut(j + 1);
-        let u = &head[j];
-        for col in tail.iter_mut() {
-            let s: f64 = (j..D).map(|r| u[r] * col[r]).sum::<f64>() * beta;
-            for r in j..D {
-                col[r] -= s * u[r];
-            }
-        }
-    }
-    // Normal = Q e_6 = H_0 H_1 ... H_4 e_6.
-    let mut n = [0.0; D];
-    n[D - 1] = 1.0;
-    for j in (0..5).rev() {
-        let u = &a[j];
-        let s: f64 = (j..D).map(|r| u[r] * n[r]).sum::<f64>() * betas[j];
-        for r in j..D {
-            n[r] -= s * u[r];
-        }
-    }
-    let len = dot(&n, &n).sqrt();
-    if !(len > 0.5 && len.is_finite()) {
-        return None;
-    }
-    n.iter_mut().for_each(|x| *x /= len);
-    let mut offset = -v.iter().map(|&i| dot(&n, &points[i as usize])).sum::<f64>() / D as f64;
-    let dc = dot(&n, interior) + offset;
-    if !(dc.is_finite() && dc != 0.0 && area.is_finite() && area > 0.0) {
-        return None;
-    }
-    if dc > 0.0 {
-        n.iter_mut().for_each(|x| *x = -*x);
-        offset = -offset;
-    }
-    Some((n, offset, area))
 }
 
 impl Hull6 {
@@ -664,75 +594,5 @@ impl Hull6 {
             }
         }
         worst
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn cross_polytope(scale: f64) -> Vec<[f64; 6]> {
-        let mut pts = Vec::new();
-        for k in 0..6 {
-            for s in [-1.0, 1.0] {
-                let mut p = [0.0; 6];
-                p[k] = s * scale;
-                pts.push(p);
-            }
-        }
-        pts
-    }
-
-    #[test]
-    fn cross_polytope_facets_depth_volume() {
-        let pts = cross_polytope(2.0);
-        let mut h = Hull6::new();
-        assert_eq!(h.build(&pts), Hull6Status::Full);
-        assert_eq!(h.num_facets(), 64);
-        assert!((h.max_offset() + 2.0 / 6f64.sqrt()).abs() < 1e-14);
-        assert!((h.volume() - 64.0 * 64.0 / 720.0).abs() < 1e-11);
-        assert!((0..12).all(|i| h.is_vertex(i)));
-        assert!(h.max_violation(&pts) < 1e-14);
-    }
-
-    #[test]
-    fn hypercube_with_interior_and_coplanar_points() {
-        // 64 cube corners, plus face centres (coplanar) and interior points:
-        // 2^6 volume, depth 1, only the corners are vertices.
-        let mut pts = Vec::new();
-        for m in 0..64u32 {
-            pts.push(std::array::from_fn(|k| if m >> k & 1 == 1 { 1.0 } else { -1.0 }));
-        }
-        for k in 0..6 {
-            let mut p = [0.0; 6];
-            p[k] = 1.0;
-            pts.push(p);
-            pts.push([0.1 * k as f64; 6]);
-        }
-        let mut h = Hull6::new();
-        assert_eq!(h.build(&pts), Hull6Status::Full);
-        assert!((h.volume() - 64.0).abs() < 1e-10);
-        assert!((h.max_offset() + 1.0).abs() < 1e-14);
-        let wrong: Vec<usize> = (0..pts.len()).filter(|&i| h.is_vertex(i) != (i < 64)).collect();
-        assert!(wrong.is_empty(), "{wrong:?}");
-        assert!(h.max_violation(&pts) < 1e-13);
-        // Workspace reuse gives the same answer.
-        let v = h.volume();
-        assert_eq!(h.build(&pts), Hull6Status::Full);
-        assert_eq!(h.volume(), v);
-    }
-
-    #[test]
-    fn flat_and_bad_input() {
-        let mut h = Hull6::new();
-        let mut pts = cross_polytope(1.0);
-        for p in &mut pts {
-            p[5] = 0.0;
-        }
-        assert_eq!(h.build(&pts), Hull6Status::Flat);
-        assert_eq!(h.build(&[]), Hull6Status::Flat);
-        assert_eq!(h.build(&[[f64::NAN; 6]; 8]), Hull6Status::Flat);
-        assert_eq!(h.build(&[[0.0; 6]; 9]), Hull6Status::Flat);
-        assert_eq!(h.num_facets(), 0);
     }
 }

@@ -21,6 +21,7 @@
 pub mod contact;
 pub mod epsilon;
 pub mod extraction;
+mod facet_plane;
 pub mod force_closure;
 pub mod grasp_map;
 pub mod gsp;
