@@ -49,6 +49,9 @@ pub struct Grasp {
     pub contacts: Vec<ContactPatch>,
     /// ISF iterations (all levels).
     pub iterations: usize,
+    /// Index of the planner sample that produced the grasp (for `Planner::trace_sample`); `None` for
+    /// grasps evaluated without sampling or read from files that do not record it.
+    pub sample: Option<usize>,
 }
 
 /// Fewest contact points on a finger for it to count as touching the object
@@ -84,6 +87,8 @@ struct GraspRecord {
     collision: bool,
     width_feasible: bool,
     iterations: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sample: Option<usize>,
     contacts: Vec<ContactPatch>,
 }
 
@@ -98,6 +103,7 @@ impl From<&Grasp> for GraspRecord {
             fitting_error: g.fitting_error,
             collision: g.collision,
             width_feasible: g.width_feasible,
+            sample: g.sample,
             iterations: g.iterations,
             contacts: g.contacts.clone(),
         }
@@ -134,6 +140,7 @@ impl GraspRecord {
             width_feasible: self.width_feasible,
             contacts: self.contacts,
             iterations: self.iterations,
+            sample: self.sample,
         })
     }
 }
@@ -212,6 +219,7 @@ mod tests {
                 normals: vec![[0.0, 0.0, 1.0]],
             }],
             iterations: 17,
+            sample: Some(3),
         };
         let f = GraspFile {
             hand: "parallel-curved".into(),
@@ -221,6 +229,10 @@ mod tests {
         };
         let text = f.to_json();
         let back = GraspFile::from_json(&text, "x.json").unwrap();
+        // Files written before grasps recorded their sample index still read (as `None`).
+        let old = GraspFile::from_json(&text.replace("\"sample\": 3,", ""), "old.json").unwrap();
+        assert!(text.contains("\"sample\": 3,"), "{text}");
+        assert_eq!(old.grasps[0].sample, None);
         assert_eq!(back.grasps[0].config.q, f.grasps[0].config.q);
         assert!((back.grasps[0].config.palm.rotation.angle_to(&f.grasps[0].config.palm.rotation)) < 1e-12);
         assert_eq!(back.grasps[0].contacts, f.grasps[0].contacts);

@@ -268,7 +268,9 @@ impl Planner {
     ) -> Result<SampleOut> {
         let start = self.start_pose(index, arm, grasp_centre);
         let fit = isf(&self.hand, &self.object, &start, &self.settings, ws)?;
-        self.evaluate(fit, ws)
+        let mut out = self.evaluate(fit, ws)?;
+        out.grasp.sample = Some(index as usize);
+        Ok(out)
     }
 
     /// Turns an ISF result into a [`Grasp`] (collision, width, contact patches).
@@ -319,6 +321,7 @@ impl Planner {
             width_feasible: q > lo + margin && q < hi - margin,
             contacts: patches,
             iterations,
+            sample: None,
         })
     }
 }

@@ -152,9 +152,7 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
         eprintln!("rendered the best {} grasps to {}", top.len(), png.display());
     }
     if let Some(mcap) = &a.mcap {
-        pool.install(|| {
-            super::plan_output::mcap(mcap, &planner, &hand, &cloud, scene.as_ref(), &settings, &top)
-        })?;
+        pool.install(|| super::plan_output::mcap(mcap, &planner, &hand, &cloud, scene.as_ref(), &top))?;
         eprintln!("logged the ISF iterations of the best {} samples to {}", top.len(), mcap.display());
     }
     let file = GraspFile {

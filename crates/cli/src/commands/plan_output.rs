@@ -5,30 +5,26 @@
 //! the posed hand surface, the fitted contact-surface points and the fitting
 //! error).
 //!
-//! `Planner::trace_sample` needs a sample index, which planned grasps do not
-//! carry; [`trace_top_samples`] recovers the traces by replaying the plan's
-//! sample schedule (Alg. 3 rounds, same seeds and arms) with a recording
-//! observer, and accepts a trace only if its evaluated grasp equals the
-//! planned one bit for bit. When that check fails the log holds the final
-//! grasps only and says so.
+//! Each planned grasp records its sample index; [`trace_top_samples`] replays
+//! those samples with `Planner::trace_sample` and accepts a trace only if it
+//! ends at the planned configuration bit for bit. When that check fails the
+//! log holds the final grasps only and says so.
 
 use std::path::Path;
 
 use anyhow::Context;
 use dexplan_geometry::PointCloud;
-use dexplan_geometry::random::rng_for_item;
 use dexplan_geometry::render::{DEFAULT_DIRECTION, RgbImage, Scene, View};
 use dexplan_geometry::robot::{
     HandConfig, HandModel, HandSurface, PosedSurface, SampleCount, SurfaceOptions,
 };
-use dexplan_grasp::isf::{IsfObject, IsfSettings, IsfTrace, IsfWorkspace, isf_observed};
-use dexplan_grasp::sampling::random_rotation;
+use dexplan_grasp::isf::{IsfTrace, IsfWorkspace};
 use dexplan_grasp::{Grasp, Planner};
 use dexplan_sim::record::{Arrow, FrameTransform, LogLevel, McapRecorder, Rgba, SceneEntity, Sphere, Text};
-use nalgebra::{Isometry3, Point3, Translation3};
-use rayon::prelude::*;
+use nalgebra::Point3;
 
 use crate::failure::input_error;
+use crate::progress::Progress;
 
 /// Panel side in pixels.
 const PANEL: u32 = 480;
@@ -125,69 +121,23 @@ pub(crate) fn render(
     grid.write_png(out).map_err(|e| input_error(e.to_string()))
 }
 
-/// The ISF traces of the `wanted` planned grasps (same order), or `None` if
-/// the replay does not reproduce all of them exactly.
-fn trace_top_samples(
-    planner: &Planner,
-    cloud: &PointCloud,
-    settings: &IsfSettings,
-    wanted: &[&Grasp],
-) -> anyhow::Result<Option<Vec<IsfTrace>>> {
-    let hand = planner.hand();
-    let object = IsfObject::new(cloud)?;
-    let centres = planner.centres();
-    let k = centres.len();
-    let mut ws = IsfWorkspace::new(hand);
-    let grasp_centre = hand.grasp_centre(hand.q0(), &mut ws)?;
-    let (mut regret, mut trial) = (vec![0.0f64; k], vec![0usize; k]);
-    let mut found: Vec<Option<IsfTrace>> = vec![None; wanted.len()];
-    let progress = crate::progress::Progress::new(settings.samples as u64, "tracing ISF samples");
-    let mut next = 0;
-    while next < settings.samples && found.iter().any(Option::is_none) {
-        let n = settings.batch_size.min(settings.samples - next);
-        // Alg. 3 as `Planner::plan` runs it: arms by (regret, index), cyclically.
-        let mut order: Vec<usize> = (0..k).collect();
-        order.sort_by(|&a, &b| regret[a].total_cmp(&regret[b]).then(a.cmp(&b)));
-        let round: Vec<anyhow::Result<(usize, IsfTrace, Grasp)>> = (0..n)
-            .into_par_iter()
-            .map_init(
-                || IsfWorkspace::new(hand),
-                |ws, j| {
-                    let (i, arm) = (next + j, order[j % k]);
-                    let rot = random_rotation(&mut rng_for_item(settings.seed, i as u64));
-                    let start = Isometry3::from_parts(
-                        Translation3::from(centres[arm].coords - rot * grasp_centre.coords),
-                        rot,
-                    );
-                    let mut trace = IsfTrace::new(i, start);
-                    let fit = isf_observed(hand, &object, &start, settings, ws, &mut trace)?;
-                    let iterations = fit.level_iterations.iter().sum();
-                    let g = planner.grasp_from(&fit.config, fit.error, iterations, &fit.contacts, ws)?;
-                    trace.fit = Some(fit);
-                    Ok((arm, trace, g))
-                },
-            )
-            .collect();
-        for r in round {
-            let (arm, trace, g) = r?;
-            for (slot, w) in found.iter_mut().zip(wanted) {
-                if slot.is_none() && **w == g {
-                    *slot = Some(trace.clone());
-                }
-            }
-            let col = if g.collision { 1.0 } else { 0.0 };
-            let error =
-                if g.touches_every_finger() { g.fitting_error } else { settings.max_correspondence_distance };
-            let t = trial[arm] as f64;
-            regret[arm] = (regret[arm] * t + error) / (t + 1.0);
-            regret[arm] *= 1.0 + settings.gamma * col;
-            trial[arm] += 1;
+/// The ISF traces of the `wanted` planned grasps (same order), replayed by
+/// [`Planner::trace_sample`] from the sample index each grasp records, or
+/// `None` if a grasp has no index or its replay does not reproduce it exactly.
+fn trace_top_samples(planner: &Planner, wanted: &[&Grasp]) -> anyhow::Result<Option<Vec<IsfTrace>>> {
+    let progress = Progress::new(wanted.len() as u64, "tracing ISF samples");
+    let mut traces = Vec::with_capacity(wanted.len());
+    for g in wanted {
+        let Some(sample) = g.sample else { return Ok(None) };
+        let trace = planner.trace_sample(sample)?;
+        if trace.fit.as_ref().map(|f| &f.config) != Some(&g.config) {
+            return Ok(None);
         }
-        next += n;
-        progress.inc(n as u64);
+        traces.push(trace);
+        progress.inc(1);
     }
     progress.finish();
-    Ok(found.into_iter().collect())
+    Ok(Some(traces))
 }
 
 fn to_rgba(c: [u8; 3]) -> Rgba {
@@ -228,10 +178,9 @@ pub(crate) fn mcap(
     hand: &HandModel,
     cloud: &PointCloud,
     scene: Option<&PointCloud>,
-    settings: &IsfSettings,
     grasps: &[&Grasp],
 ) -> anyhow::Result<()> {
-    let traces = trace_top_samples(planner, cloud, settings, grasps)?;
+    let traces = trace_top_samples(planner, grasps)?;
     let mut rec = McapRecorder::create(out).map_err(|e| input_error(e.to_string()))?;
     let colors = vec![to_rgba(OBJECT_RGB); cloud.len()];
     rec.point_cloud(0.0, "/object", "world", cloud.points(), Some(&colors))?;
