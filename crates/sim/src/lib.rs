@@ -1,6 +1,33 @@
-//! dexplan-sim: physics verification and manipulation environments on rapier.
+//! dexplan-sim: physics verification and manipulation environments on
+//! rapier3d-f64 (the thesis used MuJoCo; see DESIGN.md).
 //!
-//! Status: skeleton. Nothing is implemented in this crate yet. Planned (see
-//! `DESIGN.md`): rapier worlds built from `RobotModel`s and objects, sensors
-//! (encoders, tactile, wrist force/torque), the grasp lift test, bin scenes and
-//! MCAP recording with Foxglove schemas.
+//! * [`World`]: a deterministic fixed-step world (default 1 ms) with the
+//!   contact settings measured for grasping, ground, tables, bins and free
+//!   objects ([`ObjectShape`]: primitives, meshes via convex hull or VHACD,
+//!   clouds via convex hulls).
+//! * [`SimHand`]: any `HandModel` as a multibody on a translational arm,
+//!   with joint limits, mimic couplings and per-DOF position / velocity /
+//!   torque control ([`JointCommand`]).
+//! * [`sensors`]: joint encoders and efforts, tactile contacts per link,
+//!   wrist force/torque, object pose, optional seeded noise.
+//! * [`lift_test`]: the grasp verification of thesis ch. 2-6.
+#![warn(missing_docs)]
+
+pub mod control;
+mod convert;
+pub mod error;
+pub mod hand;
+pub mod lift;
+pub mod object;
+pub mod sensors;
+pub mod snapshot;
+pub mod world;
+
+pub use control::{JointCommand, ServoGains};
+pub use error::{Result, SimError};
+pub use hand::{HandSimSettings, SimHand};
+pub use object::{Decomposition, ObjectShape};
+pub use world::{Material, ObjectId, World, WorldSettings};
+pub use lift::{CloseStrategy, LiftObject, LiftOutcome, LiftReport, LiftSettings, Shake, Support, lift_test};
+pub use sensors::{Contactee, SensorNoise, TactileContact, Wrench};
+pub use snapshot::SimSnapshot;
