@@ -56,7 +56,10 @@ impl SimHand {
     /// Sets the command of actuated DOF `dof`; it takes effect at the next step.
     pub fn set_command(&mut self, world: &mut World, dof: usize, command: JointCommand) -> Result<()> {
         let n = self.num_dofs();
-        let slot = self.commands.get_mut(dof).ok_or_else(|| SimError::invalid(format!("DOF {dof} out of range (hand has {n})")))?;
+        let slot = self
+            .commands
+            .get_mut(dof)
+            .ok_or_else(|| SimError::invalid(format!("DOF {dof} out of range (hand has {n})")))?;
         let v = match command {
             JointCommand::Position(v) | JointCommand::Velocity(v) | JointCommand::Torque(v) => v,
         };
@@ -84,13 +87,25 @@ impl SimHand {
 
     fn size_servos(&mut self, world: &mut World) -> Result<()> {
         let g = self.settings.gains;
-        let root = *world.physics.multibody_joints.rigid_body_link(self.root_body()).ok_or_else(|| SimError::invalid("hand root missing"))?;
-        let mb = world.physics.multibody_joints.get_multibody_mut(root.multibody).ok_or_else(|| SimError::invalid("hand multibody missing"))?;
+        let root = *world
+            .physics
+            .multibody_joints
+            .rigid_body_link(self.root_body())
+            .ok_or_else(|| SimError::invalid("hand root missing"))?;
+        let mb = world
+            .physics
+            .multibody_joints
+            .get_multibody_mut(root.multibody)
+            .ok_or_else(|| SimError::invalid("hand multibody missing"))?;
         let inv = mb.dof_inverse_inertia(&world.physics.bodies);
         let mut servos = Vec::with_capacity(self.num_dofs());
         for d in 0..self.num_dofs() {
             let sj = &self.joints[self.dof_leader[d]];
-            let (_, id) = world.physics.multibody_joints.get(sj.handle).ok_or_else(|| SimError::invalid("joint missing"))?;
+            let (_, id) = world
+                .physics
+                .multibody_joints
+                .get(sj.handle)
+                .ok_or_else(|| SimError::invalid("joint missing"))?;
             let mb = world.physics.multibody_joints.get_multibody(root.multibody).expect("checked above");
             let a = mb.link(id).map(|l| l.assembly_id()).unwrap_or(0);
             let m = 1.0 / inv.get(a).copied().filter(|x| *x > 0.0 && x.is_finite()).unwrap_or(1.0);
@@ -107,7 +122,11 @@ impl SimHand {
     fn apply_dof(&mut self, world: &mut World, dof: usize) -> Result<()> {
         let sj = self.joints[self.dof_leader[dof]].clone();
         let servo = self.servos[dof];
-        let (mb, id) = world.physics.multibody_joints.get_mut(sj.handle).ok_or_else(|| SimError::invalid("joint missing"))?;
+        let (mb, id) = world
+            .physics
+            .multibody_joints
+            .get_mut(sj.handle)
+            .ok_or_else(|| SimError::invalid("joint missing"))?;
         let link = mb.link_mut(id).ok_or_else(|| SimError::invalid("joint link missing"))?;
         let data = &mut link.joint.data;
         data.set_motor_model(sj.axis, MotorModel::ForceBased);
@@ -121,7 +140,13 @@ impl SimHand {
                 data.set_motor_max_force(sj.axis, sj.effort);
             }
             JointCommand::Torque(tau) => {
-                let vmax = if sj.velocity > 0.0 { sj.velocity } else if sj.axis == JointAxis::LinX { 0.05 } else { 1.0 };
+                let vmax = if sj.velocity > 0.0 {
+                    sj.velocity
+                } else if sj.axis == JointAxis::LinX {
+                    0.05
+                } else {
+                    1.0
+                };
                 data.set_motor(sj.axis, 0.0, vmax * tau.signum(), 0.0, 1e6);
                 data.set_motor_max_force(sj.axis, tau.abs().min(sj.effort));
             }

@@ -99,7 +99,9 @@ fn shape_collider(shape: &Shape, link: &str) -> Result<(SharedShape, Isometry3<f
     Ok(match shape {
         Shape::Box { half_extents: h } => (SharedShape::cuboid(h.x, h.y, h.z), Isometry3::identity()),
         Shape::Sphere { radius } => (SharedShape::ball(*radius), Isometry3::identity()),
-        Shape::Capsule { radius, length } => (SharedShape::capsule_z(length / 2.0, *radius), Isometry3::identity()),
+        Shape::Capsule { radius, length } => {
+            (SharedShape::capsule_z(length / 2.0, *radius), Isometry3::identity())
+        }
         Shape::Cylinder { radius, length } => (
             SharedShape::cylinder(length / 2.0, *radius),
             // parry cylinders run along y, URDF cylinders along z.
@@ -126,13 +128,24 @@ impl SimHand {
     /// Builds the hand into `world` at `config` (palm pose and actuated DOFs);
     /// every DOF starts in position control holding `config.q`, the arm holds
     /// the palm where it is.
-    pub fn build(world: &mut World, model: &HandModel, config: &HandConfig, settings: &HandSimSettings) -> Result<Self> {
+    pub fn build(
+        world: &mut World,
+        model: &HandModel,
+        config: &HandConfig,
+        settings: &HandSimSettings,
+    ) -> Result<Self> {
         let robot = model.robot();
         let rerr = |message: String| SimError::Robot { robot: robot.name().to_string(), message };
         if config.q.len() != robot.num_dofs() {
-            return Err(rerr(format!("configuration has {} DOFs, the hand has {}", config.q.len(), robot.num_dofs())));
+            return Err(rerr(format!(
+                "configuration has {} DOFs, the hand has {}",
+                config.q.len(),
+                robot.num_dofs()
+            )));
         }
-        if !config.q.iter().all(|v| v.is_finite()) || !config.palm.to_homogeneous().iter().all(|v| v.is_finite()) {
+        if !config.q.iter().all(|v| v.is_finite())
+            || !config.palm.to_homogeneous().iter().all(|v| v.is_finite())
+        {
             return Err(rerr("configuration has a non-finite value".into()));
         }
         let mut poses = vec![Isometry3::identity(); robot.num_links()];
@@ -163,7 +176,10 @@ impl SimHand {
             let members: Vec<usize> = (0..n).filter(|&m| owner[m] == l).collect();
             let world_from_body = poses[l];
             let body = phys.bodies.insert(
-                RigidBodyBuilder::dynamic().pose(iso_to(&world_from_body)).gravity_scale(0.0).can_sleep(false),
+                RigidBodyBuilder::dynamic()
+                    .pose(iso_to(&world_from_body))
+                    .gravity_scale(0.0)
+                    .can_sleep(false),
             );
             let mut parts = Vec::new();
             for &m in &members {
@@ -173,7 +189,8 @@ impl SimHand {
                 }
             }
             let volume: f64 = parts.iter().map(|(_, s, _)| s.mass_properties(1.0).mass()).sum();
-            let urdf_mass: f64 = members.iter().filter_map(|&m| robot.links()[m].inertial.map(|i| i.mass)).sum();
+            let urdf_mass: f64 =
+                members.iter().filter_map(|&m| robot.links()[m].inertial.map(|i| i.mass)).sum();
             let has_inertial = members.iter().any(|&m| robot.links()[m].inertial.is_some());
             let density = if has_inertial && volume > 0.0 { urdf_mass / volume } else { settings.density };
             for (m, shape, pose) in parts {
@@ -207,7 +224,9 @@ impl SimHand {
         let arm_k = (std::f64::consts::TAU * settings.arm_hz).powi(2);
         let arm_d = 2.0 * std::f64::consts::TAU * settings.arm_hz;
         for ax in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ] {
-            arm_joint.set_motor_position(ax, 0.0, arm_k, arm_d).set_motor_max_force(ax, settings.arm_max_force);
+            arm_joint
+                .set_motor_position(ax, 0.0, arm_k, arm_d)
+                .set_motor_max_force(ax, settings.arm_max_force);
         }
         let arm = phys
             .multibody_joints
@@ -224,13 +243,17 @@ impl SimHand {
             let parent_body = link_body[j.parent];
             let child_body = link_body[j.child];
             let r = x_to(&j.axis.into_inner());
-            let frame1 = body_from_link[j.parent] * j.parent_from_joint * Isometry3::from_parts(Default::default(), r);
+            let frame1 =
+                body_from_link[j.parent] * j.parent_from_joint * Isometry3::from_parts(Default::default(), r);
             let frame2 = Isometry3::from_parts(Default::default(), r);
             let (mask, axis) = match j.kind {
                 JointKind::Prismatic => (JointAxesMask::LOCKED_PRISMATIC_AXES, JointAxis::LinX),
                 _ => (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX),
             };
-            let mut data = GenericJointBuilder::new(mask).local_frame1(iso_to(&frame1)).local_frame2(iso_to(&frame2)).build();
+            let mut data = GenericJointBuilder::new(mask)
+                .local_frame1(iso_to(&frame1))
+                .local_frame2(iso_to(&frame2))
+                .build();
             if j.lower.is_finite() && j.upper.is_finite() {
                 data.set_limits(axis, [j.lower, j.upper]);
             }
@@ -261,7 +284,8 @@ impl SimHand {
         let link_id = |h: MultibodyJointHandle, phys: &PhysicsWorld| {
             phys.multibody_joints.get(h).map(|(_, id)| id).expect("inserted joint exists")
         };
-        let root_link = phys.multibody_joints.rigid_body_link(link_body[0]).copied().expect("root is in the multibody");
+        let root_link =
+            phys.multibody_joints.rigid_body_link(link_body[0]).copied().expect("root is in the multibody");
         let mut couplings = Vec::new();
         for sj in &joints {
             if !sj.leader {
@@ -288,7 +312,8 @@ impl SimHand {
             mb.add_dof_coupling(c);
         }
         for (sj, id) in joints.iter().zip(&ids) {
-            let coord = q_joints[robot.joints()[sj.joint].coordinate.expect("movable joint has a coordinate")];
+            let coord =
+                q_joints[robot.joints()[sj.joint].coordinate.expect("movable joint has a coordinate")];
             if let Some(link) = mb.link_mut(*id) {
                 link.joint.apply_displacement(&[coord]);
             }
@@ -326,10 +351,18 @@ impl SimHand {
     /// `world_from_link` of every URDF link, from the simulated bodies.
     pub fn link_poses(&self, world: &World, out: &mut [Isometry3<f64>]) -> Result<()> {
         if out.len() != self.link_body.len() {
-            return Err(SimError::invalid(format!("{} pose slots for {} links", out.len(), self.link_body.len())));
+            return Err(SimError::invalid(format!(
+                "{} pose slots for {} links",
+                out.len(),
+                self.link_body.len()
+            )));
         }
         for (l, slot) in out.iter_mut().enumerate() {
-            let b = world.physics.bodies.get(self.link_body[l]).ok_or_else(|| SimError::invalid("hand body missing"))?;
+            let b = world
+                .physics
+                .bodies
+                .get(self.link_body[l])
+                .ok_or_else(|| SimError::invalid("hand body missing"))?;
             *slot = iso_from(b.position()) * self.body_from_link[l];
         }
         Ok(())
@@ -357,7 +390,11 @@ impl SimHand {
             (std::f64::consts::TAU * self.settings.arm_hz).powi(2),
             2.0 * std::f64::consts::TAU * self.settings.arm_hz,
         );
-        let (mb, id) = world.physics.multibody_joints.get_mut(self.arm).ok_or_else(|| SimError::invalid("arm missing"))?;
+        let (mb, id) = world
+            .physics
+            .multibody_joints
+            .get_mut(self.arm)
+            .ok_or_else(|| SimError::invalid("arm missing"))?;
         let link = mb.link_mut(id).ok_or_else(|| SimError::invalid("arm link missing"))?;
         for (i, ax) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ].into_iter().enumerate() {
             link.joint.data.set_motor_position(ax, coords[i], k, d);
@@ -386,7 +423,11 @@ impl SimHand {
     }
 
     pub(crate) fn read_joint(&self, world: &World, sj: &SimJoint) -> Result<(f64, f64)> {
-        let (mb, id) = world.physics.multibody_joints.get(sj.handle).ok_or_else(|| SimError::invalid("joint missing"))?;
+        let (mb, id) = world
+            .physics
+            .multibody_joints
+            .get(sj.handle)
+            .ok_or_else(|| SimError::invalid("joint missing"))?;
         let link = mb.link(id).ok_or_else(|| SimError::invalid("joint link missing"))?;
         let q = link.joint.coords()[sj.axis as usize];
         let qd = mb.joint_velocity(link).get(0).copied().unwrap_or(0.0);

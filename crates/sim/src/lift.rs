@@ -186,7 +186,12 @@ impl LiftSettings {
         pos(self.lift_time, "lift_time")?;
         pos(self.control_period, "control_period")?;
         pos(self.slip_tolerance, "slip_tolerance")?;
-        for (v, w) in [(self.pregrasp_distance, "pregrasp_distance"), (self.hold_time, "hold_time"), (self.lift_height, "lift_height"), (self.open_fraction, "open_fraction")] {
+        for (v, w) in [
+            (self.pregrasp_distance, "pregrasp_distance"),
+            (self.hold_time, "hold_time"),
+            (self.lift_height, "lift_height"),
+            (self.open_fraction, "open_fraction"),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(SimError::invalid(format!("lift settings: {w} must be >= 0, got {v}")));
             }
@@ -196,7 +201,9 @@ impl LiftSettings {
                 return Err(SimError::invalid(format!("lift settings: squeeze must be >= 0, got {squeeze}")));
             }
             CloseStrategy::Torque { fraction } if !(fraction > 0.0 && fraction <= 1.0) => {
-                return Err(SimError::invalid(format!("lift settings: torque fraction must be in (0, 1], got {fraction}")));
+                return Err(SimError::invalid(format!(
+                    "lift settings: torque fraction must be in (0, 1], got {fraction}"
+                )));
             }
             _ => {}
         }
@@ -215,7 +222,13 @@ pub fn closing_directions(hand: &HandModel, config: &HandConfig) -> Result<Vec<f
     let spread = |q: &[f64], poses: &mut [Isometry3<f64>]| -> Result<f64> {
         let c = HandConfig { palm: config.palm, q: nalgebra::DVector::from_column_slice(q) };
         hand.link_poses(&c, poses)?;
-        let pts: Vec<Point3<f64>> = tips.iter().map(|&t| poses[t] * robot.links()[t].collisions.first().map_or(Point3::origin(), |g| g.centre_in_link())).collect();
+        let pts: Vec<Point3<f64>> = tips
+            .iter()
+            .map(|&t| {
+                poses[t]
+                    * robot.links()[t].collisions.first().map_or(Point3::origin(), |g| g.centre_in_link())
+            })
+            .collect();
         let centre = pts.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / pts.len().max(1) as f64;
         Ok(pts.iter().map(|p| (p.coords - centre).norm()).sum())
     };
@@ -254,7 +267,12 @@ pub fn lift_test(
     let start = Instant::now();
     let robot = hand.robot();
     if config.q.len() != robot.num_dofs() {
-        return Err(SimError::invalid(format!("grasp has {} DOFs, hand '{}' has {}", config.q.len(), hand.name(), robot.num_dofs())));
+        return Err(SimError::invalid(format!(
+            "grasp has {} DOFs, hand '{}' has {}",
+            config.q.len(),
+            hand.name(),
+            robot.num_dofs()
+        )));
     }
     let (lo, hi) = robot.dof_limits();
     let close = closing_directions(hand, config)?;
@@ -266,7 +284,9 @@ pub fn lift_test(
         open_q[d] = (config.q[d] - close[d] * settings.open_fraction * range).clamp(lo[d], hi[d]);
         close_cmd.push(match settings.strategy {
             _ if close[d] == 0.0 => JointCommand::Position(config.q[d]),
-            CloseStrategy::Position { squeeze } => JointCommand::Position(config.q[d] + close[d] * squeeze * range),
+            CloseStrategy::Position { squeeze } => {
+                JointCommand::Position(config.q[d] + close[d] * squeeze * range)
+            }
             CloseStrategy::Torque { fraction } => {
                 let effort = robot.joints()[robot.dofs()[d].joint].effort;
                 let effort = if effort > 0.0 { effort } else { settings.hand.default_effort };
@@ -277,19 +297,30 @@ pub fn lift_test(
     let approach_world = config.palm.rotation * hand.approach_axis().into_inner();
     let planned_palm = Point3::from(config.palm.translation.vector);
     let pre_palm = planned_palm - approach_world * settings.pregrasp_distance;
-    let pre = HandConfig { palm: Isometry3::from_parts(pre_palm.coords.into(), config.palm.rotation), q: open_q };
+    let pre =
+        HandConfig { palm: Isometry3::from_parts(pre_palm.coords.into(), config.palm.rotation), q: open_q };
 
     let mut world = World::new(settings.world.clone())?;
     if settings.support == Support::Table {
         let (bmin, bmax) = object.shape.local_bounds();
         let mut zmin = f64::INFINITY;
         for i in 0..8 {
-            let p = Point3::new(if i & 1 == 0 { bmin.x } else { bmax.x }, if i & 2 == 0 { bmin.y } else { bmax.y }, if i & 4 == 0 { bmin.z } else { bmax.z });
+            let p = Point3::new(
+                if i & 1 == 0 { bmin.x } else { bmax.x },
+                if i & 2 == 0 { bmin.y } else { bmax.y },
+                if i & 4 == 0 { bmin.z } else { bmax.z },
+            );
             zmin = zmin.min((object.pose * p).z);
         }
         world.add_ground(zmin, Material::default());
     }
-    let obj = world.add_object(&object.name, &object.shape, &object.pose, settings.object_mass, settings.object_material)?;
+    let obj = world.add_object(
+        &object.name,
+        &object.shape,
+        &object.pose,
+        settings.object_mass,
+        settings.object_material,
+    )?;
     if settings.support == Support::Floating {
         world.set_object_gravity(obj, false)?;
     }
@@ -372,7 +403,11 @@ pub fn lift_test(
         }
     }
     tactile_contacts(&world, &sim, &mut contacts);
-    let mut touching: Vec<usize> = contacts.iter().filter(|c| c.other == Contactee::Object(obj) && c.normal_force > 0.0).map(|c| c.link).collect();
+    let mut touching: Vec<usize> = contacts
+        .iter()
+        .filter(|c| c.other == Contactee::Object(obj) && c.normal_force > 0.0)
+        .map(|c| c.link)
+        .collect();
     touching.sort_unstable();
     touching.dedup();
     let palm_end = sim.palm_pose(&world);

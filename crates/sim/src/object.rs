@@ -44,7 +44,10 @@ impl ObjectShape {
     fn from_shared(shape: SharedShape, pieces: usize, name: &str) -> Result<Self> {
         let volume = shape.mass_properties(1.0).mass();
         if !(volume.is_finite() && volume > 0.0) {
-            return Err(SimError::Object { name: name.into(), message: "the collision shape has no volume".into() });
+            return Err(SimError::Object {
+                name: name.into(),
+                message: "the collision shape has no volume".into(),
+            });
         }
         Ok(Self { shape, volume, pieces })
     }
@@ -52,7 +55,9 @@ impl ObjectShape {
     /// A box with the given half extents.
     pub fn cuboid(half_extents: Vector3<f64>) -> Result<Self> {
         if !half_extents.iter().all(|h| h.is_finite() && *h > 0.0) {
-            return Err(SimError::invalid(format!("box half extents must be positive, got {half_extents:?}")));
+            return Err(SimError::invalid(format!(
+                "box half extents must be positive, got {half_extents:?}"
+            )));
         }
         Self::from_shared(SharedShape::cuboid(half_extents.x, half_extents.y, half_extents.z), 1, "box")
     }
@@ -68,7 +73,9 @@ impl ObjectShape {
     /// A cylinder along the object's z axis.
     pub fn cylinder_z(radius: f64, length: f64) -> Result<Self> {
         if !(radius.is_finite() && radius > 0.0 && length.is_finite() && length > 0.0) {
-            return Err(SimError::invalid(format!("cylinder radius {radius} and length {length} must be positive")));
+            return Err(SimError::invalid(format!(
+                "cylinder radius {radius} and length {length} must be positive"
+            )));
         }
         // parry cylinders run along y: take the convex hull of a z-aligned polygon prism instead.
         let n = 32;
@@ -107,14 +114,19 @@ impl ObjectShape {
             Decomposition::ConvexHull => Self::hull(mesh.vertices(), name),
             Decomposition::Vhacd { resolution } => {
                 if resolution < 8 {
-                    return Err(SimError::invalid(format!("VHACD resolution must be at least 8, got {resolution}")));
+                    return Err(SimError::invalid(format!(
+                        "VHACD resolution must be at least 8, got {resolution}"
+                    )));
                 }
                 let verts: Vec<_> = mesh.vertices().iter().map(point_to).collect();
                 let params = VHACDParameters { resolution, ..VHACDParameters::default() };
                 let shape = SharedShape::convex_decomposition_with_params(&verts, mesh.triangles(), &params);
                 let pieces = shape.as_compound().map_or(1, |c| c.shapes().len());
                 if pieces == 0 {
-                    return Err(SimError::Object { name: name.into(), message: "VHACD produced no convex piece".into() });
+                    return Err(SimError::Object {
+                        name: name.into(),
+                        message: "VHACD produced no convex piece".into(),
+                    });
                 }
                 Self::from_shared(shape, pieces, name)
             }
@@ -135,8 +147,13 @@ impl ObjectShape {
         let k = labels.iter().copied().max().map_or(0, |m| m + 1);
         let mut parts = Vec::new();
         for c in 0..k {
-            let pts: Vec<_> =
-                cloud.points().iter().zip(labels).filter(|(_, l)| **l == c).map(|(p, _)| point_to(p)).collect();
+            let pts: Vec<_> = cloud
+                .points()
+                .iter()
+                .zip(labels)
+                .filter(|(_, l)| **l == c)
+                .map(|(p, _)| point_to(p))
+                .collect();
             if pts.len() >= 4 {
                 if let Some(s) = SharedShape::convex_hull(&pts) {
                     parts.push((Pose::IDENTITY, s));
@@ -144,7 +161,10 @@ impl ObjectShape {
             }
         }
         if parts.is_empty() {
-            return Err(SimError::Object { name: name.into(), message: "no cluster yields a convex hull".into() });
+            return Err(SimError::Object {
+                name: name.into(),
+                message: "no cluster yields a convex hull".into(),
+            });
         }
         let n = parts.len();
         Self::from_shared(SharedShape::compound(parts), n, name)
@@ -180,7 +200,12 @@ mod tests {
         let b = ObjectShape::cuboid(Vector3::new(0.01, 0.02, 0.03)).unwrap();
         assert!((b.volume() - 8.0 * 0.01 * 0.02 * 0.03).abs() < 1e-15);
         assert!(ObjectShape::cuboid(Vector3::new(0.0, 1.0, 1.0)).is_err());
-        let flat = [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0), Point3::new(1.0, 1.0, 0.0)];
+        let flat = [
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(0.0, 1.0, 0.0),
+            Point3::new(1.0, 1.0, 0.0),
+        ];
         assert!(ObjectShape::hull(&flat, "flat").is_err());
     }
 

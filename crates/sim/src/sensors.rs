@@ -7,9 +7,12 @@
 //! (each manifold's solver contacts, not every manifold point: stale points
 //! keep old impulses). Normal force = accumulated normal impulse / dt; the
 //! friction impulse stored is that of the last substep, hence scaled by the
-//! substep count; rapier's default friction model shares one friction value
-//! per group of up to 4 contacts, so it is counted once per group and split
-//! evenly over the group's points.
+//! substep count. Worlds use rapier's per-contact Coulomb friction model so
+//! that every contact carries its own friction force (the default model
+//! shares one value per group of 4 points). With the default 4 substeps the
+//! hand-object forces of a held box balance its weight to 1e-9 relative
+//! (test `tactile_forces_balance_gravity_while_held`); with a single substep
+//! the readout includes stabilisation impulses and is not reliable.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::{Rng, RngExt};
@@ -86,41 +89,35 @@ pub fn tactile_contacts(world: &World, hand: &SimHand, out: &mut Vec<TactileCont
         }
         for m in pair.solver_manifolds() {
             let n = vec_from(m.data.normal);
-            let sc = &m.data.solver_contacts;
-            for (g, group) in sc.chunks(4).enumerate() {
-                let first = group[0].contact_indices()[0] as usize;
-                let tw = m.points.get(first).map_or(Vector3::zeros(), |p| vec_from(p.data.warmstart_tangent_world));
-                let tangent_share = tw * (substeps / dt) / group.len() as f64;
-                let _ = g;
-                for c in group {
-                    let k = c.contact_indices()[0] as usize;
-                    let Some(p) = m.points.get(k) else { continue };
-                    let fn_mag = (p.data.impulse / dt).max(0.0);
-                    let (a, b) = m.data.solver_contact_world_points(c, bodies);
-                    let point = point_from((a + b) * 0.5);
-                    // Forces on collider 1: -n * fn, tangent as stored; collider 2 gets the opposite.
-                    if let Some(link) = l1 {
-                        let other = l2.map_or_else(|| object_of(pair.collider2), Contactee::HandLink);
-                        out.push(TactileContact {
-                            link,
-                            other,
-                            point,
-                            normal: -n,
-                            normal_force: fn_mag,
-                            tangential_force: tangent_share,
-                        });
-                    }
-                    if let Some(link) = l2 {
-                        let other = l1.map_or_else(|| object_of(pair.collider1), Contactee::HandLink);
-                        out.push(TactileContact {
-                            link,
-                            other,
-                            point,
-                            normal: n,
-                            normal_force: fn_mag,
-                            tangential_force: -tangent_share,
-                        });
-                    }
+            for c in &m.data.solver_contacts {
+                let k = c.contact_indices()[0] as usize;
+                let Some(p) = m.points.get(k) else { continue };
+                let fn_mag = (p.data.impulse / dt).max(0.0);
+                // Last substep's friction impulse on collider 1's body, as a force.
+                let ft1 = vec_from(p.data.warmstart_tangent_world) * (substeps / dt);
+                let (a, b) = m.data.solver_contact_world_points(c, bodies);
+                let point = point_from((a + b) * 0.5);
+                if let Some(link) = l1 {
+                    let other = l2.map_or_else(|| object_of(pair.collider2), Contactee::HandLink);
+                    out.push(TactileContact {
+                        link,
+                        other,
+                        point,
+                        normal: -n,
+                        normal_force: fn_mag,
+                        tangential_force: ft1,
+                    });
+                }
+                if let Some(link) = l2 {
+                    let other = l1.map_or_else(|| object_of(pair.collider1), Contactee::HandLink);
+                    out.push(TactileContact {
+                        link,
+                        other,
+                        point,
+                        normal: n,
+                        normal_force: fn_mag,
+                        tangential_force: -ft1,
+                    });
                 }
             }
         }

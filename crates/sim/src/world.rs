@@ -3,7 +3,8 @@
 //!
 //! The thesis verified grasps in MuJoCo (ch. 2-6) and ran its controllers
 //! there (ch. 7-10); this is dexplan's replacement. Settings follow the
-//! measurements in `shared/notes/rapier-0.36-findings.md`: contact softness
+//! measurements in `shared/notes/rapier-0.36-findings.md` (plus per-contact
+//! Coulomb friction, needed for exact tactile friction forces): contact softness
 //! at several hundred Hz (the defaults let light fingertips sink millimetres
 //! into objects), 4 internal PGS iterations, a sequential solver. Stepping is
 //! single-threaded and bit-identical for identical inputs.
@@ -125,6 +126,7 @@ impl World {
         p.num_solver_iterations = settings.substeps;
         p.length_unit = settings.length_unit;
         p.contact_recycling = settings.contact_recycling;
+        p.friction_model = FrictionModel::Coulomb;
         Ok(Self { physics, settings, time: 0.0, steps: 0, objects: Vec::new() })
     }
 
@@ -152,15 +154,25 @@ impl World {
 
     /// A ground plane z = `height` (a half-space: nothing tunnels through it).
     pub fn add_ground(&mut self, height: f64, material: Material) {
-        let body = self.physics.bodies.insert(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, height)));
-        let col = ColliderBuilder::halfspace(rapier3d_f64::na::Unit::new_unchecked(Vector::Z)).friction(material.friction).restitution(material.restitution);
+        let body =
+            self.physics.bodies.insert(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, height)));
+        let col = ColliderBuilder::halfspace(rapier3d_f64::na::Unit::new_unchecked(Vector::Z))
+            .friction(material.friction)
+            .restitution(material.restitution);
         self.physics.colliders.insert_with_parent(col, body, &mut self.physics.bodies);
     }
 
     /// A fixed box (a table top, a bin wall) centred at `world_from_box`.
-    pub fn add_static_box(&mut self, world_from_box: &Isometry3<f64>, half_extents: Vector3<f64>, material: Material) -> Result<()> {
+    pub fn add_static_box(
+        &mut self,
+        world_from_box: &Isometry3<f64>,
+        half_extents: Vector3<f64>,
+        material: Material,
+    ) -> Result<()> {
         if !half_extents.iter().all(|h| h.is_finite() && *h > 0.0) {
-            return Err(SimError::invalid(format!("static box: half extents must be positive, got {half_extents:?}")));
+            return Err(SimError::invalid(format!(
+                "static box: half extents must be positive, got {half_extents:?}"
+            )));
         }
         let body = self.physics.bodies.insert(RigidBodyBuilder::fixed().pose(iso_to(world_from_box)));
         let col = ColliderBuilder::cuboid(half_extents.x, half_extents.y, half_extents.z)
@@ -173,7 +185,13 @@ impl World {
     /// An open bin: a floor and four walls (5 boxes) with inner size
     /// `inner` (x, y, wall height), wall thickness `wall`, floor top at
     /// `centre.z`.
-    pub fn add_bin(&mut self, centre: Vector3<f64>, inner: Vector3<f64>, wall: f64, material: Material) -> Result<()> {
+    pub fn add_bin(
+        &mut self,
+        centre: Vector3<f64>,
+        inner: Vector3<f64>,
+        wall: f64,
+        material: Material,
+    ) -> Result<()> {
         if !(wall.is_finite() && wall > 0.0) || !inner.iter().all(|v| v.is_finite() && *v > 0.0) {
             return Err(SimError::invalid("bin: inner size and wall thickness must be positive"));
         }
@@ -199,7 +217,10 @@ impl World {
         material: Material,
     ) -> Result<ObjectId> {
         if !(mass.is_finite() && mass > 0.0) {
-            return Err(SimError::Object { name: name.into(), message: format!("mass must be positive, got {mass}") });
+            return Err(SimError::Object {
+                name: name.into(),
+                message: format!("mass must be positive, got {mass}"),
+            });
         }
         let volume = shape.volume();
         let body = self.physics.bodies.insert(

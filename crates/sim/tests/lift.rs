@@ -34,3 +34,154 @@ fn parallel_jaw_holds_a_box_and_closing_on_air_drops_it() {
     eprintln!("{r:?}");
     assert_eq!(r.outcome, LiftOutcome::Dropped, "{r:?}");
 }
+
+#[test]
+fn tactile_forces_balance_gravity_while_held() {
+    let (hand, config, object) = jaw_grasp(Vector3::zeros());
+    let settings = LiftSettings { object_mass: 0.2, ..LiftSettings::default() };
+    let t_hold =
+        settings.pregrasp_distance / settings.approach_speed + settings.close_time + settings.lift_time;
+    let mut samples = Vec::new();
+    let mut obs = |s: &SimSnapshot<'_>| {
+        if s.time > t_hold + 0.5 {
+            let f: Vector3<f64> = s
+                .contacts
+                .iter()
+                .filter(|c| matches!(c.other, Contactee::Object(_)))
+                .map(|c| c.force())
+                .sum();
+            samples.push(f);
+        }
+    };
+    let r = lift_test(&hand, &config, &object, &settings, Some(&mut obs)).unwrap();
+    assert_eq!(r.outcome, LiftOutcome::Held);
+    assert!(samples.len() > 100);
+    let weight = 0.2 * 9.81;
+    for f in &samples {
+        // Force of the object on the links: straight down, the object's weight.
+        assert!((f.z + weight).abs() < 0.01 * weight, "z force {} vs weight {weight}", f.z);
+        assert!(f.xy().norm() < 0.01 * weight, "lateral {f:?}");
+    }
+}
+
+#[test]
+fn torque_strategy_holds_and_runs_are_bit_identical() {
+    let (hand, config, object) = jaw_grasp(Vector3::zeros());
+    let settings =
+        LiftSettings { strategy: CloseStrategy::Torque { fraction: 0.3 }, ..LiftSettings::default() };
+    let mut runs = Vec::new();
+    for _ in 0..2 {
+        let mut traj = Vec::new();
+        let mut obs =
+            |s: &SimSnapshot<'_>| traj.push((s.object_poses[0], s.link_poses.to_vec(), s.contacts.len()));
+        let r = lift_test(&hand, &config, &object, &settings, Some(&mut obs)).unwrap();
+        runs.push((r, traj));
+    }
+    let (a, b) = (&runs[0], &runs[1]);
+    assert_eq!(a.0.outcome, LiftOutcome::Held, "{:?}", a.0);
+    assert_eq!(a.0.slip_distance.to_bits(), b.0.slip_distance.to_bits());
+    assert_eq!(a.0.peak_total_force.to_bits(), b.0.peak_total_force.to_bits());
+    assert_eq!(a.1.len(), b.1.len());
+    for (x, y) in a.1.iter().zip(&b.1) {
+        assert_eq!(
+            x.0.to_homogeneous().as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            y.0.to_homogeneous().as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+        assert_eq!(x.2, y.2);
+        for (p, q) in x.1.iter().zip(&y.1) {
+            assert_eq!(
+                p.translation.vector.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                q.translation.vector.as_slice().iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            );
+        }
+    }
+    // 30 N on the one jaw DOF (the right jaw mimics the left): by virtual work the
+    // two jaws press with 15 N each, 30 N in total (the peak includes the impact).
+    assert!(a.0.peak_total_force > 27.0 && a.0.peak_total_force < 40.0, "{:?}", a.0);
+}
+
+#[test]
+fn objects_at_rest_stay_at_rest_and_do_not_tunnel() {
+    let mut world = World::new(WorldSettings::default()).unwrap();
+    // A 1 cm thick table top (a box, not a half-space: thin geometry is what tunnels).
+    world
+        .add_static_box(
+            &Isometry3::translation(0.0, 0.0, -0.005),
+            Vector3::new(0.5, 0.5, 0.005),
+            Material::default(),
+        )
+        .unwrap();
+    let shape = ObjectShape::cuboid(Vector3::new(0.02, 0.03, 0.01)).unwrap();
+    let rest = Isometry3::translation(0.0, 0.0, 0.01);
+    let a = world.add_object("rest", &shape, &rest, 0.1, Material::default()).unwrap();
+    // A fast, thin object dropped from 1.25 m: 5 m/s at impact, 5 mm per step.
+    let thin = ObjectShape::cuboid(Vector3::new(0.02, 0.02, 0.001)).unwrap();
+    let b = world
+        .add_object("thin", &thin, &Isometry3::translation(0.2, 0.0, 1.25), 0.01, Material::default())
+        .unwrap();
+    let mut lowest = f64::INFINITY;
+    for _ in 0..2000 {
+        world.step();
+        lowest = lowest.min(world.object_pose(b).unwrap().translation.z);
+    }
+    let p = world.object_pose(a).unwrap();
+    assert!((p.translation.vector - rest.translation.vector).norm() < 2e-4, "{p:?}");
+    assert!(p.rotation.angle() < 1e-3);
+    let (v, w) = world.object_velocity(a).unwrap();
+    assert!(v.norm() < 1e-3 && w.norm() < 1e-2);
+    assert!(lowest > -0.003, "thin object went into the table: lowest centre z {lowest}");
+    let zb = world.object_pose(b).unwrap().translation.z;
+    assert!((zb - 0.001).abs() < 5e-4, "thin object rests at {zb}");
+}
+
+#[test]
+fn joint_limits_hold_and_mimic_joints_track_their_leaders() {
+    let hand = HandModel::builtin("barrett-bh8-282").unwrap();
+    let mut world = World::new(WorldSettings::default()).unwrap();
+    let config = hand.initial_config(Isometry3::translation(0.0, 0.0, 0.5));
+    let mut sim = SimHand::build(&mut world, &hand, &config, &HandSimSettings::default()).unwrap();
+    let robot = hand.robot();
+    let (lo, hi) = robot.dof_limits();
+    // Command every DOF far beyond its upper limit.
+    for d in 0..sim.num_dofs() {
+        sim.set_command(&mut world, d, JointCommand::Position(hi[d] + 1.0)).unwrap();
+    }
+    let nj = robot.num_joint_coords();
+    let (mut q, mut qd) = (vec![0.0; nj], vec![0.0; nj]);
+    let mut worst_limit: f64 = 0.0;
+    let mut worst_mimic: f64 = 0.0;
+    for step in 0..1500 {
+        world.step();
+        sim.joint_state(&world, &mut q, &mut qd).unwrap();
+        for (k, &ji) in robot.movable_joints().iter().enumerate() {
+            let j = &robot.joints()[ji];
+            worst_limit = worst_limit.max(q[k] - j.upper).max(j.lower - q[k]);
+            if step > 10 {
+                let c = j.coupling.unwrap();
+                let lead = robot.joints()[robot.dofs()[c.dof].joint].coordinate.unwrap();
+                worst_mimic = worst_mimic.max((q[k] - (c.multiplier * q[lead] + c.offset)).abs());
+            }
+        }
+    }
+    let mut qa = vec![0.0; sim.num_dofs()];
+    let mut qad = vec![0.0; sim.num_dofs()];
+    sim.dof_state(&world, &mut qa, &mut qad).unwrap();
+    for d in 0..qa.len() {
+        assert!((qa[d] - hi[d]).abs() < 0.01, "DOF {d} at {} not at its upper limit {}", qa[d], hi[d]);
+        assert!(qa[d] >= lo[d] - 0.01);
+    }
+    assert!(worst_limit < 0.01, "limit exceeded by {worst_limit} rad");
+    assert!(worst_mimic < 0.01, "mimic error {worst_mimic} rad");
+}
+
+#[test]
+fn bad_inputs_are_errors_not_panics() {
+    let (hand, config, object) = jaw_grasp(Vector3::zeros());
+    let bad = HandConfig { palm: config.palm, q: DVector::from_element(3, 0.0) };
+    assert!(lift_test(&hand, &bad, &object, &LiftSettings::default(), None).is_err());
+    let s = LiftSettings { object_mass: -1.0, ..LiftSettings::default() };
+    assert!(lift_test(&hand, &config, &object, &s, None).is_err());
+    assert!(World::new(WorldSettings { dt: 0.0, ..WorldSettings::default() }).is_err());
+    let pts = [Point3::origin(); 3];
+    assert!(ObjectShape::hull(&pts, "p").is_err());
+}
