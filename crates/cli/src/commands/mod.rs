@@ -9,6 +9,7 @@ mod plan;
 mod quality;
 mod register;
 mod scan;
+mod verify;
 
 use clap::Subcommand;
 
@@ -31,6 +32,8 @@ pub(crate) enum Command {
     Plan(plan::PlanArgs),
     /// Align two clouds by point-to-plane ICP.
     Register(register::RegisterArgs),
+    /// Lift-test planned grasps in the physics simulator and report the success rate.
+    Verify(verify::VerifyArgs),
 }
 
 /// Runs a parsed command.
@@ -44,5 +47,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Quality(a) => quality::run(a),
         Command::Plan(a) => plan::run(a),
         Command::Register(a) => register::run(a),
+        Command::Verify(a) => verify::run(a),
     }
 }

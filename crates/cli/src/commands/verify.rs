@@ -1,0 +1,251 @@
+//! `dexplan verify`: physical verification of planned grasps by the lift
+//! test of `dexplan-sim` (the thesis verified grasps in MuJoCo, ch. 2-6):
+//! per grasp, pre-grasp, approach, close, lift 10 cm, hold 2 s; prints the
+//! outcome of each grasp and the success rate (overall and over the
+//! collision-free planned grasps).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use clap::{Args, ValueEnum};
+use dexplan_geometry::io;
+use dexplan_geometry::robot::{HandConfig, HandModel};
+use dexplan_grasp::GraspFile;
+use dexplan_sim::{
+    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, Shake,
+    SimError, Support, lift_test,
+};
+use nalgebra::Isometry3;
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use super::hand::HandSpec;
+use crate::failure::input_error;
+use crate::output::print_json;
+
+/// Lift-test every grasp of a grasps file in the rapier simulator.
+#[derive(Debug, Args)]
+pub(crate) struct VerifyArgs {
+    /// Hand used by the grasps (built-in name or URDF).
+    #[arg(long)]
+    hand: String,
+    /// The object, in the frame the grasps were planned in: a mesh (OBJ, STL, PLY with faces;
+    /// convex decomposition) or a cloud (PLY, PCD, XYZ, CSV; convex hull).
+    #[arg(long)]
+    object: PathBuf,
+    /// Grasps file (`dexplan.grasps/1`, as written by `dexplan plan`).
+    #[arg(long)]
+    grasps: PathBuf,
+    /// Object mass (kg).
+    #[arg(long, default_value_t = 0.1)]
+    mass: f64,
+    /// Object friction coefficient (the hand's is 1.0; rapier averages them).
+    #[arg(long, default_value_t = 0.8)]
+    friction: f64,
+    /// How the fingers close.
+    #[arg(long, value_enum, default_value = "position")]
+    strategy: StrategyArg,
+    /// What holds the object before the fingers close.
+    #[arg(long, value_enum, default_value = "floating")]
+    support: SupportArg,
+    /// How a mesh becomes convex colliders.
+    #[arg(long, value_enum, default_value = "vhacd")]
+    decomposition: DecompositionArg,
+    /// Shake the palm (5 mm, 3 Hz, 1 s) during the hold.
+    #[arg(long)]
+    shake: bool,
+    /// Only test the first N grasps (the file lists the best first).
+    #[arg(long)]
+    max_grasps: Option<usize>,
+    /// Only test collision-free grasps that touch the object with every finger.
+    #[arg(long)]
+    valid_only: bool,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print JSON (`dexplan.verify/1`) to stdout instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum StrategyArg {
+    /// Position targets beyond the plan; the servos saturate at their effort limits.
+    Position,
+    /// 50% of each joint's effort limit as a constant torque.
+    Torque,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum SupportArg {
+    /// Gravity off for the object until the fingers have closed (grasps from any side).
+    Floating,
+    /// A table plane under the object's lowest point.
+    Table,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum DecompositionArg {
+    /// One convex hull.
+    Hull,
+    /// VHACD convex decomposition (resolution 32).
+    Vhacd,
+}
+
+/// Maps simulator errors to input errors (exit 2) where the input is at fault.
+pub(crate) fn sim_error(context: &str, e: SimError) -> anyhow::Error {
+    match e {
+        SimError::Invalid(_) | SimError::Object { .. } | SimError::Robot { .. } => {
+            input_error(format!("{context}: {e}"))
+        }
+        other => anyhow::Error::new(other).context(context.to_string()),
+    }
+}
+
+/// Loads an object file as a collision shape: meshes by decomposition, clouds by convex hull.
+pub(crate) fn load_object(path: &Path, decomposition: Decomposition) -> anyhow::Result<ObjectShape> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let name = path.display().to_string();
+    let mesh = match ext.as_str() {
+        "obj" | "stl" => Some(io::read_mesh(path)?),
+        "ply" => io::read_mesh(path).ok().filter(|m| !m.is_empty()),
+        _ => None,
+    };
+    let shape = match mesh {
+        Some(m) => ObjectShape::from_mesh(&m, decomposition, &name),
+        None => ObjectShape::from_cloud(&io::read_cloud(path)?, None, &name),
+    };
+    shape.map_err(|e| sim_error(&name, e))
+}
+
+/// Lift-tests every configuration, in parallel over grasps, results in input order.
+pub(crate) fn verify_all(
+    hand: &HandModel,
+    configs: &[HandConfig],
+    object: &LiftObject,
+    settings: &LiftSettings,
+) -> anyhow::Result<Vec<LiftReport>> {
+    configs
+        .par_iter()
+        .map(|c| lift_test(hand, c, object, settings, None))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| sim_error("lift test", e))
+}
+
+fn outcome_name(o: LiftOutcome) -> &'static str {
+    match o {
+        LiftOutcome::Held => "held",
+        LiftOutcome::Slipped => "slipped",
+        LiftOutcome::Dropped => "dropped",
+    }
+}
+
+pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
+    if a.threads == Some(0) {
+        return Err(input_error("--threads must be at least 1"));
+    }
+    if !(a.mass.is_finite() && a.mass > 0.0) {
+        return Err(input_error(format!("--mass must be positive, got {}", a.mass)));
+    }
+    if !(a.friction.is_finite() && a.friction >= 0.0) {
+        return Err(input_error(format!("--friction must be >= 0, got {}", a.friction)));
+    }
+    let hand = HandSpec { hand: a.hand.clone(), package_paths: Vec::new() }.load()?;
+    let text = std::fs::read_to_string(&a.grasps).with_context(|| a.grasps.display().to_string())?;
+    let file = GraspFile::from_json(&text, &a.grasps.display().to_string())?;
+    if let Some((i, g)) = file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs()) {
+        return Err(input_error(format!(
+            "{}: grasp {i} has {} joint values but hand {} has {} DOFs",
+            a.grasps.display(),
+            g.config.q.len(),
+            hand.name(),
+            hand.num_dofs()
+        )));
+    }
+    let decomposition = match a.decomposition {
+        DecompositionArg::Hull => Decomposition::ConvexHull,
+        DecompositionArg::Vhacd => Decomposition::Vhacd { resolution: 32 },
+    };
+    let shape = load_object(&a.object, decomposition)?;
+    let object = LiftObject { name: a.object.display().to_string(), shape, pose: Isometry3::identity() };
+    let mut settings = LiftSettings {
+        object_mass: a.mass,
+        strategy: match a.strategy {
+            StrategyArg::Position => CloseStrategy::Position { squeeze: 0.3 },
+            StrategyArg::Torque => CloseStrategy::Torque { fraction: 0.5 },
+        },
+        support: match a.support {
+            SupportArg::Floating => Support::Floating,
+            SupportArg::Table => Support::Table,
+        },
+        shake: a.shake.then_some(Shake { amplitude: 0.005, frequency: 3.0, duration: 1.0 }),
+        ..LiftSettings::default()
+    };
+    settings.object_material.friction = a.friction;
+    let chosen: Vec<(usize, &dexplan_grasp::Grasp)> = file
+        .grasps
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| !a.valid_only || g.is_valid())
+        .take(a.max_grasps.unwrap_or(usize::MAX))
+        .collect();
+    if chosen.is_empty() {
+        return Err(input_error(format!("{}: no grasp to verify", a.grasps.display())));
+    }
+    let configs: Vec<HandConfig> = chosen.iter().map(|(_, g)| g.config.clone()).collect();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
+    let reports = pool.install(|| verify_all(&hand, &configs, &object, &settings))?;
+    let held = reports.iter().filter(|r| r.outcome == LiftOutcome::Held).count();
+    let free: Vec<bool> = chosen.iter().map(|(_, g)| g.is_valid()).collect();
+    let free_n = free.iter().filter(|v| **v).count();
+    let free_held = reports.iter().zip(&free).filter(|(r, v)| **v && r.outcome == LiftOutcome::Held).count();
+    let rate = |a: usize, b: usize| if b == 0 { None } else { Some(a as f64 / b as f64) };
+    if a.json {
+        let results: Vec<Value> = chosen
+            .iter()
+            .zip(&reports)
+            .map(|((i, g), r)| {
+                json!({
+                    "index": i, "valid": g.is_valid(), "outcome": outcome_name(r.outcome),
+                    "slip_distance": r.slip_distance, "object_rise": r.object_rise,
+                    "peak_contact_force": r.peak_contact_force, "peak_total_force": r.peak_total_force,
+                    "links_in_contact": r.links_in_contact, "steps": r.steps, "sim_time": r.sim_time,
+                })
+            })
+            .collect();
+        return print_json(&json!({
+            "schema": "dexplan.verify/1", "hand": hand.name(), "object": a.object.display().to_string(),
+            "grasps": a.grasps.display().to_string(), "tested": reports.len(), "held": held,
+            "success_rate": rate(held, reports.len()), "valid": free_n, "valid_held": free_held,
+            "valid_success_rate": rate(free_held, free_n), "results": results,
+        }));
+    }
+    println!(
+        "lift test of {} grasps: hand {}, object {} ({} convex pieces, {:.3} kg)",
+        reports.len(),
+        hand.name(),
+        a.object.display(),
+        object.shape.pieces(),
+        a.mass
+    );
+    println!(
+        "  {:>5}  {:<5}  {:<8}  {:>9}  {:>8}  {:>8}  {:>5}",
+        "grasp", "valid", "outcome", "slip mm", "rise mm", "peak N", "links"
+    );
+    for ((i, g), r) in chosen.iter().zip(&reports) {
+        println!(
+            "  {:>5}  {:<5}  {:<8}  {:>9.2}  {:>8.1}  {:>8.1}  {:>5}",
+            i,
+            if g.is_valid() { "yes" } else { "no" },
+            outcome_name(r.outcome),
+            r.slip_distance * 1e3,
+            r.object_rise * 1e3,
+            r.peak_contact_force,
+            r.links_in_contact
+        );
+    }
+    let pct = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{:.1}%", x * 100.0));
+    println!("held {held}/{} ({})", reports.len(), pct(rate(held, reports.len())));
+    println!("collision-free grasps held {free_held}/{free_n} ({})", pct(rate(free_held, free_n)));
+    Ok(())
+}
