@@ -17,10 +17,12 @@ fn assert_input_error(out: &Output, needle: &str) {
 fn planned_cylinder() -> tempfile::TempDir {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let make = ["object", "gen", "cylinder", "--param", "radius=0.01", "--param", "height=0.06", "--out", "cyl.stl"];
+    let make =
+        ["object", "gen", "cylinder", "--param", "radius=0.01", "--param", "height=0.06", "--out", "cyl.stl"];
     assert_ok(&dexplan(&make, d));
     assert_ok(&dexplan(&["cloud", "sample", "cyl.stl", "-n", "1500", "--out", "cyl.ply"], d));
-    let plan = ["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--samples", "8", "--out", "g.json"];
+    let plan =
+        ["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--samples", "8", "--out", "g.json"];
     assert_ok(&dexplan(&plan, d));
     tmp
 }
@@ -29,7 +31,19 @@ fn planned_cylinder() -> tempfile::TempDir {
 fn verify_lifts_planned_grasps_and_reports_json() {
     let tmp = planned_cylinder();
     let d = tmp.path();
-    let args = ["verify", "--hand", "parallel-curved", "--object", "cyl.stl", "--grasps", "g.json", "--max-grasps", "3", "--valid-only", "--json"];
+    let args = [
+        "verify",
+        "--hand",
+        "parallel-curved",
+        "--object",
+        "cyl.stl",
+        "--grasps",
+        "g.json",
+        "--max-grasps",
+        "3",
+        "--valid-only",
+        "--json",
+    ];
     let out = dexplan(&args, d);
     assert_ok(&out);
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -52,7 +66,20 @@ fn verify_lifts_planned_grasps_and_reports_json() {
     let out1 = dexplan(&one, d);
     assert_ok(&out1);
     assert_eq!(out1.stdout, out.stdout);
-    let table = dexplan(&["verify", "--hand", "parallel-curved", "--object", "cyl.ply", "--grasps", "g.json", "--max-grasps", "1"], d);
+    let table = dexplan(
+        &[
+            "verify",
+            "--hand",
+            "parallel-curved",
+            "--object",
+            "cyl.ply",
+            "--grasps",
+            "g.json",
+            "--max-grasps",
+            "1",
+        ],
+        d,
+    );
     assert_ok(&table);
     let text = String::from_utf8_lossy(&table.stdout);
     assert!(text.contains("held") && text.contains("collision-free grasps held"), "{text}");
@@ -67,12 +94,14 @@ fn verify_errors_are_clear() {
     a.push("missing.json");
     let out = dexplan(&a, d);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    let out = dexplan(&["verify", "--hand", "barrett-bh8-282", "--object", "cyl.stl", "--grasps", "g.json"], d);
+    let out =
+        dexplan(&["verify", "--hand", "barrett-bh8-282", "--object", "cyl.stl", "--grasps", "g.json"], d);
     assert_input_error(&out, "g.json: grasp 0 has 1 joint values");
     let mut a = base.to_vec();
     a.extend(["g.json", "--mass=-1"]);
     assert_input_error(&dexplan(&a, d), "--mass");
     std::fs::write(d.join("flat.xyz"), "0 0 0\n1 0 0\n0 1 0\n1 1 0\n").unwrap();
-    let out = dexplan(&["verify", "--hand", "parallel-curved", "--object", "flat.xyz", "--grasps", "g.json"], d);
+    let out =
+        dexplan(&["verify", "--hand", "parallel-curved", "--object", "flat.xyz", "--grasps", "g.json"], d);
     assert_input_error(&out, "flat.xyz");
 }

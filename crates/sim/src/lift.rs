@@ -43,7 +43,8 @@ pub enum Support {
     /// No table: the object floats (gravity off) until the fingers have
     /// closed, so grasps from any direction can be tested.
     Floating,
-    /// A table plane under the object's lowest point; gravity always on.
+    /// A table plane under the object's lowest point (collides with the
+    /// hand); the object feels gravity from the start of the lift.
     Table,
 }
 
@@ -321,9 +322,10 @@ pub fn lift_test(
         settings.object_mass,
         settings.object_material,
     )?;
-    if settings.support == Support::Floating {
-        world.set_object_gravity(obj, false)?;
-    }
+    // Gravity acts on the object from the start of the lift: until then it
+    // stays where it was planned (floating, or resting on the table; convex
+    // hulls with many-sided bases can topple on a rapier box, see the crate docs).
+    world.set_object_gravity(obj, false)?;
     let mut sim = SimHand::build(&mut world, hand, &pre, &settings.hand)?;
     let dt = settings.world.dt;
     let ctrl_every = ((settings.control_period / dt).round() as u64).max(1);

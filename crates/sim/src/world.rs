@@ -152,14 +152,13 @@ impl World {
         self.time = self.steps as f64 * self.settings.dt;
     }
 
-    /// A ground plane z = `height` (a half-space: nothing tunnels through it).
+    /// A ground slab whose top is the plane z = `height` (a 20 x 20 m box,
+    /// 1 m thick: polyhedron-box contacts give full manifolds, whereas
+    /// rapier's half-space let a convex hull sink and topple).
     pub fn add_ground(&mut self, height: f64, material: Material) {
-        let body =
-            self.physics.bodies.insert(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, height)));
-        let col = ColliderBuilder::halfspace(rapier3d_f64::na::Unit::new_unchecked(Vector::Z))
-            .friction(material.friction)
-            .restitution(material.restitution);
-        self.physics.colliders.insert_with_parent(col, body, &mut self.physics.bodies);
+        let top = Isometry3::translation(0.0, 0.0, height - 0.5);
+        // Half extents are positive constants: this cannot fail.
+        let _ = self.add_static_box(&top, Vector3::new(10.0, 10.0, 0.5), material);
     }
 
     /// A fixed box (a table top, a bin wall) centred at `world_from_box`.

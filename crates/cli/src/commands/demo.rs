@@ -4,8 +4,8 @@
 //! depth scan, table removal by RANSAC, object clustering by DBSCAN, normal
 //! estimation, downsampling, the k-means sampling centres of thesis ch. 2
 //! (Alg. 3), ISF grasp planning with the `parallel-curved` gripper (the table
-//! counts for collisions), and the quality of the best grasp. Physical
-//! verification joins it when the simulator lands.
+//! counts for collisions), and the physical verification of the best grasps
+//! by the lift test of `dexplan-sim` (the true cylinder on the table).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -152,6 +152,28 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
     }
     if plan.stats.collision_free == 0 {
         println!("  none: no sample reached a collision-free grasp with both fingers on the object");
+    }
+    let t = Instant::now();
+    let best: Vec<_> =
+        plan.grasps.iter().filter(|g| g.is_valid()).take(BEST_SHOWN).map(|g| g.config.clone()).collect();
+    if !best.is_empty() {
+        let shape = dexplan_sim::ObjectShape::from_mesh(
+            &object,
+            dexplan_sim::Decomposition::ConvexHull,
+            "demo cylinder",
+        )
+        .map_err(|e| super::verify::sim_error("demo object", e))?;
+        let lift_object =
+            dexplan_sim::LiftObject { name: "cylinder".into(), shape, pose: Isometry3::identity() };
+        let lift = dexplan_sim::LiftSettings { support: dexplan_sim::Support::Table, ..Default::default() };
+        let reports = super::verify::verify_all(&hand, &best, &lift_object, &lift)?;
+        let held = reports.iter().filter(|r| r.outcome == dexplan_sim::LiftOutcome::Held).count();
+        println!(
+            "physical verification (lift 10 cm, hold 2 s): held {held}/{} ({:.0}%) in {:.2} s",
+            reports.len(),
+            100.0 * held as f64 / reports.len() as f64,
+            t.elapsed().as_secs_f64()
+        );
     }
     if let Some(dir) = &a.out_dir {
         write_outputs(dir, a.force, &scene, &scan, &object_cloud, &image)?;
