@@ -11,10 +11,13 @@
 //! * [`sensors`]: joint encoders and efforts, tactile contacts per link,
 //!   wrist force/torque, object pose, optional seeded noise.
 //! * [`lift_test`]: the grasp verification of thesis ch. 2-6.
+//! * [`env::Env`]: reset / step / observe / reward for scenario work,
+//!   implemented by [`env::GraspEnv`].
 #![warn(missing_docs)]
 
 pub mod control;
 mod convert;
+pub mod env;
 pub mod error;
 pub mod hand;
 pub mod lift;

@@ -185,3 +185,58 @@ fn bad_inputs_are_errors_not_panics() {
     let pts = [Point3::origin(); 3];
     assert!(ObjectShape::hull(&pts, "p").is_err());
 }
+
+#[test]
+fn barrett_hand_holds_a_sphere_from_above() {
+    let hand = HandModel::builtin("barrett-bh8-282").unwrap();
+    let palm = Isometry3::from_parts(
+        Vector3::new(0.0, 0.0, 0.12).into(),
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+    );
+    let config = HandConfig { palm, q: DVector::from_vec(vec![0.0, 0.15, 0.15, 0.15]) };
+    let object = LiftObject {
+        name: "sphere".into(),
+        shape: ObjectShape::ball(0.02).unwrap(),
+        pose: Isometry3::identity(),
+    };
+    let s = LiftSettings { open_fraction: 0.05, ..LiftSettings::default() };
+    let r = lift_test(&hand, &config, &object, &s, None).unwrap();
+    assert_eq!(r.outcome, LiftOutcome::Held, "{r:?}");
+    assert!(r.links_in_contact >= 3, "{r:?}");
+}
+
+#[test]
+fn grasp_env_lifts_with_a_closing_action_and_is_seeded() {
+    use dexplan_sim::env::{Env, GraspAction, GraspEnv};
+    let (hand, config, object) = jaw_grasp(Vector3::zeros());
+    let open = HandConfig { palm: config.palm, q: DVector::from_element(1, 0.02) };
+    let mut env = GraspEnv::new(hand, open, object.shape.clone(), object.pose, 0.1);
+    let run = |env: &mut GraspEnv, seed: u64| {
+        let first = env.reset(seed).unwrap();
+        let mut last = None;
+        for k in 0..150 {
+            let lift = if k < 40 { 0.0 } else { (k - 40) as f64 * 0.001 };
+            let a = GraspAction {
+                q_target: DVector::from_element(1, 0.0),
+                palm_offset: Vector3::new(0.0, 0.0, lift.min(0.08)),
+            };
+            last = Some(env.step(&a).unwrap());
+        }
+        (first, last.unwrap())
+    };
+    let (first, last) = run(&mut env, 7);
+    // The object was not lifted at reset; after closing and raising the palm 8 cm it was.
+    assert!(env.reward(&first).abs() < 1e-9);
+    assert!(last.reward > 0.07, "reward {}", last.reward);
+    assert!(last.observation.grip_force > 10.0);
+    let (_, again) = run(&mut env, 7);
+    assert_eq!(again.observation, last.observation);
+    let (other, _) = run(&mut env, 8);
+    assert_ne!(other.object_pose, first.object_pose);
+    // Step before reset and a wrong action size are errors.
+    let mut fresh =
+        GraspEnv::new(HandModel::builtin("parallel-jaw").unwrap(), config, object.shape, object.pose, 0.1);
+    assert!(fresh.step(&GraspAction { q_target: DVector::zeros(1), palm_offset: Vector3::zeros() }).is_err());
+    fresh.reset(1).unwrap();
+    assert!(fresh.step(&GraspAction { q_target: DVector::zeros(2), palm_offset: Vector3::zeros() }).is_err());
+}
