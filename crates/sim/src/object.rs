@@ -24,6 +24,13 @@ pub enum Decomposition {
         /// Voxel resolution along the longest side.
         resolution: u32,
     },
+    /// The hull when the mesh is convex (closed mesh volume within 1% of
+    /// its hull's), else VHACD at the given resolution: voxelisation
+    /// roughens convex objects (a box became 11 pieces at resolution 32).
+    Auto {
+        /// VHACD resolution for non-convex meshes.
+        resolution: u32,
+    },
 }
 
 /// The collision shape of a free object, in the object frame.
@@ -112,6 +119,15 @@ impl ObjectShape {
         }
         match decomposition {
             Decomposition::ConvexHull => Self::hull(mesh.vertices(), name),
+            Decomposition::Auto { resolution } => {
+                let hull = Self::hull(mesh.vertices(), name)?;
+                let v = mesh.signed_volume().abs();
+                if (hull.volume() - v).abs() <= 0.01 * hull.volume() {
+                    Ok(hull)
+                } else {
+                    Self::from_mesh(mesh, Decomposition::Vhacd { resolution }, name)
+                }
+            }
             Decomposition::Vhacd { resolution } => {
                 if resolution < 8 {
                     return Err(SimError::invalid(format!(
@@ -216,5 +232,38 @@ mod tests {
         assert!((c.volume() / exact - 1.0).abs() < 0.01, "{} vs {exact}", c.volume());
         let (lo, hi) = c.local_bounds();
         assert!((hi.z - 0.05).abs() < 1e-9 && (lo.z + 0.05).abs() < 1e-9);
+    }
+
+    #[test]
+    fn auto_decomposition_keeps_a_convex_mesh_as_one_hull() {
+        let v = [
+            (-1.0, -1.0, -1.0),
+            (1.0, -1.0, -1.0),
+            (1.0, 1.0, -1.0),
+            (-1.0, 1.0, -1.0),
+            (-1.0, -1.0, 1.0),
+            (1.0, -1.0, 1.0),
+            (1.0, 1.0, 1.0),
+            (-1.0, 1.0, 1.0),
+        ];
+        let pts = v.iter().map(|&(x, y, z)| Point3::new(0.01 * x, 0.02 * y, 0.03 * z)).collect();
+        let tris = vec![
+            [0, 2, 1],
+            [0, 3, 2],
+            [4, 5, 6],
+            [4, 6, 7],
+            [0, 1, 5],
+            [0, 5, 4],
+            [1, 2, 6],
+            [1, 6, 5],
+            [2, 3, 7],
+            [2, 7, 6],
+            [3, 0, 4],
+            [3, 4, 7],
+        ];
+        let mesh = Mesh::new(pts, tris).unwrap();
+        let s = ObjectShape::from_mesh(&mesh, Decomposition::Auto { resolution: 32 }, "box").unwrap();
+        assert_eq!(s.pieces(), 1);
+        assert!((s.volume() - 8.0 * 0.01 * 0.02 * 0.03).abs() < 1e-12);
     }
 }

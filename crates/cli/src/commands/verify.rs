@@ -48,7 +48,7 @@ pub(crate) struct VerifyArgs {
     #[arg(long, value_enum, default_value = "floating")]
     support: SupportArg,
     /// How a mesh becomes convex colliders.
-    #[arg(long, value_enum, default_value = "vhacd")]
+    #[arg(long, value_enum, default_value = "auto")]
     decomposition: DecompositionArg,
     /// Shake the palm (5 mm, 3 Hz, 1 s) during the hold.
     #[arg(long)]
@@ -85,6 +85,8 @@ enum SupportArg {
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum DecompositionArg {
+    /// The hull for convex meshes, VHACD (resolution 64) otherwise.
+    Auto,
     /// One convex hull.
     Hull,
     /// VHACD convex decomposition (resolution 32).
@@ -163,6 +165,7 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
         )));
     }
     let decomposition = match a.decomposition {
+        DecompositionArg::Auto => Decomposition::Auto { resolution: 64 },
         DecompositionArg::Hull => Decomposition::ConvexHull,
         DecompositionArg::Vhacd => Decomposition::Vhacd { resolution: 32 },
     };
