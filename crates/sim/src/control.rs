@@ -161,7 +161,7 @@ impl SimHand {
         if out.len() != n {
             return Err(SimError::invalid(format!("effort buffer must have {n} entries")));
         }
-        for d in 0..n {
+        for (d, slot) in out.iter_mut().enumerate() {
             let sj = &self.joints[self.dof_leader[d]];
             let (q, qd) = self.read_joint(world, sj)?;
             let s = self.servos[d];
@@ -170,7 +170,7 @@ impl SimHand {
                 JointCommand::Velocity(v) => s.damping * 10.0 * (v - qd),
                 JointCommand::Torque(t) => t,
             };
-            out[d] = raw.clamp(-sj.effort, sj.effort);
+            *slot = raw.clamp(-sj.effort, sj.effort);
         }
         Ok(())
     }

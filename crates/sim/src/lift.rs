@@ -387,8 +387,8 @@ pub fn lift_test(
             }
             peak_total = peak_total.max(total);
         }
-        if observe {
-            if let Some(obs) = observer.as_mut() {
+        if let Some(obs) = observer.as_mut().filter(|_| observe) {
+            {
                 sim.link_poses(&world, &mut link_poses)?;
                 object_poses[0] = world.object_pose(obj).unwrap_or(object.pose);
                 let snap = SimSnapshot {

@@ -170,10 +170,8 @@ impl ObjectShape {
                 .filter(|(_, l)| **l == c)
                 .map(|(p, _)| point_to(p))
                 .collect();
-            if pts.len() >= 4 {
-                if let Some(s) = SharedShape::convex_hull(&pts) {
-                    parts.push((Pose::IDENTITY, s));
-                }
+            if let Some(s) = SharedShape::convex_hull(&pts).filter(|_| pts.len() >= 4) {
+                parts.push((Pose::IDENTITY, s));
             }
         }
         if parts.is_empty() {

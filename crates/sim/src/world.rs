@@ -191,7 +191,7 @@ impl World {
         wall: f64,
         material: Material,
     ) -> Result<()> {
-        if !(wall.is_finite() && wall > 0.0) || !inner.iter().all(|v| v.is_finite() && *v > 0.0) {
+        if !(wall.is_finite() && wall > 0.0 && inner.iter().all(|v| v.is_finite() && *v > 0.0)) {
             return Err(SimError::invalid("bin: inner size and wall thickness must be positive"));
         }
         let (hx, hy, hz) = (inner.x / 2.0, inner.y / 2.0, inner.z / 2.0);

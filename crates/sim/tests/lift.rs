@@ -135,6 +135,7 @@ fn objects_at_rest_stay_at_rest_and_do_not_tunnel() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn joint_limits_hold_and_mimic_joints_track_their_leaders() {
     let hand = HandModel::builtin("barrett-bh8-282").unwrap();
     let mut world = World::new(WorldSettings::default()).unwrap();
