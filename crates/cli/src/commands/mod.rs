@@ -11,6 +11,7 @@ mod plan_output;
 mod quality;
 mod register;
 mod scan;
+mod verify;
 
 use clap::Subcommand;
 
@@ -35,6 +36,8 @@ pub(crate) enum Command {
     Register(register::RegisterArgs),
     /// Reproduce the thesis tables (e.g. `bench isf`: Table 2.1).
     Bench(bench::BenchArgs),
+    /// Lift-test planned grasps in the physics simulator and report the success rate.
+    Verify(verify::VerifyArgs),
 }
 
 /// Runs a parsed command.
@@ -49,5 +52,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Plan(a) => plan::run(a),
         Command::Register(a) => register::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Verify(a) => verify::run(a),
     }
 }
