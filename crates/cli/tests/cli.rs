@@ -219,4 +219,9 @@ fn plan_then_quality_reports_force_closure_grasps() {
         &dexplan(&["quality", "--hand", "barrett-bh8-282", "--cloud", "c.ply", "--grasps", "g.json"], d),
         "DOFs",
     );
+    // Regression: a missing grasps file is bad input (exit 2 naming it), not an internal error.
+    assert_input_error(
+        &dexplan(&["quality", "--hand", "parallel-curved", "--cloud", "c.ply", "--grasps", "nope.json"], d),
+        "nope.json: cannot read the grasps file",
+    );
 }

@@ -91,15 +91,7 @@ fn main() {
             nq: normals[c.target],
         })
         .collect();
-    let params = IpfoParams {
-        alpha: 0.0,
-        delta_e: 0.0,
-        max_iterations: 1,
-        dq_range: [0.0, 0.0],
-        max_translation: f64::INFINITY,
-        damping: 1e-9,
-        max_rotation: f64::INFINITY,
-    };
+    let params = IpfoParams::single_rigid_step();
     let mut ipfo = Ipfo::new();
     let ipfo_ms = time(&mut || {
         std::hint::black_box(ipfo.solve(&pairs, &params));

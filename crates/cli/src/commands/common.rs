@@ -136,3 +136,10 @@ pub(crate) fn unit_hint(cloud: &PointCloud) -> Option<String> {
         None
     }
 }
+
+/// Reads a `dexplan.grasps/1` file; an unreadable or malformed file is an input error naming it.
+pub(crate) fn read_grasp_file(path: &Path) -> anyhow::Result<dexplan_grasp::GraspFile> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| input_error(format!("{}: cannot read the grasps file: {e}", path.display())))?;
+    Ok(dexplan_grasp::GraspFile::from_json(&text, &path.display().to_string())?)
+}

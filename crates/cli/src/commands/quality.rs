@@ -10,7 +10,6 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use dexplan_geometry::process::{NormalOrientation, estimate_normals};
 use dexplan_geometry::robot::{HandSurface, SurfaceOptions};
-use dexplan_grasp::GraspFile;
 use dexplan_grasp::quality::{
     ContactExtractor, ContactModel, ExtractionSettings, GraspMap, WrenchSettings, WrenchSpace,
     characteristic_length, contact_polygon_quality, force_closure_lp, gsp_quality,
@@ -82,8 +81,7 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     let cloud = InputCloud { path: a.cloud.clone(), format: None }.load()?;
     let cloud =
         if cloud.has_normals() { cloud } else { estimate_normals(&cloud, 15, NormalOrientation::Outward)? };
-    let text = std::fs::read_to_string(&a.grasps).with_context(|| a.grasps.display().to_string())?;
-    let file = GraspFile::from_json(&text, &a.grasps.display().to_string())?;
+    let file = super::common::read_grasp_file(&a.grasps)?;
     if let Some((i, grasp)) =
         file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs())
     {

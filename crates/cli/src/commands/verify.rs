@@ -9,7 +9,6 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use dexplan_geometry::io;
 use dexplan_geometry::robot::{HandConfig, HandModel};
-use dexplan_grasp::GraspFile;
 use dexplan_sim::{
     CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, Shake,
     SimError, Support, lift_test,
@@ -152,9 +151,7 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
         return Err(input_error(format!("--friction must be >= 0, got {}", a.friction)));
     }
     let hand = HandSpec { hand: a.hand.clone(), package_paths: Vec::new() }.load()?;
-    let text = std::fs::read_to_string(&a.grasps)
-        .map_err(|e| input_error(format!("{}: cannot read the grasps file: {e}", a.grasps.display())))?;
-    let file = GraspFile::from_json(&text, &a.grasps.display().to_string())?;
+    let file = super::common::read_grasp_file(&a.grasps)?;
     if let Some((i, g)) = file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs()) {
         return Err(input_error(format!(
             "{}: grasp {i} has {} joint values but hand {} has {} DOFs",

@@ -66,6 +66,22 @@ pub struct IpfoParams {
     pub max_rotation: f64,
 }
 
+impl IpfoParams {
+    /// Exactly one undamped point-to-plane palm step with the DOF frozen and no trust region: the
+    /// reference that rigid registration's fast palm step must reproduce.
+    pub fn single_rigid_step() -> Self {
+        Self {
+            alpha: 0.0,
+            delta_e: 0.0,
+            max_iterations: 1,
+            dq_range: [0.0, 0.0],
+            max_translation: f64::INFINITY,
+            damping: 1e-9,
+            max_rotation: f64::INFINITY,
+        }
+    }
+}
+
 /// The optimised incremental motion: `x -> rotation (x - centre) + centre + translation`
 /// applied to points displaced by `u dq`.
 #[derive(Debug, Clone, Copy, PartialEq)]

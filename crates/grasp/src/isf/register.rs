@@ -275,15 +275,7 @@ mod tests {
                 nq: normals[t],
             })
             .collect();
-        let params = IpfoParams {
-            alpha: 0.0,
-            delta_e: 0.0,
-            max_iterations: 1,
-            dq_range: [0.0, 0.0],
-            max_translation: f64::INFINITY,
-            damping: 1e-9,
-            max_rotation: f64::INFINITY,
-        };
+        let params = IpfoParams::single_rigid_step();
         let slow = Ipfo::new().solve(&pairs, &params).motion();
         for p in &moved {
             assert!((fast * p - slow * p).norm() < 1e-12);
