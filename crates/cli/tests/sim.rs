@@ -105,3 +105,51 @@ fn verify_errors_are_clear() {
         dexplan(&["verify", "--hand", "parallel-curved", "--object", "flat.xyz", "--grasps", "g.json"], d);
     assert_input_error(&out, "flat.xyz");
 }
+
+#[test]
+fn verify_records_the_lift_tests_to_mcap() {
+    let tmp = planned_cylinder();
+    let d = tmp.path();
+    let args = [
+        "verify",
+        "--hand",
+        "parallel-curved",
+        "--object",
+        "cyl.stl",
+        "--grasps",
+        "g.json",
+        "--max-grasps",
+        "2",
+    ];
+    let with_log = [&args[..], &["--json", "--mcap", "run.mcap"]].concat();
+    let out = dexplan(&with_log, d);
+    assert_ok(&out);
+    // Recording observes the runs; it does not change them.
+    let plain = dexplan(&[&args[..], &["--json"]].concat(), d);
+    assert_eq!(out.stdout, plain.stdout);
+
+    let bytes = std::fs::read(d.join("run.mcap")).unwrap();
+    let mut counts = std::collections::BTreeMap::<String, usize>::new();
+    let mut last_time = 0;
+    let mut link_frames = std::collections::BTreeSet::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        assert!(m.log_time >= last_time, "messages in time order");
+        last_time = m.log_time;
+        *counts.entry(m.channel.topic.clone()).or_default() += 1;
+        if m.channel.topic == "/tf" {
+            let json: serde_json::Value = serde_json::from_slice(&m.data).unwrap();
+            for t in json["transforms"].as_array().unwrap() {
+                assert_eq!(t["parent_frame_id"], "world");
+                link_frames.insert(t["child_frame_id"].as_str().unwrap().to_string());
+            }
+        }
+    }
+    assert_eq!(counts["/log"], 2, "{counts:?}");
+    assert_eq!(counts["/hand"], 2, "{counts:?}");
+    // 3 s of simulation per run, observed every 10 ms.
+    assert!(counts["/tf"] > 2 * 200 && counts["/tf"] == counts["/contacts"], "{counts:?}");
+    assert!(link_frames.contains("cyl.stl") && link_frames.len() >= 4, "{link_frames:?}");
+    // An existing recording is not overwritten without --force.
+    assert_input_error(&dexplan(&with_log, d), "run.mcap");
+}

@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use dexplan_geometry::io;
 use dexplan_geometry::robot::{HandConfig, HandModel};
+use dexplan_sim::record::{McapRecorder, RunRecording, write_run};
 use dexplan_sim::{
     CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, Shake,
     SimError, Support, lift_test,
@@ -19,7 +20,7 @@ use serde_json::{Value, json};
 
 use super::hand::HandSpec;
 use crate::failure::input_error;
-use crate::output::print_json;
+use crate::output::{check_writable, print_json};
 
 /// Lift-test every grasp of a grasps file in the rapier simulator.
 #[derive(Debug, Args)]
@@ -64,6 +65,13 @@ pub(crate) struct VerifyArgs {
     /// Print JSON (`dexplan.verify/1`) to stdout instead of a table.
     #[arg(long)]
     json: bool,
+    /// Record every lift test, one after the other, to this MCAP file (Foxglove schemas: link and
+    /// object frames on /tf, hand geometry on /hand, contact forces on /contacts).
+    #[arg(long, value_name = "FILE")]
+    mcap: Option<PathBuf>,
+    /// Overwrite the --mcap file if it exists.
+    #[arg(long)]
+    force: bool,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -125,11 +133,49 @@ pub(crate) fn verify_all(
     object: &LiftObject,
     settings: &LiftSettings,
 ) -> anyhow::Result<Vec<LiftReport>> {
+    Ok(verify_recorded(hand, configs, object, settings, false)?.into_iter().map(|(r, _)| r).collect())
+}
+
+/// [`verify_all`], also collecting each run's snapshots when `record` is set (observing does not change
+/// the physics, so the reports are the same).
+fn verify_recorded(
+    hand: &HandModel,
+    configs: &[HandConfig],
+    object: &LiftObject,
+    settings: &LiftSettings,
+    record: bool,
+) -> anyhow::Result<Vec<(LiftReport, Option<RunRecording>)>> {
     configs
         .par_iter()
-        .map(|c| lift_test(hand, c, object, settings, None))
+        .map(|c| {
+            if !record {
+                return lift_test(hand, c, object, settings, None).map(|r| (r, None));
+            }
+            let mut run = RunRecording::new();
+            let report = lift_test(hand, c, object, settings, Some(&mut |s| run.observe(s)))?;
+            Ok((report, Some(run)))
+        })
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| sim_error("lift test", e))
+}
+
+/// Writes the recorded runs one after the other to an MCAP file.
+fn write_recording(
+    path: &Path,
+    hand: &HandModel,
+    chosen: &[(usize, &dexplan_grasp::Grasp)],
+    results: &[(LiftReport, Option<RunRecording>)],
+) -> anyhow::Result<()> {
+    let named = |e: dexplan_sim::record::RecordError| input_error(format!("{}: {e}", path.display()));
+    let mut rec = McapRecorder::create(path).map_err(named)?;
+    let mut t = 0.0;
+    for ((i, _), (report, run)) in chosen.iter().zip(results) {
+        let Some(run) = run else { continue };
+        let label = format!("grasp {i}: {}", outcome_name(report.outcome));
+        t = write_run(&mut rec, t, &label, hand.robot(), run).map_err(named)?;
+    }
+    rec.finish().map_err(named)?;
+    Ok(())
 }
 
 fn outcome_name(o: LiftOutcome) -> &'static str {
@@ -152,6 +198,9 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
     }
     let hand = HandSpec { hand: a.hand.clone(), package_paths: Vec::new() }.load()?;
     let file = super::common::read_grasp_file(&a.grasps)?;
+    if let Some(path) = &a.mcap {
+        check_writable(path, a.force, &[&a.grasps, &a.object])?;
+    }
     if let Some((i, g)) = file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs()) {
         return Err(input_error(format!(
             "{}: grasp {i} has {} joint values but hand {} has {} DOFs",
@@ -194,7 +243,11 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
     }
     let configs: Vec<HandConfig> = chosen.iter().map(|(_, g)| g.config.clone()).collect();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
-    let reports = pool.install(|| verify_all(&hand, &configs, &object, &settings))?;
+    let results = pool.install(|| verify_recorded(&hand, &configs, &object, &settings, a.mcap.is_some()))?;
+    if let Some(path) = &a.mcap {
+        write_recording(path, &hand, &chosen, &results)?;
+    }
+    let reports: Vec<LiftReport> = results.into_iter().map(|(r, _)| r).collect();
     let held = reports.iter().filter(|r| r.outcome == LiftOutcome::Held).count();
     let free: Vec<bool> = chosen.iter().map(|(_, g)| g.is_valid()).collect();
     let free_n = free.iter().filter(|v| **v).count();

@@ -26,6 +26,7 @@
 mod encode;
 mod error;
 pub mod message;
+pub mod run_log;
 pub mod schema;
 
 #[cfg(test)]
@@ -43,6 +44,7 @@ pub use error::{RecordError, Result};
 pub use message::{
     Arrow, Cube, FrameTransform, Line, LineType, LogLevel, Rgba, SceneEntity, Sphere, Text, Triangles,
 };
+pub use run_log::{RecordedFrame, RunRecording, write_run};
 
 use encode::{Enc, seconds_to_ns};
 
