@@ -13,6 +13,10 @@ fn assert_input_error(out: &Output, needle: &str) {
     assert_eq!(err.trim().lines().count(), 1, "one-line message expected: {err:?}");
 }
 
+/// `dexplan verify` of the grasps [`planned_cylinder`] writes.
+const VERIFY_CYLINDER: [&str; 7] =
+    ["verify", "--hand", "parallel-curved", "--object", "cyl.stl", "--grasps", "g.json"];
+
 /// Plans a few ISF grasps on a 2 cm cylinder; returns the temp dir.
 fn planned_cylinder() -> tempfile::TempDir {
     let tmp = tempfile::tempdir().unwrap();
@@ -31,19 +35,7 @@ fn planned_cylinder() -> tempfile::TempDir {
 fn verify_lifts_planned_grasps_and_reports_json() {
     let tmp = planned_cylinder();
     let d = tmp.path();
-    let args = [
-        "verify",
-        "--hand",
-        "parallel-curved",
-        "--object",
-        "cyl.stl",
-        "--grasps",
-        "g.json",
-        "--max-grasps",
-        "3",
-        "--valid-only",
-        "--json",
-    ];
+    let args = [&VERIFY_CYLINDER[..], &["--max-grasps", "3", "--valid-only", "--json"]].concat();
     let out = dexplan(&args, d);
     assert_ok(&out);
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -110,17 +102,7 @@ fn verify_errors_are_clear() {
 fn verify_records_the_lift_tests_to_mcap() {
     let tmp = planned_cylinder();
     let d = tmp.path();
-    let args = [
-        "verify",
-        "--hand",
-        "parallel-curved",
-        "--object",
-        "cyl.stl",
-        "--grasps",
-        "g.json",
-        "--max-grasps",
-        "2",
-    ];
+    let args = [&VERIFY_CYLINDER[..], &["--max-grasps", "2"]].concat();
     let with_log = [&args[..], &["--json", "--mcap", "run.mcap"]].concat();
     let out = dexplan(&with_log, d);
     assert_ok(&out);

@@ -71,6 +71,26 @@ struct Facet {
     dist: f64,
 }
 
+impl Facet {
+    /// A live facet with no outside points and no visibility mark yet.
+    fn new(v: [u32; D], nb: [u32; D], normal: [f64; D], offset: f64, area: f64) -> Self {
+        Self {
+            v,
+            nb,
+            normal,
+            offset,
+            area,
+            outside: NONE,
+            furthest: NONE,
+            furthest_dist: 0.0,
+            alive: true,
+            mark: 0,
+            visible: false,
+            dist: 0.0,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Horizon {
     /// The ridge, ascending vertex indices.
@@ -334,20 +354,7 @@ impl Hull6 {
                 }
             }
             let Some((normal, offset, area)) = plane(points, &v, &self.interior) else { return false };
-            self.facets.push(Facet {
-                v,
-                nb,
-                normal,
-                offset,
-                area,
-                outside: NONE,
-                furthest: NONE,
-                furthest_dist: 0.0,
-                alive: true,
-                mark: 0,
-                visible: false,
-                dist: 0.0,
-            });
+            self.facets.push(Facet::new(v, nb, normal, offset, area));
         }
         self.epoch = 0;
         true
@@ -428,21 +435,8 @@ impl Hull6 {
             if !(len > 0.0 && len.is_finite() && dot(&normal, &self.interior) + offset < -eps) {
                 return false;
             }
-            let area = 0.0;
-            let facet = Facet {
-                v,
-                nb: [g, NONE, NONE, NONE, NONE, NONE],
-                normal,
-                offset,
-                area,
-                outside: NONE,
-                furthest: NONE,
-                furthest_dist: 0.0,
-                alive: true,
-                mark: 0,
-                visible: false,
-                dist: 0.0,
-            };
+            // The area is only known once the exact plane is recomputed at the end.
+            let facet = Facet::new(v, [g, NONE, NONE, NONE, NONE, NONE], normal, offset, 0.0);
             let nf = match self.free.pop() {
                 Some(slot) => {
                     self.facets[slot as usize] = facet;
