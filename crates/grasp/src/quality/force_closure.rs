@@ -119,14 +119,7 @@ mod tests {
 
     #[test]
     fn lp_on_cross_polytope() {
-        let mut w = Vec::new();
-        for k in 0..6 {
-            for s in [-1.0, 1.0] {
-                let mut p = [0.0; 6];
-                p[k] = s;
-                w.push(p);
-            }
-        }
+        let mut w = crate::quality::signed_axes(6, 1.0);
         let r = force_closure_lp(&w, DEFAULT_LP_DELTA).unwrap();
         assert!(r.force_closure);
         // All weights equal 1/12 at the optimum.
@@ -142,14 +135,7 @@ mod tests {
     #[test]
     fn lp_rejects_flat_sets_containing_origin() {
         // +-e_k for k < 5: origin in the relative interior, but no 6-D interior.
-        let mut w = Vec::new();
-        for k in 0..5 {
-            for s in [-1.0, 1.0] {
-                let mut p = [0.0; 6];
-                p[k] = s;
-                w.push(p);
-            }
-        }
+        let w = crate::quality::signed_axes(5, 1.0);
         let r = force_closure_lp(&w, DEFAULT_LP_DELTA).unwrap();
         assert!(r.margin > 0.05 && !r.force_closure);
     }

@@ -267,15 +267,7 @@ mod tests {
     use super::*;
 
     fn cross_polytope(scale: f64) -> Vec<[f64; 6]> {
-        let mut pts = Vec::new();
-        for k in 0..6 {
-            for s in [-1.0, 1.0] {
-                let mut p = [0.0; 6];
-                p[k] = s * scale;
-                pts.push(p);
-            }
-        }
-        pts
+        crate::quality::signed_axes(6, scale)
     }
 
     #[test]

@@ -43,3 +43,18 @@ pub use hull::WrenchHull;
 pub use hull6::{Hull6, Hull6Status};
 pub use metrics::{contact_polygon_quality, joint_centre_quality};
 pub use robust::{RobustSettings, robust_quality};
+
+/// `+-scale e_k` for the first `axes` of the six wrench axes: the cross-polytope (all six) and its flat
+/// slices, the analytic cases of the hull and force-closure tests.
+#[cfg(test)]
+pub(crate) fn signed_axes(axes: usize, scale: f64) -> Vec<[f64; 6]> {
+    let mut pts = Vec::with_capacity(2 * axes);
+    for k in 0..axes {
+        for s in [-1.0, 1.0] {
+            let mut p = [0.0; 6];
+            p[k] = s * scale;
+            pts.push(p);
+        }
+    }
+    pts
+}
