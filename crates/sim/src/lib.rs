@@ -10,6 +10,8 @@
 //!   torque control ([`JointCommand`]).
 //! * [`sensors`]: joint encoders and efforts, tactile contacts per link,
 //!   wrist force/torque, object pose, optional seeded noise.
+//! * [`bin_scene()`]: cluttered bins settled by simulation and seen by a
+//!   ray-cast depth camera ([`camera`]), with per-point labels.
 //! * [`lift_test`]: the grasp verification of thesis ch. 2-6.
 //! * [`record`]: MCAP logs with Foxglove's JSON schemas (frame transforms,
 //!   scene entities, point clouds, text logs).
@@ -17,6 +19,8 @@
 //!   implemented by [`env::GraspEnv`].
 #![warn(missing_docs)]
 
+pub mod bin_scene;
+pub mod camera;
 pub mod control;
 mod convert;
 pub mod env;
@@ -29,6 +33,11 @@ pub mod sensors;
 pub mod snapshot;
 pub mod world;
 
+pub use bin_scene::{
+    BinCamera, BinObject, BinScene, BinSceneSettings, BinSpec, DropMode, PlacedObject, SceneLabel,
+    SettleCriteria, bin_scene,
+};
+pub use camera::{RayCloud, SurfaceId, ray_cast_cloud};
 pub use control::{JointCommand, ServoGains};
 pub use error::{Result, SimError};
 pub use hand::{HandSimSettings, SimHand};

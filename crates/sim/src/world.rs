@@ -254,6 +254,26 @@ impl World {
             .map(|b| (crate::convert::vec_from(b.linvel()), crate::convert::vec_from(b.angvel())))
     }
 
+    /// Tight world-frame axis-aligned bounds (min, max) of an object's
+    /// colliders (per convex piece, so a rotated compound is not inflated).
+    pub fn object_bounds(&self, id: ObjectId) -> Option<(nalgebra::Point3<f64>, nalgebra::Point3<f64>)> {
+        let body = self.physics.bodies.get(id.0)?;
+        let aabb = body
+            .colliders()
+            .iter()
+            .filter_map(|h| self.physics.colliders.get(*h))
+            .filter_map(|c| match c.shape().as_compound() {
+                Some(compound) => compound
+                    .shapes()
+                    .iter()
+                    .map(|(part_pose, part)| part.compute_aabb(&(c.position() * part_pose)))
+                    .reduce(|a, b| a.merged(&b)),
+                None => Some(c.compute_aabb()),
+            })
+            .reduce(|a, b| a.merged(&b))?;
+        Some((crate::convert::point_from(aabb.mins), crate::convert::point_from(aabb.maxs)))
+    }
+
     /// Mass of an object (kg).
     pub fn object_mass(&self, id: ObjectId) -> Option<f64> {
         self.physics.bodies.get(id.0).map(|b| b.mass())
