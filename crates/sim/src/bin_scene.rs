@@ -95,7 +95,7 @@ impl Default for SettleCriteria {
 pub struct BinCamera {
     /// Intrinsics; default 640 x 480 with a 58 degree horizontal FOV (Kinect-like).
     pub intrinsics: Intrinsics,
-    /// Camera position; default 0.65 m from the target, 60 degrees above the
+    /// Camera position; default 0.5 m from the target, 60 degrees above the
     /// floor on the bin's -x side (above and oblique, Fig. 2.8).
     pub eye: Option<Point3<f64>>,
     /// Point looked at; default the bin centre a quarter of the wall height up.
@@ -116,7 +116,7 @@ impl Default for BinCamera {
 }
 
 /// Distance of the default camera from its target (m).
-const CAMERA_DISTANCE: f64 = 0.65;
+const CAMERA_DISTANCE: f64 = 0.5;
 /// Elevation of the default camera (degrees).
 const CAMERA_ELEVATION_DEG: f64 = 60.0;
 /// Clearance between spawn bounding spheres and above the wall top (m).
@@ -138,6 +138,11 @@ pub struct BinSceneSettings {
     pub density: f64,
     /// Object material; default friction 0.6.
     pub object_material: Material,
+    /// Linear and angular velocity damping of the objects (1/s); default
+    /// (0.5, 5.0): stands in for rolling and spinning resistance (point
+    /// contacts have no torsional friction: an ellipsoid lying on its flat
+    /// side kept spinning at 1.3 rad/s with 1/s angular damping).
+    pub damping: (f64, f64),
     /// Spawn schedule; default together.
     pub drop: DropMode,
     /// Settle thresholds and time cap.
@@ -156,6 +161,7 @@ impl Default for BinSceneSettings {
             count: 8,
             density: 500.0,
             object_material: Material { friction: 0.6, restitution: 0.0 },
+            damping: (0.5, 5.0),
             drop: DropMode::Together,
             settle: SettleCriteria::default(),
             camera: BinCamera::default(),
@@ -203,6 +209,8 @@ pub struct PlacedObject {
     pub in_bin: bool,
     /// Simulated time it was spawned (s).
     pub spawn_time: f64,
+    /// Final linear (m/s) and angular (rad/s) speed.
+    pub speed: (f64, f64),
 }
 
 /// A settled bin scene.
@@ -289,6 +297,12 @@ fn validate(s: &BinSceneSettings) -> Result<()> {
     positive(c.angular_speed, "settle angular speed")?;
     positive(c.hold_time, "settle hold time")?;
     positive(c.max_time, "settle time cap")?;
+    let (lin, ang) = s.damping;
+    if !(lin.is_finite() && lin >= 0.0 && ang.is_finite() && ang >= 0.0) {
+        return Err(SimError::invalid(format!(
+            "bin scene: damping must be finite and >= 0, got {lin}, {ang}"
+        )));
+    }
     if let DropMode::Sequential { interval } = s.drop
         && !(interval.is_finite() && interval >= 0.0)
     {
@@ -363,8 +377,11 @@ pub fn bin_camera(camera: &BinCamera, bin: &BinSpec) -> Result<DepthCamera> {
         let el = CAMERA_ELEVATION_DEG.to_radians();
         target + Vector3::new(-el.cos(), 0.0, el.sin()) * CAMERA_DISTANCE
     });
-    let pose = look_at(eye, target, Vector3::z())?;
-    Ok(DepthCamera::new(camera.intrinsics, pose)?)
+    let bad = |e: dexplan_geometry::GeometryError| SimError::invalid(format!("bin scene camera: {e}"));
+    // Image "up" toward +z, or toward +x for a camera looking straight down or up.
+    let pose =
+        look_at(eye, target, Vector3::z()).or_else(|_| look_at(eye, target, Vector3::x())).map_err(bad)?;
+    DepthCamera::new(camera.intrinsics, pose).map_err(bad)
 }
 
 /// Builds, settles and photographs a bin scene (see the module docs).
@@ -427,7 +444,9 @@ pub fn bin_scene_observed(
             }
             let kind = &kinds[schedule[i]];
             let mass = settings.density * kind.shape.volume();
-            ids.push(world.add_object(&names[i], &kind.shape, &poses[i], mass, settings.object_material)?);
+            let id = world.add_object(&names[i], &kind.shape, &poses[i], mass, settings.object_material)?;
+            world.set_object_damping(id, settings.damping.0, settings.damping.1)?;
+            ids.push(id);
             spawn_times.push(world.time());
         }
         world.step();
@@ -465,6 +484,7 @@ pub fn bin_scene_observed(
                 bounds,
                 in_bin,
                 spawn_time: spawn_times[i],
+                speed: world.object_velocity(*id).map_or((0.0, 0.0), |(v, w)| (v.norm(), w.norm())),
             }
         })
         .collect();

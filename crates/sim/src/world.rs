@@ -287,6 +287,20 @@ impl World {
         Ok(())
     }
 
+    /// Sets an object's linear and angular velocity damping (1/s, >= 0; e.g.
+    /// rolling resistance so a rocking ellipsoid comes to rest).
+    pub fn set_object_damping(&mut self, id: ObjectId, linear: f64, angular: f64) -> Result<()> {
+        if !(linear.is_finite() && linear >= 0.0 && angular.is_finite() && angular >= 0.0) {
+            return Err(SimError::invalid(format!(
+                "damping must be finite and >= 0, got {linear}, {angular}"
+            )));
+        }
+        let b = self.physics.bodies.get_mut(id.0).ok_or_else(|| SimError::invalid("unknown object id"))?;
+        b.set_linear_damping(linear);
+        b.set_angular_damping(angular);
+        Ok(())
+    }
+
     /// Moves an object (teleport; velocities reset).
     pub fn set_object_pose(&mut self, id: ObjectId, world_from_object: &Isometry3<f64>) -> Result<()> {
         let b = self.physics.bodies.get_mut(id.0).ok_or_else(|| SimError::invalid("unknown object id"))?;

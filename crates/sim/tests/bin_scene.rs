@@ -196,7 +196,13 @@ fn bad_settings_are_errors_not_panics() {
     let mut eye = ok;
     eye.camera.eye = Some(Point3::new(0.0, 0.0, 0.03));
     eye.camera.target = Some(Point3::new(0.0, 0.0, 0.03));
-    assert!(bin_scene(&eye, 1).is_err());
+    assert!(matches!(bin_scene(&eye, 1).unwrap_err(), SimError::Invalid(_)));
+    // Looking straight down is fine (image up falls back to +x).
+    let mut down = BinSceneSettings { count: 1, ..eye.clone() };
+    down.camera.eye = Some(Point3::new(0.0, 0.0, 0.6));
+    down.camera.target = Some(Point3::origin());
+    down.camera.intrinsics = Intrinsics::from_hfov(16, 12, 0.5).unwrap();
+    assert_eq!(bin_scene(&down, 1).unwrap().cloud.len(), 16 * 12);
 }
 
 #[test]
@@ -209,4 +215,16 @@ fn a_too_short_time_cap_reports_not_settled() {
     assert!((scene.time - 0.05).abs() < 1e-9);
     // Still falling above the bin at 50 ms: counted as in the footprint, above the floor.
     assert!(scene.objects.iter().all(|o| o.pose.translation.z > s.bin.inner.z));
+}
+
+/// Regression: an ellipsoid of the default set lying on its flat side kept spinning at about 1.3 rad/s
+/// (point contacts have no torsional friction; angular damping 1/s did not stop it) and the six-object
+/// scene of seed 2 never settled within 10 s.
+#[test]
+fn regression_rocking_ellipsoid_settles_with_damping() {
+    let mut s = BinSceneSettings { count: 6, ..Default::default() };
+    small_camera(&mut s, DepthNoise::NONE);
+    let scene = bin_scene(&s, 2).unwrap();
+    assert!(scene.settled, "{:?}", scene.objects.iter().map(|o| o.speed).collect::<Vec<_>>());
+    assert_eq!(scene.escaped(), 0);
 }

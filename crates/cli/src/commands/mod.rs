@@ -11,6 +11,7 @@ mod plan_output;
 mod quality;
 mod register;
 mod scan;
+mod sim;
 mod verify;
 
 use clap::Subcommand;
@@ -36,6 +37,8 @@ pub(crate) enum Command {
     Register(register::RegisterArgs),
     /// Reproduce the thesis tables (e.g. `bench isf`: Table 2.1).
     Bench(bench::BenchArgs),
+    /// Simulated scenes: `sim bin` drops objects into a bin and takes a depth-camera cloud of the clutter.
+    Sim(sim::SimArgs),
     /// Lift-test planned grasps in the physics simulator and report the success rate.
     Verify(verify::VerifyArgs),
 }
@@ -52,6 +55,7 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Plan(a) => plan::run(a),
         Command::Register(a) => register::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Sim(a) => sim::run(a),
         Command::Verify(a) => verify::run(a),
     }
 }
