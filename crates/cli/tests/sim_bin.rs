@@ -99,6 +99,24 @@ fn sim_bin_writes_a_settled_cloud_with_labels_poses_and_mcap_and_isf_plans_on_it
     assert!(mcap.len() > 10_000);
     assert_eq!(&mcap[..8], b"\x89MCAP0\r\n");
     assert_eq!(&mcap[mcap.len() - 8..], b"\x89MCAP0\r\n");
+    let mut counts = std::collections::BTreeMap::<String, usize>::new();
+    let (mut last_time, mut last_tf_frames) = (0, 0);
+    for m in mcap::MessageStream::new(&mcap).unwrap() {
+        let m = m.unwrap();
+        assert!(m.log_time >= last_time, "messages in time order");
+        last_time = m.log_time;
+        *counts.entry(m.channel.topic.clone()).or_default() += 1;
+        if m.channel.topic == "/tf" {
+            let json: Value = serde_json::from_slice(&m.data).unwrap();
+            last_tf_frames = json["transforms"].as_array().unwrap().len();
+        }
+    }
+    let settle_s = summary["simulated_s"].as_f64().unwrap();
+    assert_eq!(counts["/scene"], 1);
+    assert_eq!(counts["/cloud"], 1);
+    assert_eq!(counts["/log"], 1);
+    assert!(counts["/tf"] as f64 >= settle_s / 0.01, "a frame every 10 ms: {counts:?}");
+    assert_eq!(last_tf_frames, 8, "the final frame places every object");
 
     // Same seed, same cloud, bit for bit.
     let mut again = vec!["sim", "bin", "--n", "8", "--seed", "1", "--out", "again.ply", "--noise", "0,0"];
