@@ -1,5 +1,7 @@
 //! Lift-test throughput (issue 6 target: a BarrettHand lift test of one
-//! grasp, about 3 s simulated at 1 ms, in under 0.3 s wall time).
+//! grasp, about 3 s simulated at 1 ms, in under 0.3 s wall time), with the
+//! default solver settings (3 substeps x 2 PGS iterations) and, for a
+//! same-run ratio, the earlier 4 x 4.
 //!
 //! Scene: `barrett-bh8-282` closing on a 4 cm sphere from above (pre-grasp opened by 5% of the range) (fingers
 //! 1 and 2 opposing finger 3), lift 10 cm, hold 2 s. Also prints the steps
@@ -43,8 +45,15 @@ fn bench(c: &mut Criterion) {
     );
     let mut g = c.benchmark_group("lift");
     g.sample_size(10);
-    g.bench_function("barrett_cylinder_3s", |b| {
+    g.bench_function("barrett_sphere_3s", |b| {
         b.iter(|| lift_test(&hand, &config, &object, &settings, None).expect("lift test runs"))
+    });
+    // The solver settings before issue 6 (4 substeps x 4 PGS iterations), for a same-run ratio.
+    let mut before = settings.clone();
+    before.world.substeps = 4;
+    before.world.pgs_iterations = 4;
+    g.bench_function("barrett_sphere_3s_4x4_solver", |b| {
+        b.iter(|| lift_test(&hand, &config, &object, &before, None).expect("lift test runs"))
     });
     g.finish();
 }

@@ -9,7 +9,7 @@
 //! friction impulse stored is that of the last substep, hence scaled by the
 //! substep count. Worlds use rapier's per-contact Coulomb friction model so
 //! that every contact carries its own friction force (the default model
-//! shares one value per group of 4 points). With the default 4 substeps the
+//! shares one value per group of 4 points). With the default 3 substeps the
 //! hand-object forces of a held box balance its weight to 1e-9 relative
 //! (test `tactile_forces_balance_gravity_while_held`); with a single substep
 //! the readout includes stabilisation impulses and is not reliable.

@@ -6,7 +6,11 @@
 //! measurements in `shared/notes/rapier-0.36-findings.md` (plus per-contact
 //! Coulomb friction, needed for exact tactile friction forces): contact softness
 //! at several hundred Hz (the defaults let light fingertips sink millimetres
-//! into objects), 4 internal PGS iterations, a sequential solver. Stepping is
+//! into objects), 3 solver substeps of 2 internal PGS iterations (issue 6:
+//! the hand multibody's mass matrix is rebuilt every substep and dominated
+//! the 4 x 4 settings measured first; 3 x 2 keeps joint limits, held grasps,
+//! rest without creep and the tactile force balance, 2 substeps let joints
+//! overshoot their limits by 0.02 rad), a sequential solver. Stepping is
 //! single-threaded and bit-identical for identical inputs.
 
 use nalgebra::{Isometry3, Vector3};
@@ -26,9 +30,9 @@ pub struct WorldSettings {
     /// Natural frequency of the contact constraints (Hz); default 500
     /// (measured range for stiff, creep-free grasps: 300-1000).
     pub contact_hz: f64,
-    /// Internal PGS iterations per substep; default 4 (removes creep).
+    /// Internal PGS iterations per substep; default 2 (1 lets a held grasp creep mm).
     pub pgs_iterations: usize,
-    /// Solver substeps per step (rapier's `num_solver_iterations`); default 4.
+    /// Solver substeps per step (rapier's `num_solver_iterations`); default 3.
     pub substeps: usize,
     /// Length scale of the scene (m) used by rapier to size its slops and
     /// prediction distance; default 0.05 (grasping scale: 0.25 mm slop).
@@ -43,8 +47,8 @@ impl Default for WorldSettings {
             dt: 1e-3,
             gravity: Vector3::new(0.0, 0.0, -9.81),
             contact_hz: 500.0,
-            pgs_iterations: 4,
-            substeps: 4,
+            pgs_iterations: 2,
+            substeps: 3,
             length_unit: 0.05,
             contact_recycling: true,
         }

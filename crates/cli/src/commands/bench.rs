@@ -39,6 +39,9 @@ use serde_json::{Value, json};
 use crate::failure::input_error;
 use crate::output::print_json;
 
+#[path = "bench_lift.rs"]
+mod lift;
+
 /// Schema tag of `dexplan bench isf --json`.
 pub(crate) const ISF_SCHEMA: &str = "dexplan.bench.isf/1";
 
@@ -53,6 +56,8 @@ pub(crate) struct BenchArgs {
 enum Suite {
     /// Table 2.1 of thesis ch. 2: ISF grasp planning on 10 objects (7 sampled, 3 scanned).
     Isf(IsfBenchArgs),
+    /// Issue 6: lift-test the valid ISF grasps of every object; held fraction.
+    Lift(lift::LiftBenchArgs),
 }
 
 /// Options of `dexplan bench isf`.
@@ -125,6 +130,7 @@ const MAX_POINTS: usize = 4000;
 pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
     match a.suite {
         Suite::Isf(a) => run_isf(a),
+        Suite::Lift(a) => lift::run_lift(a),
     }
 }
 

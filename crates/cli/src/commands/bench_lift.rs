@@ -1,0 +1,245 @@
+//! `dexplan bench lift`: the held fraction of ISF grasps over the Table 2.1
+//! object set (issue 6).
+//!
+//! For every object of the ISF suite (same list, scales and clouds as
+//! `dexplan bench isf`, thesis ch. 2 Sec. 2.4) the planner (Alg. 3) samples
+//! `K_s` grasps of the chosen hand on the object's cloud; every valid grasp
+//! (collision-free, touching with every finger) is lift-tested in the rapier
+//! simulator as `dexplan verify` does it (the thesis verified its grasps in
+//! MuJoCo, ch. 2-6): pre-grasp, approach, close, lift 10 cm, hold 2 s. The
+//! simulated object is the true object, the suite's scaled mesh (hull when
+//! convex, VHACD otherwise), also for the scanned partial clouds. Reported per
+//! object: planned / collision-free / tested (valid) / held / slipped /
+//! dropped, the held fraction of the tested grasps, and the planning and
+//! simulation wall times; the issue's target is that at least 85% hold.
+
+use std::time::Instant;
+
+use clap::Args;
+use dexplan_geometry::robot::{HandConfig, HandModel};
+use dexplan_geometry::shapes::benchmark_objects;
+use dexplan_grasp::Planner;
+use dexplan_grasp::isf::IsfSettings;
+use dexplan_sim::{Decomposition, LiftObject, LiftOutcome, LiftSettings, ObjectShape};
+use nalgebra::{Isometry3, Vector3};
+use serde_json::{Value, json};
+
+use super::{ENTRIES, Entry, Source, make_cloud};
+use crate::commands::verify::{sim_error, verify_all};
+use crate::failure::input_error;
+use crate::output::print_json;
+
+/// Schema tag of `dexplan bench lift --json`.
+pub(crate) const LIFT_SCHEMA: &str = "dexplan.bench.lift/1";
+/// Issue 6 target: held fraction of the tested (valid) grasps.
+const TARGET_HELD_FRACTION: f64 = 0.85;
+
+/// Options of `dexplan bench lift`.
+#[derive(Debug, Args)]
+pub(crate) struct LiftBenchArgs {
+    /// Print machine-readable results (schema dexplan.bench.lift/1) instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Also write the JSON results to this file.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// Samples K_s per object.
+    #[arg(long, default_value_t = 60)]
+    samples: usize,
+    /// Random seed (planner and scans).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Hand (built-in name).
+    #[arg(long, default_value = "parallel-curved")]
+    hand: String,
+    /// Worker threads for planning and lift tests (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Only these objects (comma-separated names from the ISF table).
+    #[arg(long, value_delimiter = ',')]
+    objects: Vec<String>,
+}
+
+/// Runs the suite.
+pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
+    if a.samples == 0 || a.threads == Some(0) {
+        return Err(input_error("--samples and --threads must be at least 1"));
+    }
+    if let Some(out) = &a.out {
+        crate::output::check_writable(out, true, &[])?;
+    }
+    for name in &a.objects {
+        if !ENTRIES.iter().any(|e| e.name == name) {
+            let names: Vec<&str> = ENTRIES.iter().map(|e| e.name).collect();
+            return Err(input_error(format!(
+                "--objects: unknown object '{name}' (one of {})",
+                names.join(", ")
+            )));
+        }
+    }
+    let hand = HandModel::builtin(&a.hand).map_err(|e| input_error(format!("--hand: {e}")))?;
+    let isf = IsfSettings { samples: a.samples, seed: a.seed, ..Default::default() };
+    let lift = LiftSettings::default();
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
+    let chosen: Vec<&Entry> =
+        ENTRIES.iter().filter(|e| a.objects.is_empty() || a.objects.iter().any(|n| n == e.name)).collect();
+    let progress = crate::progress::Progress::new(chosen.len() as u64, "bench lift");
+    let start = Instant::now();
+    let mut rows = Vec::new();
+    for e in chosen {
+        progress.set_label(e.name);
+        rows.push(pool.install(|| bench_object(e, a.seed, &hand, &isf, &lift))?);
+        progress.inc(1);
+    }
+    progress.finish();
+    let report = json!({
+        "schema": LIFT_SCHEMA,
+        "hand": hand.name(),
+        "samples": a.samples,
+        "seed": a.seed,
+        "threads": pool.current_num_threads(),
+        "lift": {
+            "lift_height_m": lift.lift_height, "hold_seconds": lift.hold_time, "object_mass_kg": lift.object_mass,
+            "object_friction": lift.object_material.friction, "slip_tolerance_m": lift.slip_tolerance,
+            "strategy": "position", "support": "floating",
+        },
+        "objects": rows,
+        "summary": summary(&rows, start.elapsed().as_secs_f64()),
+        "targets": { "held_fraction": TARGET_HELD_FRACTION },
+    });
+    if let Some(out) = &a.out {
+        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
+            .map_err(|e| input_error(format!("{}: cannot write: {e}", out.display())))?;
+    }
+    if a.json {
+        print_json(&report)
+    } else {
+        print_table(&report);
+        Ok(())
+    }
+}
+
+/// The simulated object of `e`: its scaled benchmark mesh in the cloud's frame.
+fn object_shape(e: &Entry) -> anyhow::Result<ObjectShape> {
+    let spec = benchmark_objects()
+        .into_iter()
+        .find(|(n, _)| n == e.object)
+        .ok_or_else(|| anyhow::anyhow!("benchmark object '{}' is missing", e.object))?
+        .1;
+    let mesh = spec.mesh()?.scaled(Vector3::repeat(e.scale))?;
+    ObjectShape::from_mesh(&mesh, Decomposition::Auto { resolution: 64 }, e.name).map_err(|err| sim_error(e.name, err))
+}
+
+fn bench_object(
+    e: &Entry,
+    seed: u64,
+    hand: &HandModel,
+    isf: &IsfSettings,
+    lift: &LiftSettings,
+) -> anyhow::Result<Value> {
+    let cloud = make_cloud(e, seed)?;
+    let t = Instant::now();
+    let result = Planner::new(hand, &cloud, None, isf)?.plan()?;
+    let plan_seconds = t.elapsed().as_secs_f64();
+    let shape = object_shape(e)?;
+    let pieces = shape.pieces();
+    let object = LiftObject { name: e.name.to_string(), shape, pose: Isometry3::identity() };
+    let configs: Vec<HandConfig> =
+        result.grasps.iter().filter(|g| g.is_valid()).map(|g| g.config.clone()).collect();
+    let t = Instant::now();
+    let reports = verify_all(hand, &configs, &object, lift)?;
+    let sim_seconds = t.elapsed().as_secs_f64();
+    let count = |o: LiftOutcome| reports.iter().filter(|r| r.outcome == o).count();
+    let held = count(LiftOutcome::Held);
+    let slips: Vec<f64> = reports.iter().map(|r| r.slip_distance).collect();
+    Ok(json!({
+        "name": e.name,
+        "object": e.object,
+        "source": match e.source { Source::Sampled(_) => "sampled", Source::Scan(_) => "scan" },
+        "points": cloud.len(),
+        "convex_pieces": pieces,
+        "planned": result.grasps.len(),
+        "collision_free": result.stats.collision_free,
+        "tested": reports.len(),
+        "held": held,
+        "slipped": count(LiftOutcome::Slipped),
+        "dropped": count(LiftOutcome::Dropped),
+        "held_fraction": (!reports.is_empty()).then(|| held as f64 / reports.len() as f64),
+        "median_slip_mm": median(&slips).map(|s| s * 1e3),
+        "plan_seconds": plan_seconds,
+        "sim_seconds": sim_seconds,
+        "outcomes": reports.iter().map(|r| r.outcome).collect::<Vec<_>>(),
+    }))
+}
+
+fn median(v: &[f64]) -> Option<f64> {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    (!s.is_empty()).then(|| s[s.len() / 2])
+}
+
+fn summary(rows: &[Value], wall: f64) -> Value {
+    let total = |k: &str| rows.iter().filter_map(|r| r[k].as_f64()).sum::<f64>();
+    let count = |k: &str| rows.iter().filter_map(|r| r[k].as_u64()).sum::<u64>();
+    let (tested, held) = (count("tested"), count("held"));
+    let fraction = (tested > 0).then(|| held as f64 / tested as f64);
+    let sim = total("sim_seconds");
+    json!({
+        "objects": rows.len(),
+        "planned": count("planned"),
+        "collision_free": count("collision_free"),
+        "tested": tested,
+        "held": held,
+        "slipped": count("slipped"),
+        "dropped": count("dropped"),
+        "held_fraction": fraction,
+        "meets_target": fraction.is_some_and(|f| f >= TARGET_HELD_FRACTION),
+        "plan_seconds": total("plan_seconds"),
+        "sim_seconds": sim,
+        "sim_seconds_per_test": (tested > 0).then(|| sim / tested as f64),
+        "wall_seconds": wall,
+    })
+}
+
+fn print_table(r: &Value) {
+    let pct = |v: &Value| v.as_f64().map_or_else(|| "-".to_string(), |x| format!("{:.1}%", x * 100.0));
+    let secs = |v: &Value| v.as_f64().map_or_else(|| "-".to_string(), |x| format!("{x:.2}"));
+    println!(
+        "lift test of ISF grasps ({}, K_s = {}, seed {}, {} thread(s)): lift 10 cm, hold 2 s",
+        r["hand"].as_str().unwrap_or(""),
+        r["samples"],
+        r["seed"],
+        r["threads"]
+    );
+    println!(
+        "{:<14} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7}",
+        "object", "source", "planned", "free", "tested", "held", "slipped", "dropped", "held%", "plan s", "sim s"
+    );
+    for o in r["objects"].as_array().into_iter().flatten() {
+        println!(
+            "{:<14} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7}",
+            o["name"].as_str().unwrap_or(""),
+            o["source"].as_str().unwrap_or(""),
+            o["planned"],
+            o["collision_free"],
+            o["tested"],
+            o["held"],
+            o["slipped"],
+            o["dropped"],
+            pct(&o["held_fraction"]),
+            secs(&o["plan_seconds"]),
+            secs(&o["sim_seconds"]),
+        );
+    }
+    let s = &r["summary"];
+    println!(
+        "total: {} of {} tested grasps held ({}, target >= {}), {} slipped, {} dropped; {} s wall",
+        s["held"],
+        s["tested"],
+        pct(&s["held_fraction"]),
+        pct(&r["targets"]["held_fraction"]),
+        s["slipped"],
+        s["dropped"],
+        secs(&s["wall_seconds"]),
+    );
+}
