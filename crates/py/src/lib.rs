@@ -10,6 +10,7 @@ mod hand;
 mod plan;
 mod pose;
 mod quality;
+mod sim;
 
 use pyo3::prelude::*;
 
@@ -28,6 +29,9 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan::_grasp_from_json, m)?)?;
     m.add_function(wrap_pyfunction!(plan::_plan_result_from_json, m)?)?;
+    m.add_class::<sim::PyLiftResult>()?;
+    m.add_function(wrap_pyfunction!(sim::lift_test, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::_lift_result_from_state, m)?)?;
     use geometry_fns as g;
     m.add_function(wrap_pyfunction!(g::read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(g::write_cloud, m)?)?;

@@ -1,0 +1,79 @@
+//! End-to-end tests of `dexplan bench lift` (issue 6: held fraction of ISF grasps).
+
+mod common;
+use common::{assert_ok, dexplan, stderr};
+
+#[test]
+fn bench_lift_json_counts_add_up_and_sphere_grasps_hold() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let args = ["bench", "lift", "--json", "--samples", "6", "--objects", "tennis_ball,soup_can"];
+    let out = dexplan(&[&args[..], &["--out", "lift.json", "--threads", "2"]].concat(), d);
+    assert_ok(&out);
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("lift.json")).unwrap()).unwrap();
+    assert_eq!(r, file);
+    assert_eq!(r["schema"], "dexplan.bench.lift/1");
+    assert_eq!(r["hand"], "parallel-curved");
+    assert_eq!(r["lift"]["lift_height_m"], 0.1);
+    assert_eq!(r["lift"]["hold_seconds"], 2.0);
+    let rows = r["objects"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    let (mut tested_sum, mut held_sum) = (0, 0);
+    for o in rows {
+        let n = |k: &str| o[k].as_u64().unwrap_or_else(|| panic!("{k}: {o}"));
+        assert_eq!(n("planned"), 6);
+        assert!(n("tested") <= n("collision_free") && n("collision_free") <= n("planned"), "{o}");
+        assert_eq!(n("held") + n("slipped") + n("dropped"), n("tested"), "{o}");
+        assert_eq!(o["outcomes"].as_array().unwrap().len() as u64, n("tested"));
+        let held_listed = o["outcomes"].as_array().unwrap().iter().filter(|v| *v == "held").count() as u64;
+        assert_eq!(held_listed, n("held"));
+        match o["held_fraction"].as_f64() {
+            Some(f) => assert!((f * n("tested") as f64 - n("held") as f64).abs() < 1e-9, "{o}"),
+            None => assert_eq!(n("tested"), 0),
+        }
+        assert!(o["sim_seconds"].as_f64().unwrap() >= 0.0 && o["convex_pieces"].as_u64().unwrap() >= 1);
+        tested_sum += n("tested");
+        held_sum += n("held");
+    }
+    // A sphere in a curved parallel gripper: its valid grasps are tested and most of them hold.
+    let ball = rows.iter().find(|o| o["name"] == "tennis_ball").unwrap();
+    let (tested, held) = (ball["tested"].as_u64().unwrap(), ball["held"].as_u64().unwrap());
+    assert!(tested >= 3 && 2 * held > tested, "{ball}");
+    let s = &r["summary"];
+    assert_eq!(s["tested"].as_u64().unwrap(), tested_sum);
+    assert_eq!(s["held"].as_u64().unwrap(), held_sum);
+    assert!((s["held_fraction"].as_f64().unwrap() - held_sum as f64 / tested_sum as f64).abs() < 1e-12);
+    assert_eq!(s["meets_target"].as_bool().unwrap(), held_sum as f64 / tested_sum as f64 >= 0.85);
+    // The thread count does not change the outcomes.
+    let one = dexplan(&[&args[..], &["--threads", "1"]].concat(), d);
+    assert_ok(&one);
+    let r1: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
+    for (a, b) in rows.iter().zip(r1["objects"].as_array().unwrap()) {
+        assert_eq!(a["outcomes"], b["outcomes"]);
+        assert_eq!(a["median_slip_mm"], b["median_slip_mm"]);
+    }
+}
+
+#[test]
+fn bench_lift_table_and_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let out = dexplan(&["bench", "lift", "--samples", "2", "--objects", "tennis_ball"], d);
+    assert_ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("tennis_ball") && !text.contains("dumbbell"), "{text}");
+    assert!(text.contains("target >= 85.0%"), "{text}");
+    for (args, needle) in [
+        (vec!["bench", "lift", "--samples", "0"], "--samples"),
+        (vec!["bench", "lift", "--threads", "0"], "--threads"),
+        (vec!["bench", "lift", "--objects", "teapot"], "unknown object 'teapot'"),
+        (vec!["bench", "lift", "--hand", "no-such-hand", "--objects", "tennis_ball"], "--hand"),
+    ] {
+        let out = dexplan(&args, d);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(needle), "{}", stderr(&out));
+        assert_eq!(stderr(&out).trim().lines().count(), 1, "{}", stderr(&out));
+    }
+}
