@@ -181,14 +181,18 @@ pub(crate) fn _lift_result_from_state(state: ResultState) -> PyResult<PyLiftResu
 fn hand_arg(hand: &Bound<'_, PyAny>) -> PyResult<HandModel> {
     match hand.cast::<PyHand>() {
         Ok(h) => Ok(h.get().inner.clone()),
-        Err(_) => PyHand::load(&hand.extract::<String>().map_err(|_| invalid("hand: a Hand or a name/path"))?),
+        Err(_) => {
+            PyHand::load(&hand.extract::<String>().map_err(|_| invalid("hand: a Hand or a name/path"))?)
+        }
     }
 }
 
 /// The grasp configuration: a `Grasp` (or anything with `palm` and `q`), or a 4x4 palm pose with `q`.
 fn config_arg(hand: &HandModel, grasp: &Bound<'_, PyAny>, q: Option<Vec<f64>>) -> PyResult<HandConfig> {
     let (palm, q) = match (grasp.hasattr("palm")?, q) {
-        (true, None) => (isometry_from_py(&grasp.getattr("palm")?, "grasp.palm")?, grasp.getattr("q")?.extract()?),
+        (true, None) => {
+            (isometry_from_py(&grasp.getattr("palm")?, "grasp.palm")?, grasp.getattr("q")?.extract()?)
+        }
         (true, Some(_)) => return Err(invalid("q: give q only with a 4x4 palm pose, not with a Grasp")),
         (false, Some(q)) => (isometry_from_py(grasp, "palm")?, q),
         (false, None) => return Err(invalid("grasp: a Grasp, or a 4x4 palm pose together with q")),
@@ -210,7 +214,9 @@ fn object_arg(object: &Bound<'_, PyAny>, decomposition: &str) -> PyResult<Object
         "auto" => Decomposition::Auto { resolution: 64 },
         "hull" => Decomposition::ConvexHull,
         "vhacd" => Decomposition::Vhacd { resolution: 32 },
-        other => return Err(invalid(format!("decomposition must be 'auto', 'hull' or 'vhacd', got {other:?}"))),
+        other => {
+            return Err(invalid(format!("decomposition must be 'auto', 'hull' or 'vhacd', got {other:?}")));
+        }
     };
     let shape = if let Ok(m) = object.cast::<PyMesh>() {
         ObjectShape::from_mesh(&m.get().inner, decomposition, "object")
@@ -272,8 +278,7 @@ pub(crate) fn lift_test(
     };
     settings.object_material.friction = friction;
     let object = LiftObject { name: "object".into(), shape, pose: Isometry3::identity() };
-    let report = guard(|| {
-        py.detach(|| sim_lift_test(&hand, &config, &object, &settings, None)).map_err(sim_err)
-    })?;
+    let report =
+        guard(|| py.detach(|| sim_lift_test(&hand, &config, &object, &settings, None)).map_err(sim_err))?;
     Ok(PyLiftResult::from(&report))
 }

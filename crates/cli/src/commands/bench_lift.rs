@@ -127,7 +127,8 @@ fn object_shape(e: &Entry) -> anyhow::Result<ObjectShape> {
         .ok_or_else(|| anyhow::anyhow!("benchmark object '{}' is missing", e.object))?
         .1;
     let mesh = spec.mesh()?.scaled(Vector3::repeat(e.scale))?;
-    ObjectShape::from_mesh(&mesh, Decomposition::Auto { resolution: 64 }, e.name).map_err(|err| sim_error(e.name, err))
+    ObjectShape::from_mesh(&mesh, Decomposition::Auto { resolution: 64 }, e.name)
+        .map_err(|err| sim_error(e.name, err))
 }
 
 fn bench_object(
@@ -213,7 +214,17 @@ fn print_table(r: &Value) {
     );
     println!(
         "{:<14} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7}",
-        "object", "source", "planned", "free", "tested", "held", "slipped", "dropped", "held%", "plan s", "sim s"
+        "object",
+        "source",
+        "planned",
+        "free",
+        "tested",
+        "held",
+        "slipped",
+        "dropped",
+        "held%",
+        "plan s",
+        "sim s"
     );
     for o in r["objects"].as_array().into_iter().flatten() {
         println!(
