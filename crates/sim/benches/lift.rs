@@ -43,15 +43,31 @@ fn bench(c: &mut Criterion) {
         r.peak_total_force,
         r.links_in_contact
     );
+    // The solver settings before issue 6 (4 substeps x 4 PGS iterations), for a same-run ratio.
+    let mut before = settings.clone();
+    before.world.substeps = 4;
+    before.world.pgs_iterations = 4;
+    // Interleaved runs, so that load drifting on a shared machine hits both settings alike.
+    let (mut now, mut old) = (Vec::new(), Vec::new());
+    for _ in 0..7 {
+        now.push(lift_test(&hand, &config, &object, &settings, None).expect("lift test runs").wall_time);
+        old.push(lift_test(&hand, &config, &object, &before, None).expect("lift test runs").wall_time);
+    }
+    now.sort_by(f64::total_cmp);
+    old.sort_by(f64::total_cmp);
+    eprintln!(
+        "interleaved medians of 7: default {:.3} s ({:.0} steps/s), 4x4 solver {:.3} s ({:.0} steps/s), ratio {:.2}",
+        now[3],
+        r.steps as f64 / now[3],
+        old[3],
+        r.steps as f64 / old[3],
+        now[3] / old[3]
+    );
     let mut g = c.benchmark_group("lift");
     g.sample_size(10);
     g.bench_function("barrett_sphere_3s", |b| {
         b.iter(|| lift_test(&hand, &config, &object, &settings, None).expect("lift test runs"))
     });
-    // The solver settings before issue 6 (4 substeps x 4 PGS iterations), for a same-run ratio.
-    let mut before = settings.clone();
-    before.world.substeps = 4;
-    before.world.pgs_iterations = 4;
     g.bench_function("barrett_sphere_3s_4x4_solver", |b| {
         b.iter(|| lift_test(&hand, &config, &object, &before, None).expect("lift test runs"))
     });
