@@ -18,6 +18,7 @@ fn bench_lift_json_counts_add_up_and_sphere_grasps_hold() {
     assert_eq!(r["hand"], "parallel-curved");
     assert_eq!(r["lift"]["lift_height_m"], 0.1);
     assert_eq!(r["lift"]["hold_seconds"], 2.0);
+    assert_eq!(r["lift"]["strategy"], "position");
     let rows = r["objects"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
     let (mut tested_sum, mut held_sum) = (0, 0);
@@ -60,10 +61,12 @@ fn bench_lift_json_counts_add_up_and_sphere_grasps_hold() {
 fn bench_lift_table_and_bad_input() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let out = dexplan(&["bench", "lift", "--samples", "2", "--objects", "tennis_ball"], d);
+    let out =
+        dexplan(&["bench", "lift", "--samples", "2", "--objects", "tennis_ball", "--strategy", "torque"], d);
     assert_ok(&out);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("tennis_ball") && !text.contains("dumbbell"), "{text}");
+    assert!(text.contains("torque closing"), "{text}");
     assert!(text.contains("target >= 85.0%"), "{text}");
     for (args, needle) in [
         (vec!["bench", "lift", "--samples", "0"], "--samples"),
@@ -76,4 +79,8 @@ fn bench_lift_table_and_bad_input() {
         assert!(stderr(&out).contains(needle), "{}", stderr(&out));
         assert_eq!(stderr(&out).trim().lines().count(), 1, "{}", stderr(&out));
     }
+    // Unknown strategy: clap's usage error (exit 2) names the option.
+    let out = dexplan(&["bench", "lift", "--strategy", "squeeze"], d);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--strategy"), "{}", stderr(&out));
 }

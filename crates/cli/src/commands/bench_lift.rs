@@ -20,7 +20,7 @@ use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_geometry::shapes::benchmark_objects;
 use dexplan_grasp::Planner;
 use dexplan_grasp::isf::IsfSettings;
-use dexplan_sim::{Decomposition, LiftObject, LiftOutcome, LiftSettings, ObjectShape};
+use dexplan_sim::{CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftSettings, ObjectShape};
 use nalgebra::{Isometry3, Vector3};
 use serde_json::{Value, json};
 
@@ -52,6 +52,10 @@ pub(crate) struct LiftBenchArgs {
     /// Hand (built-in name).
     #[arg(long, default_value = "parallel-curved")]
     hand: String,
+    /// How the fingers close: "position" (targets 30% of the range beyond the plan, effort-limited)
+    /// or "torque" (half of each effort limit), as in `dexplan verify`.
+    #[arg(long, default_value = "position", value_parser = ["position", "torque"])]
+    strategy: String,
     /// Worker threads for planning and lift tests (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -79,7 +83,11 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
     }
     let hand = HandModel::builtin(&a.hand).map_err(|e| input_error(format!("--hand: {e}")))?;
     let isf = IsfSettings { samples: a.samples, seed: a.seed, ..Default::default() };
-    let lift = LiftSettings::default();
+    let strategy = match a.strategy.as_str() {
+        "torque" => CloseStrategy::Torque { fraction: 0.5 },
+        _ => CloseStrategy::Position { squeeze: 0.3 },
+    };
+    let lift = LiftSettings { strategy, ..LiftSettings::default() };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     let chosen: Vec<&Entry> =
         ENTRIES.iter().filter(|e| a.objects.is_empty() || a.objects.iter().any(|n| n == e.name)).collect();
@@ -101,7 +109,7 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
         "lift": {
             "lift_height_m": lift.lift_height, "hold_seconds": lift.hold_time, "object_mass_kg": lift.object_mass,
             "object_friction": lift.object_material.friction, "slip_tolerance_m": lift.slip_tolerance,
-            "strategy": "position", "support": "floating",
+            "strategy": a.strategy, "support": "floating",
         },
         "objects": rows,
         "summary": summary(&rows, start.elapsed().as_secs_f64()),
@@ -206,11 +214,12 @@ fn print_table(r: &Value) {
     let pct = |v: &Value| v.as_f64().map_or_else(|| "-".to_string(), |x| format!("{:.1}%", x * 100.0));
     let secs = |v: &Value| v.as_f64().map_or_else(|| "-".to_string(), |x| format!("{x:.2}"));
     println!(
-        "lift test of ISF grasps ({}, K_s = {}, seed {}, {} thread(s)): lift 10 cm, hold 2 s",
+        "lift test of ISF grasps ({}, K_s = {}, seed {}, {} thread(s)): {} closing, lift 10 cm, hold 2 s",
         r["hand"].as_str().unwrap_or(""),
         r["samples"],
         r["seed"],
-        r["threads"]
+        r["threads"],
+        r["lift"]["strategy"].as_str().unwrap_or("")
     );
     println!(
         "{:<14} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7}",
