@@ -102,11 +102,25 @@ fn shape_collider(shape: &Shape, link: &str) -> Result<(SharedShape, Isometry3<f
         Shape::Capsule { radius, length } => {
             (SharedShape::capsule_z(length / 2.0, *radius), Isometry3::identity())
         }
-        Shape::Cylinder { radius, length } => (
-            SharedShape::cylinder(length / 2.0, *radius),
-            // parry cylinders run along y, URDF cylinders along z.
-            Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2),
-        ),
+        Shape::Cylinder { radius, length } => {
+            // A convex prism of CYLINDER_SEGMENTS sides along z (URDF axis): parry's round
+            // cylinder touches a flat or convex face at a single point, so a two-jaw grasp
+            // pivots freely about the jaw axis; the prism's edges give line contacts with
+            // friction against that rotation (issue 6: held fraction of curved-pad grasps).
+            let (r, h) = (*radius, length / 2.0);
+            let mut pts = Vec::with_capacity(2 * CYLINDER_SEGMENTS);
+            for i in 0..CYLINDER_SEGMENTS {
+                let a = std::f64::consts::TAU * i as f64 / CYLINDER_SEGMENTS as f64;
+                for z in [-h, h] {
+                    pts.push(Vector::new(r * a.cos(), r * a.sin(), z));
+                }
+            }
+            let prism = SharedShape::convex_hull(&pts).ok_or_else(|| SimError::Robot {
+                robot: String::new(),
+                message: format!("link '{link}': degenerate cylinder (radius {r}, length {length})"),
+            })?;
+            (prism, Isometry3::identity())
+        }
         Shape::Mesh { mesh, .. } => {
             let pts: Vec<_> = mesh.vertices().iter().map(point_to).collect();
             let hull = SharedShape::convex_hull(&pts).ok_or_else(|| SimError::Robot {
@@ -117,6 +131,10 @@ fn shape_collider(shape: &Shape, link: &str) -> Result<(SharedShape, Isometry3<f
         }
     })
 }
+
+/// Sides of the prism that stands in for a URDF cylinder (24: the flats lie within
+/// 0.9% of the radius of the round surface).
+const CYLINDER_SEGMENTS: usize = 24;
 
 /// Rotation taking the x axis onto `axis`.
 fn x_to(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
