@@ -475,3 +475,25 @@ impl SimHand {
         self.link_body[0]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn urdf_cylinders_become_prisms_on_the_round_surface() {
+        let (r, length) = (0.006, 0.012);
+        let (shape, pose) = shape_collider(&Shape::Cylinder { radius: r, length }, "pad").unwrap();
+        assert_eq!(pose, Isometry3::identity());
+        let poly = shape.as_convex_polyhedron().expect("a convex polyhedron");
+        let pts = poly.points();
+        assert_eq!(pts.len(), 2 * CYLINDER_SEGMENTS);
+        for p in pts {
+            assert!(((p.x * p.x + p.y * p.y).sqrt() - r).abs() < 1e-12, "{p:?} off the round surface");
+            assert!((p.z.abs() - length / 2.0).abs() < 1e-12, "{p:?} off the end caps");
+        }
+        let volume = shape.mass_properties(1.0).mass();
+        let round = std::f64::consts::PI * r * r * length;
+        assert!(volume < round && volume > 0.98 * round, "prism volume {volume} vs {round}");
+    }
+}
