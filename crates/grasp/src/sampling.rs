@@ -3,7 +3,8 @@
 //! The object cloud is clustered by k-means into `K` centres, the candidate
 //! grasp positions. Each sample places the grasp centre (centroid of the
 //! contact surfaces at `d0`) on the arm `k*` with the smallest average regret,
-//! with a random orientation, runs ISF and the collision check `f_col`, then
+//! with a random orientation (or, with `surface_orientation`, the opening
+//! axis on an antipodal axis of the centre, see [`crate::isf::pregrasp`]), runs ISF and the collision check `f_col`, then
 //! updates the regret: `regret_k <- (regret_k trial_k + error) / (trial_k + 1)`,
 //! `regret_k <- (1 + gamma col) regret_k`, `trial_k += 1`.
 //!
@@ -20,12 +21,13 @@ use dexplan_geometry::cluster::{KMeansSettings, kmeans};
 use dexplan_geometry::random::rng_for_item;
 use dexplan_geometry::robot::HandModel;
 use dexplan_geometry::{KdTree, PointCloud};
-use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 use rand::RngExt;
 use rayon::prelude::*;
 
 use crate::error::{GraspError, Result};
 use crate::grasp::{ContactPatch, Grasp};
+use crate::isf::pregrasp::{PreGrasp, antipodal_axes};
 use crate::isf::{
     IsfHand, IsfObject, IsfSettings, IsfTrace, IsfWorkspace, gripper_collision, isf, isf_observed,
 };
@@ -103,6 +105,10 @@ pub struct Planner {
     object: IsfObject,
     scene: Option<KdTree>,
     centres: Vec<Point3<f64>>,
+    /// Antipodal axes per centre (empty without `surface_orientation`).
+    pregrasps: Vec<Vec<PreGrasp>>,
+    /// The hand's opening axis (palm frame) at `d0`.
+    opening: Option<Unit<Vector3<f64>>>,
     settings: IsfSettings,
 }
 
@@ -120,7 +126,24 @@ impl Planner {
         let k = settings.clusters.min(object.len());
         let km = kmeans(object, k, &KMeansSettings { seed: settings.seed, ..Default::default() })?;
         let scene = scene.map(|s| KdTree::new(s.points())).transpose()?;
-        Ok(Self { hand: isf_hand, object: obj, scene, centres: km.centres, settings: *settings })
+        let mut ws = IsfWorkspace::new(&isf_hand);
+        let [lo, hi] = isf_hand.q_range();
+        let opening = isf_hand.opening_axis(isf_hand.q0(), &mut ws)?;
+        let pregrasps = if settings.surface_orientation && opening.is_some() {
+            let (w_lo, w_hi) = (isf_hand.width(lo, &mut ws)?, isf_hand.width(hi, &mut ws)?);
+            km.centres.iter().map(|c| antipodal_axes(obj.tree(), c, w_lo.min(w_hi), w_lo.max(w_hi))).collect()
+        } else {
+            vec![Vec::new(); km.centres.len()]
+        };
+        Ok(Self {
+            hand: isf_hand,
+            object: obj,
+            scene,
+            centres: km.centres,
+            pregrasps,
+            opening,
+            settings: *settings,
+        })
     }
 
     /// The prepared hand.
@@ -131,6 +154,11 @@ impl Planner {
     /// The k-means centres (candidate positions).
     pub fn centres(&self) -> &[Point3<f64>] {
         &self.centres
+    }
+
+    /// The antipodal axes of every centre used for surface-guided orientations.
+    pub fn pregrasps(&self) -> &[Vec<PreGrasp>] {
+        &self.pregrasps
     }
 
     /// Runs Alg. 3 (in rayon's current pool).
@@ -199,7 +227,7 @@ impl Planner {
         let arm = bandit.arms(round_start, s.batch_size.min(s.samples - round_start))[index - round_start].1;
         let mut ws = IsfWorkspace::new(&self.hand);
         let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws)?;
-        let start = self.start_pose(index as u64, arm, &centre);
+        let start = self.start_pose(index as u64, arm, &centre, &mut ws)?;
         let mut trace = IsfTrace::new(index, start);
         let fit = isf_observed(&self.hand, &self.object, &start, &self.settings, &mut ws, &mut trace)?;
         trace.fit = Some(fit);
@@ -250,12 +278,59 @@ impl Planner {
     }
 
     /// Initial palm pose of sample `index` at centre `arm` (Alg. 3 line 4):
-    /// the grasp centre on the k-means centre, a uniformly random orientation.
-    fn start_pose(&self, index: u64, arm: usize, grasp_centre: &Point3<f64>) -> Isometry3<f64> {
+    /// the grasp centre on the k-means centre with a uniformly random
+    /// orientation, or, when the centre has antipodal axes, the grasp centre
+    /// on the midpoint of a random one with the opening axis along it (random
+    /// sign) and the best of `roll_candidates` random rolls about it (fewest
+    /// penetrating points, ties to the first).
+    fn start_pose(
+        &self,
+        index: u64,
+        arm: usize,
+        grasp_centre: &Point3<f64>,
+        ws: &mut IsfWorkspace,
+    ) -> Result<Isometry3<f64>> {
         let mut rng = rng_for_item(self.settings.seed, index);
-        let rot = random_rotation(&mut rng);
-        let at = &self.centres[arm];
-        Isometry3::from_parts(Translation3::from(at.coords - rot * grasp_centre.coords), rot)
+        let place = |rot: UnitQuaternion<f64>, at: &Point3<f64>| {
+            Isometry3::from_parts(Translation3::from(at.coords - rot * grasp_centre.coords), rot)
+        };
+        let axes = &self.pregrasps[arm];
+        let Some(opening) = self.opening.filter(|_| !axes.is_empty()) else {
+            return Ok(place(random_rotation(&mut rng), &self.centres[arm]));
+        };
+        let pick = &axes[rng.random_range(0..axes.len())];
+        let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+        let axis = Unit::new_unchecked(pick.axis.into_inner() * sign);
+        let align = UnitQuaternion::rotation_between_axis(&opening, &axis).unwrap_or_else(|| {
+            // Antiparallel: half a turn about any axis perpendicular to the opening.
+            let helper = if opening.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+            UnitQuaternion::from_axis_angle(&Unit::new_normalize(opening.cross(&helper)), std::f64::consts::PI)
+        });
+        let mut trees: Vec<&KdTree> = vec![self.object.tree()];
+        if let Some(t) = &self.scene {
+            trees.push(t);
+        }
+        let mut best: Option<(usize, Isometry3<f64>)> = None;
+        let mut config = dexplan_geometry::robot::HandConfig {
+            palm: Isometry3::identity(),
+            q: nalgebra::DVector::from_element(1, self.hand.q0()),
+        };
+        for _ in 0..self.settings.roll_candidates {
+            let roll = UnitQuaternion::from_axis_angle(&axis, rng.random_range(0.0..std::f64::consts::TAU));
+            config.palm = place(roll * align, &pick.centre);
+            if self.settings.roll_candidates == 1 {
+                return Ok(config.palm);
+            }
+            let inside =
+                gripper_collision(&self.hand, &config, &trees, self.settings.collision_tolerance, ws)?;
+            if best.is_none_or(|(n, _)| inside < n) {
+                best = Some((inside, config.palm));
+            }
+            if inside == 0 {
+                break;
+            }
+        }
+        Ok(best.map_or(config.palm, |(_, p)| p))
     }
 
     /// One sample: random orientation about the centre, ISF, collision check.
@@ -266,7 +341,7 @@ impl Planner {
         grasp_centre: &Point3<f64>,
         ws: &mut IsfWorkspace,
     ) -> Result<SampleOut> {
-        let start = self.start_pose(index, arm, grasp_centre);
+        let start = self.start_pose(index, arm, grasp_centre, ws)?;
         let fit = isf(&self.hand, &self.object, &start, &self.settings, ws)?;
         let mut out = self.evaluate(fit, ws)?;
         out.grasp.sample = Some(index as usize);

@@ -17,7 +17,7 @@
 
 use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, LinkBox, SampleCount, SurfaceOptions};
 use dexplan_geometry::{CorrespondenceFilter, Correspondences, KdTree, OrientedBox};
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
 use super::ipfo::{FitPair, Ipfo, IpfoParams};
 use super::settings::IsfSettings;
@@ -133,10 +133,22 @@ impl IsfHand {
     }
 
     /// The jaw width at `q`: the gap between the innermost contact points of the
-    /// first two fingers along the hand's opening direction (or the line joining
-    /// the fingers' contact centroids)
-    /// (`2 q` for the built-in parallel grippers).
+    /// first two fingers along [`Self::opening_axis`] (`2 q` for the built-in
+    /// parallel grippers).
     pub fn width(&self, q: f64, ws: &mut IsfWorkspace) -> Result<f64> {
+        let Some(axis) = self.opening_axis(q, ws)? else { return Ok(0.0) };
+        // `opening_axis` left the link poses at `q` in `ws.poses`.
+        let pos = |i: usize| ws.poses[self.links[i]] * self.points[i];
+        let on = |f: usize| (0..self.len()).filter(move |&i| self.fingers[i] == f);
+        let a = on(0).map(|i| pos(i).coords.dot(&axis)).fold(f64::INFINITY, f64::min);
+        let b = on(1).map(|i| pos(i).coords.dot(&axis)).fold(f64::NEG_INFINITY, f64::max);
+        Ok((a - b).max(0.0))
+    }
+
+    /// The opening axis (palm frame, from finger 1 towards finger 0) at `q`: the
+    /// hand's opening direction when it defines one, else the line joining the
+    /// first two fingers' contact centroids; `None` with fewer than two fingers.
+    pub fn opening_axis(&self, q: f64, ws: &mut IsfWorkspace) -> Result<Option<Unit<Vector3<f64>>>> {
         let config = HandConfig { palm: Isometry3::identity(), q: nalgebra::DVector::from_element(1, q) };
         self.hand.link_poses(&config, &mut ws.poses)?;
         let pos = |i: usize| ws.poses[self.links[i]] * self.points[i];
@@ -146,19 +158,13 @@ impl IsfHand {
                 .fold((Vector3::zeros(), 0usize), |(s, n), i| (s + pos(i).coords, n + 1));
             (n > 0).then(|| s / n as f64)
         };
-        let (Some(c0), Some(c1)) = (centroid(0), centroid(1)) else { return Ok(0.0) };
-        // Direction from finger 1 towards finger 0: the opening direction when
-        // the hand defines one, else the line joining the contact centroids.
+        let (Some(c0), Some(c1)) = (centroid(0), centroid(1)) else { return Ok(None) };
         let joint = c0 - c1;
         let axis = match self.hand.opening_direction() {
             Some(o) if o.dot(&joint).abs() > 1e-12 => o.into_inner() * o.dot(&joint).signum(),
             _ => joint,
         };
-        let Some(axis) = axis.try_normalize(1e-12) else { return Ok(0.0) };
-        let on = |f: usize| (0..self.len()).filter(move |&i| self.fingers[i] == f);
-        let a = on(0).map(|i| pos(i).coords.dot(&axis)).fold(f64::INFINITY, f64::min);
-        let b = on(1).map(|i| pos(i).coords.dot(&axis)).fold(f64::NEG_INFINITY, f64::max);
-        Ok((a - b).max(0.0))
+        Ok(Unit::try_new(axis, 1e-12))
     }
 
     /// The contact-surface points (world frame) at `config`, written into `out`

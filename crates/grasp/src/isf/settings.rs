@@ -52,6 +52,13 @@ pub struct IsfSettings {
     pub samples: usize,
     /// Collision penalty `gamma` of the regret update (Alg. 3; thesis 0.2).
     pub gamma: f64,
+    /// Initial orientations from the local surface ([`crate::isf::pregrasp`]:
+    /// the opening axis on an antipodal axis of the k-means centre, random
+    /// roll) instead of the thesis' uniformly random rotation (`false`).
+    pub surface_orientation: bool,
+    /// Random rolls tried per sample with [`Self::surface_orientation`]; the
+    /// start pose with the fewest penetrating points is kept (1: no choice).
+    pub roll_candidates: usize,
     /// Samples evaluated per regret round (1 = the sequential Alg. 3 exactly;
     /// larger batches run in parallel, see [`crate::sampling`]).
     pub batch_size: usize,
@@ -84,6 +91,8 @@ impl Default for IsfSettings {
             clusters: 6,
             samples: 60,
             gamma: 0.2,
+            surface_orientation: true,
+            roll_candidates: 4,
             batch_size: 6,
             collision_tolerance: 0.001,
             close_to_contact: true,
@@ -127,8 +136,8 @@ impl IsfSettings {
         if self.contact_points < 3 {
             return bad("contact_points must be >= 3");
         }
-        if self.clusters == 0 || self.samples == 0 || self.batch_size == 0 {
-            return bad("clusters, samples and batch_size must be >= 1");
+        if self.clusters == 0 || self.samples == 0 || self.batch_size == 0 || self.roll_candidates == 0 {
+            return bad("clusters, samples, batch_size and roll_candidates must be >= 1");
         }
         if !(self.gamma.is_finite() && self.gamma >= 0.0) {
             return bad("gamma must be finite and >= 0");
