@@ -109,6 +109,8 @@ pub struct Planner {
     pregrasps: Vec<Vec<PreGrasp>>,
     /// The hand's opening axis (palm frame) at `d0`.
     opening: Option<Unit<Vector3<f64>>>,
+    /// Jaw widths at `q_min` and `q_max`.
+    widths: [f64; 2],
     settings: IsfSettings,
 }
 
@@ -129,8 +131,9 @@ impl Planner {
         let mut ws = IsfWorkspace::new(&isf_hand);
         let [lo, hi] = isf_hand.q_range();
         let opening = isf_hand.opening_axis(isf_hand.q0(), &mut ws)?;
+        let widths = [isf_hand.width(lo, &mut ws)?, isf_hand.width(hi, &mut ws)?];
         let pregrasps = if settings.surface_orientation && opening.is_some() {
-            let (w_lo, w_hi) = (isf_hand.width(lo, &mut ws)?, isf_hand.width(hi, &mut ws)?);
+            let [w_lo, w_hi] = widths;
             km.centres.iter().map(|c| antipodal_axes(obj.tree(), c, w_lo.min(w_hi), w_lo.max(w_hi))).collect()
         } else {
             vec![Vec::new(); km.centres.len()]
@@ -142,6 +145,7 @@ impl Planner {
             centres: km.centres,
             pregrasps,
             opening,
+            widths,
             settings: *settings,
         })
     }
@@ -281,8 +285,11 @@ impl Planner {
     /// the grasp centre on the k-means centre with a uniformly random
     /// orientation, or, when the centre has antipodal axes, the grasp centre
     /// on the midpoint of a random one with the opening axis along it (random
-    /// sign) and the best of `roll_candidates` random rolls about it (fewest
-    /// penetrating points, ties to the first).
+    /// sign) and the best of `roll_candidates` random rolls about it: fewest
+    /// penetrating points with the jaws closed to the axis' width (a cheap
+    /// predictor of the fitted grasp, which mostly collides where a pad's
+    /// box corners dig into a surface curving across it), ties to the first.
+    /// The start pose itself keeps the DOF at `d0`.
     fn start_pose(
         &self,
         index: u64,
@@ -311,9 +318,16 @@ impl Planner {
             trees.push(t);
         }
         let mut best: Option<(usize, Isometry3<f64>)> = None;
+        let [lo, hi] = self.hand.q_range();
+        let [w_lo, w_hi] = self.widths;
+        let closed = if (w_hi - w_lo).abs() > 1e-12 {
+            (lo + (pick.width - w_lo) / (w_hi - w_lo) * (hi - lo)).clamp(lo.min(hi), lo.max(hi))
+        } else {
+            self.hand.q0()
+        };
         let mut config = dexplan_geometry::robot::HandConfig {
             palm: Isometry3::identity(),
-            q: nalgebra::DVector::from_element(1, self.hand.q0()),
+            q: nalgebra::DVector::from_element(1, closed),
         };
         for _ in 0..self.settings.roll_candidates {
             let roll = UnitQuaternion::from_axis_angle(&axis, rng.random_range(0.0..std::f64::consts::TAU));
@@ -322,7 +336,14 @@ impl Planner {
                 return Ok(config.palm);
             }
             let inside =
-                gripper_collision(&self.hand, &config, &trees, self.settings.collision_tolerance, ws)?;
+                gripper_collision(
+                    &self.hand,
+                    &config,
+                    &trees,
+                    self.settings.collision_tolerance,
+                    self.settings.exact_collision,
+                    ws,
+                )?;
             if best.is_none_or(|(n, _)| inside < n) {
                 best = Some((inside, config.palm));
             }
@@ -375,7 +396,14 @@ impl Planner {
         if let Some(t) = &self.scene {
             trees.push(t);
         }
-        let inside = gripper_collision(&self.hand, config, &trees, self.settings.collision_tolerance, ws)?;
+        let inside = gripper_collision(
+            &self.hand,
+            config,
+            &trees,
+            self.settings.collision_tolerance,
+            self.settings.exact_collision,
+            ws,
+        )?;
         let q = config.q.get(0).copied().ok_or_else(|| GraspError::invalid("configuration has no DOF"))?;
         let [lo, hi] = self.hand.q_range();
         let margin = 1e-6 * (hi - lo).abs().max(1e-9);

@@ -56,7 +56,7 @@ fn parallel_curved_recovers_a_2cm_box_grasp() {
         // A convex 6 mm pad on a flat face: the 120-degree contact arc is on
         // average r (1 - sin(60)/(pi/3)) = 1.04 mm off the plane.
         assert!(fit.error < 1.5e-3, "start {k}: error {}", fit.error);
-        assert_eq!(gripper_collision(&ih, &fit.config, &[obj.tree()], 1e-3, &mut ws).unwrap(), 0);
+        assert_eq!(gripper_collision(&ih, &fit.config, &[obj.tree()], 1e-3, true, &mut ws).unwrap(), 0);
     }
 }
 
@@ -99,14 +99,14 @@ fn penetrating_grasp_is_flagged() {
     let obj = IsfObject::new(&box_cloud(0.03, 0.02, 0.04, 3000)).unwrap();
     let trees = [obj.tree()];
     let ok = HandConfig { palm: ideal_palm(), q: DVector::from_element(1, 0.01) };
-    assert_eq!(gripper_collision(&ih, &ok, &trees, 1e-3, &mut ws).unwrap(), 0);
+    assert_eq!(gripper_collision(&ih, &ok, &trees, 1e-3, true, &mut ws).unwrap(), 0);
     // Palm pushed up into the box.
     let deep =
         HandConfig { palm: Isometry3::translation(0.0, 0.0, -0.01), q: DVector::from_element(1, 0.01) };
-    assert!(gripper_collision(&ih, &deep, &trees, 1e-3, &mut ws).unwrap() > 0);
+    assert!(gripper_collision(&ih, &deep, &trees, 1e-3, true, &mut ws).unwrap() > 0);
     // Jaws closed through the faces (width 1 cm on a 2 cm box).
     let closed = HandConfig { palm: ideal_palm(), q: DVector::from_element(1, 0.005) };
-    assert!(gripper_collision(&ih, &closed, &trees, 1e-3, &mut ws).unwrap() > 0);
+    assert!(gripper_collision(&ih, &closed, &trees, 1e-3, true, &mut ws).unwrap() > 0);
 }
 
 #[test]
@@ -124,11 +124,11 @@ fn grasp_through_the_table_is_flagged() {
     let table = dexplan_geometry::KdTree::new(&table).unwrap();
     // The ideal bottom-up grasp puts the palm (z in [-0.09, -0.04]) through the table.
     let cfg = HandConfig { palm: ideal_palm(), q: DVector::from_element(1, 0.01) };
-    assert_eq!(gripper_collision(&ih, &cfg, &[obj.tree()], 1e-3, &mut ws).unwrap(), 0);
-    assert!(gripper_collision(&ih, &cfg, &[obj.tree(), &table], 1e-3, &mut ws).unwrap() > 0);
+    assert_eq!(gripper_collision(&ih, &cfg, &[obj.tree()], 1e-3, true, &mut ws).unwrap(), 0);
+    assert!(gripper_collision(&ih, &cfg, &[obj.tree(), &table], 1e-3, true, &mut ws).unwrap() > 0);
     // Approaching from the side (approach axis -x, palm beside the box) stays clear of the table.
     let side =
         Isometry3::new(Vector3::new(0.055, 0.0, 0.0), Vector3::new(0.0, -std::f64::consts::FRAC_PI_2, 0.0));
     let cfg = HandConfig { palm: side, q: DVector::from_element(1, 0.01) };
-    assert_eq!(gripper_collision(&ih, &cfg, &[obj.tree(), &table], 1e-3, &mut ws).unwrap(), 0);
+    assert_eq!(gripper_collision(&ih, &cfg, &[obj.tree(), &table], 1e-3, true, &mut ws).unwrap(), 0);
 }

@@ -10,6 +10,7 @@ mod hand;
 mod plan;
 mod pose;
 mod quality;
+mod register;
 
 use pyo3::prelude::*;
 
@@ -26,6 +27,7 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::PyGrasp>()?;
     m.add_class::<plan::PyPlanResult>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(register::register, m)?)?;
     m.add_function(wrap_pyfunction!(plan::_grasp_from_json, m)?)?;
     m.add_function(wrap_pyfunction!(plan::_plan_result_from_json, m)?)?;
     use geometry_fns as g;

@@ -162,7 +162,7 @@ pub(crate) fn _plan_result_from_json(
     Ok(PyPlanResult { grasps, json: json.to_string(), stats })
 }
 
-fn cloud_arg(cloud: &Bound<'_, PyAny>) -> PyResult<PointCloud> {
+pub(crate) fn cloud_arg(cloud: &Bound<'_, PyAny>) -> PyResult<PointCloud> {
     if let Ok(c) = cloud.cast::<PyPointCloud>() {
         return Ok(c.get().inner.clone());
     }

@@ -73,6 +73,14 @@ struct IsfBenchArgs {
     /// Worker threads (the Table 2.1 timing is single-threaded).
     #[arg(long, default_value_t = 1)]
     threads: usize,
+    /// Start every sample from a uniformly random orientation (the thesis' Alg. 3)
+    /// instead of the surface-guided antipodal axes.
+    #[arg(long)]
+    uniform_orientation: bool,
+    /// Check collisions of every hand element by its bounding box (the earlier,
+    /// more conservative model) instead of the exact primitive shapes.
+    #[arg(long)]
+    box_collision: bool,
     /// Only these objects (comma-separated names from the table).
     #[arg(long, value_delimiter = ',')]
     objects: Vec<String>,
@@ -145,7 +153,13 @@ fn run_isf(a: IsfBenchArgs) -> anyhow::Result<()> {
         }
     }
     let hand = HandModel::builtin("parallel-curved")?;
-    let settings = IsfSettings { samples: a.samples, seed: a.seed, ..Default::default() };
+    let settings = IsfSettings {
+        samples: a.samples,
+        seed: a.seed,
+        surface_orientation: !a.uniform_orientation,
+        exact_collision: !a.box_collision,
+        ..Default::default()
+    };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let mut rows = Vec::new();
     let chosen: Vec<&Entry> =
@@ -165,6 +179,8 @@ fn run_isf(a: IsfBenchArgs) -> anyhow::Result<()> {
         "clusters": settings.clusters,
         "seed": a.seed,
         "threads": a.threads,
+        "orientation": if a.uniform_orientation { "uniform" } else { "surface" },
+        "collision_model": if a.box_collision { "boxes" } else { "exact" },
         "objects": rows,
         "summary": summary(&rows, a.samples),
         "thesis": {
@@ -243,6 +259,8 @@ fn bench_object(
         "points": cloud.len(),
         "samples": st.samples,
         "collision_free": st.collision_free,
+        "colliding": result.grasps.iter().filter(|g| g.collision).count(),
+        "not_touching": result.grasps.iter().filter(|g| !g.touches_every_finger()).count(),
         "total_seconds": seconds,
         "plan_seconds": st.total_seconds,
         "seconds_per_collision_free": (st.collision_free > 0).then(|| seconds / st.collision_free as f64),
@@ -250,6 +268,7 @@ fn bench_object(
         "error_after_mm": st.mean_error_after * 1e3,
         "error_after_valid_mm": mean(&valid).map(|v| v * 1e3),
         "isf_iterations_per_sample": st.ipfo_calls as f64 / st.samples.max(1) as f64,
+        "level_iterations_per_sample": st.level_iterations.iter().map(|&n| n as f64 / st.samples.max(1) as f64).collect::<Vec<f64>>(),
         "ipfo_mean_iterations": st.ipfo_iterations as f64 / st.ipfo_calls.max(1) as f64,
         "ipfo_max_iterations": st.ipfo_max_iterations,
     }))

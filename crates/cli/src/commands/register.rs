@@ -81,6 +81,7 @@ pub(crate) fn run(a: RegisterArgs) -> anyhow::Result<()> {
             "rmse": reg.rmse,
             "pairs": reg.pairs,
             "iterations": reg.iterations,
+            "converged": reg.converged,
             "seconds": seconds,
             "seconds_per_iteration": seconds / reg.iterations.max(1) as f64,
             "translation": [t.x, t.y, t.z],
@@ -102,7 +103,7 @@ fn print_text(reg: &dexplan_grasp::isf::Registration, seconds: f64) {
     let t = reg.transform.translation.vector;
     let r = reg.transform.rotation.scaled_axis();
     println!("rmse:        {:.6} m", reg.rmse);
-    println!("iterations:  {}", reg.iterations);
+    println!("iterations:  {} ({})", reg.iterations, if reg.converged { "converged" } else { "not converged" });
     println!("pairs:       {}", reg.pairs);
     println!("translation: [{:.6}, {:.6}, {:.6}] m", t.x, t.y, t.z);
     println!("rotation:    [{:.6}, {:.6}, {:.6}] (axis-angle, rad)", r.x, r.y, r.z);

@@ -1,17 +1,88 @@
 //! Collision check `f_col` of Alg. 3 for the whole gripper.
 //!
-//! Every link of the hand (palm, finger bodies, pads) is covered by its
-//! oriented bounding box ([`dexplan_geometry::robot::LinkBox`]). A grasp
-//! collides when any object or scene point lies inside a link box shrunk by
-//! the tolerance on every side (so points touching a contact pad, which lies
-//! on the box boundary, do not count). Candidate points come from a k-d tree
-//! ball query around each box, so the check costs far less than a scan.
+//! Every collision element of every link (palm, finger bodies, pads) is
+//! checked against the object and scene points. Broad phase: a k-d tree ball
+//! query around the element's oriented bounding box
+//! ([`dexplan_geometry::robot::LinkBox`]). Narrow phase: a point collides when
+//! it lies inside the element shrunk by the tolerance on every side (so points
+//! touching a contact pad, which lies on the element's boundary, do not
+//! count). Primitive elements (box, cylinder, sphere, capsule) are tested
+//! exactly ([`Solid`]); meshes by their bounding box. With
+//! `exact_collision = false` every element is its bounding box (the earlier
+//! model: a 6 mm-radius cylindrical pad became a 12 mm cube whose edges
+//! reach up to 2.5 mm beyond the pad, so a pad that rolled by ~10 degrees
+//! about its own axis on a flat face, or crossed a convex surface, counted as
+//! colliding although the pad itself does not penetrate).
 
-use dexplan_geometry::robot::HandConfig;
+use dexplan_geometry::robot::{HandConfig, Shape};
 use dexplan_geometry::{KdTree, OrientedBox};
+use nalgebra::Point3;
 
 use super::fit::{IsfHand, IsfWorkspace};
 use crate::error::Result;
+
+/// An element's exact primitive shape, centred on its frame (URDF conventions:
+/// cylinder and capsule axes along z).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Solid {
+    /// Box with these half extents.
+    Box {
+        /// Half sizes along x, y, z (m).
+        half: nalgebra::Vector3<f64>,
+    },
+    /// Cylinder about z.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Half the length (m).
+        half_length: f64,
+    },
+    /// Sphere.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// Capsule about z: all points within `radius` of the segment `z in [-half_length, half_length]`.
+    Capsule {
+        /// Radius (m).
+        radius: f64,
+        /// Half the length of the cylindrical part (m).
+        half_length: f64,
+    },
+}
+
+impl Solid {
+    /// The solid of a primitive shape; `None` for meshes.
+    pub fn of(shape: &Shape) -> Option<Self> {
+        match *shape {
+            Shape::Box { half_extents } => Some(Self::Box { half: half_extents }),
+            Shape::Cylinder { radius, length } => Some(Self::Cylinder { radius, half_length: 0.5 * length }),
+            Shape::Sphere { radius } => Some(Self::Sphere { radius }),
+            Shape::Capsule { radius, length } => Some(Self::Capsule { radius, half_length: 0.5 * length }),
+            Shape::Mesh { .. } => None,
+        }
+    }
+
+    /// Whether `p` (element frame) lies inside the solid shrunk by `t` on every side.
+    pub fn contains_shrunk(&self, p: &Point3<f64>, t: f64) -> bool {
+        match *self {
+            Self::Box { half } => (0..3).all(|k| p[k].abs() < half[k] - t),
+            Self::Cylinder { radius, half_length } => {
+                let r = radius - t;
+                r > 0.0 && p.z.abs() < half_length - t && p.x * p.x + p.y * p.y < r * r
+            }
+            Self::Sphere { radius } => {
+                let r = radius - t;
+                r > 0.0 && p.coords.norm_squared() < r * r
+            }
+            Self::Capsule { radius, half_length } => {
+                let r = radius - t;
+                let z = p.z.clamp(-half_length, half_length);
+                r > 0.0 && p.x * p.x + p.y * p.y + (p.z - z) * (p.z - z) < r * r
+            }
+        }
+    }
+}
 
 /// Number of points of `tree` inside any of the boxes shrunk by `tolerance`
 /// (`near` is a reusable buffer).
@@ -34,17 +105,72 @@ pub fn points_inside_boxes(
 }
 
 /// Whether the gripper at `config` penetrates the object or any scene tree
-/// deeper than `tolerance`; returns the number of penetrating points.
+/// deeper than `tolerance`; returns the number of penetrating points (a point
+/// inside two elements counts twice). `exact`: primitives by their exact
+/// shape, else every element by its bounding box.
 pub fn gripper_collision(
     hand: &IsfHand,
     config: &HandConfig,
     trees: &[&KdTree],
     tolerance: f64,
+    exact: bool,
     ws: &mut IsfWorkspace,
 ) -> Result<usize> {
     hand.posed_boxes(config, ws)?;
     let mut near = std::mem::take(&mut ws.near);
-    let n = trees.iter().map(|t| points_inside_boxes(&ws.boxes, t, tolerance, &mut near)).sum();
+    let mut count = 0;
+    for (k, b) in ws.boxes.iter().enumerate() {
+        let solid = hand.solids()[k].filter(|_| exact);
+        let Some((link_from_element, solid)) = solid else {
+            count += trees
+                .iter()
+                .map(|t| points_inside_boxes(std::slice::from_ref(b), t, tolerance, &mut near))
+                .sum::<usize>();
+            continue;
+        };
+        let inner = b.inflated(-tolerance);
+        if inner.half_extents.min() <= 0.0 {
+            continue;
+        }
+        let element_from_world = (ws.poses[hand.link_of_box(k)] * link_from_element).inverse();
+        for t in trees {
+            t.within_radius(&inner.center(), inner.half_extents.norm(), &mut near);
+            count += near
+                .iter()
+                .filter(|&&i| solid.contains_shrunk(&(element_from_world * t.points()[i]), tolerance))
+                .count();
+        }
+    }
     ws.near = near;
-    Ok(n)
+    Ok(count)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cylinder_excludes_its_bounding_box_corners() {
+        let c = Solid::Cylinder { radius: 0.006, half_length: 0.006 };
+        assert!(c.contains_shrunk(&Point3::new(0.004, 0.0, 0.004), 0.001));
+        // A box corner region: inside the 12 mm cube, 2 mm outside the cylinder.
+        assert!(!c.contains_shrunk(&Point3::new(0.0055, 0.0055, 0.0), 0.001));
+        // Within the tolerance of the surface: not a collision.
+        assert!(!c.contains_shrunk(&Point3::new(0.0055, 0.0, 0.0), 0.001));
+        assert!(!c.contains_shrunk(&Point3::new(0.0, 0.0, 0.0055), 0.001));
+    }
+
+    #[test]
+    fn sphere_capsule_and_box_shrink_by_the_tolerance() {
+        let s = Solid::Sphere { radius: 0.01 };
+        assert!(s.contains_shrunk(&Point3::new(0.0085, 0.0, 0.0), 0.001));
+        assert!(!s.contains_shrunk(&Point3::new(0.0095, 0.0, 0.0), 0.001));
+        let cap = Solid::Capsule { radius: 0.005, half_length: 0.01 };
+        assert!(cap.contains_shrunk(&Point3::new(0.0, 0.0, 0.013), 0.001));
+        assert!(!cap.contains_shrunk(&Point3::new(0.003, 0.0, 0.013), 0.001));
+        let b = Solid::Box { half: nalgebra::Vector3::new(0.01, 0.02, 0.03) };
+        assert!(b.contains_shrunk(&Point3::new(0.0085, 0.0185, 0.0285), 0.001));
+        assert!(!b.contains_shrunk(&Point3::new(0.0095, 0.0, 0.0), 0.001));
+        assert!(!Solid::Sphere { radius: 0.001 }.contains_shrunk(&Point3::origin(), 0.002));
+    }
 }

@@ -19,6 +19,7 @@ use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, LinkBox, Sampl
 use dexplan_geometry::{CorrespondenceFilter, Correspondences, KdTree, OrientedBox};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
+use super::collision::Solid;
 use super::ipfo::{FitPair, Ipfo, IpfoParams};
 use super::settings::IsfSettings;
 use super::trace::{IsfObserver, IsfStep, NoTrace};
@@ -37,6 +38,8 @@ pub struct IsfHand {
     normals: Vec<Vector3<f64>>,
     fingers: Vec<usize>,
     boxes: Vec<LinkBox>,
+    /// Per box: the element's exact primitive (`link_from_element`, solid), `None` for meshes.
+    solids: Vec<Option<(Isometry3<f64>, Solid)>>,
     q_range: [f64; 2],
     q0: f64,
 }
@@ -81,13 +84,15 @@ impl IsfHand {
             )));
         }
         let q0 = settings.initial_q.unwrap_or(hand.initial_q()[0]).clamp(q_range[0], q_range[1]);
+        let (boxes, solids) = element_boxes(hand)?;
         Ok(Self {
             hand: hand.clone(),
             links: idx.iter().map(|&i| surface.links()[i]).collect(),
             points: idx.iter().map(|&i| surface.points_in_link()[i]).collect(),
             normals: idx.iter().map(|&i| surface.normals_in_link()[i]).collect(),
             fingers: idx.iter().map(|&i| finger_of(i)).collect(),
-            boxes: element_boxes(hand)?,
+            boxes,
+            solids,
             q_range,
             q0,
         })
@@ -181,6 +186,22 @@ impl IsfHand {
         Ok(())
     }
 
+    /// The link of every collision box, in the order of [`Self::posed_boxes`].
+    pub fn box_links(&self) -> impl Iterator<Item = usize> + '_ {
+        self.boxes.iter().map(|b| b.link)
+    }
+
+    /// Per box of [`Self::posed_boxes`]: its exact primitive solid and
+    /// `link_from_element` pose (`None` for meshes, checked by the box).
+    pub(crate) fn solids(&self) -> &[Option<(Isometry3<f64>, Solid)>] {
+        &self.solids
+    }
+
+    /// The link of box `k`.
+    pub(crate) fn link_of_box(&self, k: usize) -> usize {
+        self.boxes[k].link
+    }
+
     /// World boxes of all links at `config` (written into `ws`), for collision checks.
     pub fn posed_boxes<'w>(
         &self,
@@ -199,9 +220,12 @@ impl IsfHand {
 /// One box per collision element of every link (visual elements for links
 /// without collision geometry): tight boxes for primitives, a PCA fit of the
 /// vertices for meshes. Finer than one box per link, so a box never covers the
-/// space between a pad and the finger body.
-fn element_boxes(hand: &HandModel) -> Result<Vec<LinkBox>> {
+/// space between a pad and the finger body. Alongside, each primitive's exact
+/// solid (in the element frame) for [`super::collision`].
+#[allow(clippy::type_complexity)]
+fn element_boxes(hand: &HandModel) -> Result<(Vec<LinkBox>, Vec<Option<(Isometry3<f64>, Solid)>>)> {
     let mut out = Vec::new();
+    let mut solids = Vec::new();
     for (l, link) in hand.robot().links().iter().enumerate() {
         let geoms = if link.collisions.is_empty() { &link.visuals } else { &link.collisions };
         for g in geoms {
@@ -214,15 +238,16 @@ fn element_boxes(hand: &HandModel) -> Result<Vec<LinkBox>> {
                 _ => OrientedBox::from_points_in_frame(&nalgebra::UnitQuaternion::identity(), &pts)?,
             };
             out.push(LinkBox { link: l, in_link: local.transformed(&g.link_from_geometry) });
+            solids.push(Solid::of(&g.shape).map(|s| (g.link_from_geometry, s)));
         }
     }
-    Ok(out)
+    Ok((out, solids))
 }
 
 /// Reusable buffers of one ISF run (one per thread).
 #[derive(Debug, Clone)]
 pub struct IsfWorkspace {
-    poses: Vec<Isometry3<f64>>,
+    pub(crate) poses: Vec<Isometry3<f64>>,
     poses_h: Vec<Isometry3<f64>>,
     active: Vec<usize>,
     points: Vec<Point3<f64>>,
@@ -401,6 +426,9 @@ pub fn isf_observed<O: IsfObserver>(
                     pairs: ws.pairs.len(),
                     ipfo_iterations: r.iterations,
                     ipfo_error: r.error,
+                    ipfo_initial_error: r.initial_error,
+                    ipfo_normal_error: settings.alpha.powi(2)
+                        * ws.pairs.iter().map(|p| ((r.rotation * p.np).dot(&p.nq) + 1.0).powi(2)).sum::<f64>(),
                 });
             }
             ws.prev.clear();

@@ -56,6 +56,9 @@ pub struct Registration {
     pub pairs: usize,
     /// Iterations run.
     pub iterations: usize,
+    /// Whether the last iteration moved the source by less than the tolerance
+    /// (false when the iteration cap or a lack of correspondences ended it).
+    pub converged: bool,
 }
 
 /// Nearest-neighbour search and filtering state of one registration.
@@ -167,6 +170,7 @@ pub fn register(
     let mut moved: Vec<Point3<f64>> = source.points().to_vec();
     let mut transform = Isometry3::identity();
     let mut iterations = 0;
+    let mut converged = false;
     while iterations < settings.max_iterations {
         iterations += 1;
         matcher.matches(&moved);
@@ -182,6 +186,7 @@ pub fn register(
         }
         transform = m * transform;
         if (shift / moved.len() as f64).sqrt() < settings.tolerance {
+            converged = true;
             break;
         }
     }
@@ -195,7 +200,7 @@ pub fn register(
     }
     let s: f64 = kept.iter().map(|&(s, t)| (moved[s] - tree.points()[t]).dot(&normals[t]).powi(2)).sum();
     let rmse = (s / kept.len() as f64).sqrt();
-    Ok(Registration { transform, rmse, pairs: kept.len(), iterations })
+    Ok(Registration { transform, rmse, pairs: kept.len(), iterations, converged })
 }
 
 /// One IPFO palm step (eq. 2.10) without finger DOF or normal term (`alpha = 0`),

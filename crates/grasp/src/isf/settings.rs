@@ -62,8 +62,12 @@ pub struct IsfSettings {
     /// Samples evaluated per regret round (1 = the sequential Alg. 3 exactly;
     /// larger batches run in parallel, see [`crate::sampling`]).
     pub batch_size: usize,
-    /// Object points deeper than this inside a link box count as collision (m).
+    /// Object points deeper than this inside a collision element count as collision (m).
     pub collision_tolerance: f64,
+    /// Test primitive collision elements (cylindrical pads, boxes, spheres,
+    /// capsules) by their exact shape; `false`: every element by its bounding
+    /// box (the earlier, more conservative model; see [`crate::isf::collision`]).
+    pub exact_collision: bool,
     /// After ISF, open the jaws until no finger point lies behind its object
     /// plane (not in the thesis: least squares lets convex pads sink into the
     /// object by their mean gap; this restores touching contact).
@@ -95,6 +99,7 @@ impl Default for IsfSettings {
             roll_candidates: 4,
             batch_size: 6,
             collision_tolerance: 0.001,
+            exact_collision: true,
             close_to_contact: true,
             seed: 1,
         }

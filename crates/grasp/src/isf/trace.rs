@@ -32,6 +32,10 @@ pub struct IsfStep {
     pub ipfo_iterations: usize,
     /// Final IPFO energy `E` of eq. 2.9a for these correspondences (m^2).
     pub ipfo_error: f64,
+    /// IPFO energy `E` before its first step (m^2).
+    pub ipfo_initial_error: f64,
+    /// Normal-alignment share of the final energy: `alpha^2 sum ((R n^p)^T n^q + 1)^2` (m^2).
+    pub ipfo_normal_error: f64,
 }
 
 /// Receives the ISF iterations of one run.

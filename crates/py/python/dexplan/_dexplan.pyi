@@ -123,6 +123,14 @@ def plan(
     scene: Optional[Union[PointCloud, _ArrayLike]] = None,
     **settings: Any,
 ) -> PlanResult: ...
+def register(
+    source: Union[PointCloud, _ArrayLike],
+    target: Union[PointCloud, _ArrayLike],
+    max_distance: float = 0.05,
+    max_iterations: int = 100,
+    tolerance: float = 1e-7,
+    init: Optional[_ArrayLike] = None,
+) -> dict[str, Any]: ...
 def _grasp_from_json(text: str) -> Grasp: ...
 def _plan_result_from_json(json: str, stats: tuple[int, int, float, float, float]) -> PlanResult: ...
 def grasp_quality(
