@@ -79,3 +79,36 @@ fn bench_isf_table_and_bad_input() {
         assert!(stderr(&out).contains(needle), "{}", stderr(&out));
     }
 }
+
+#[test]
+fn bench_isf_thesis_sampling_and_box_collisions_are_selectable_and_counted() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["bench", "isf", "--json", "--samples", "12", "--objects", "soup_can,star"];
+        args.extend_from_slice(extra);
+        let out = dexplan(&args, d);
+        assert_ok(&out);
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let ours = run(&[]);
+    let thesis = run(&["--uniform-orientation", "--box-collision"]);
+    assert_eq!((ours["orientation"].as_str(), ours["collision_model"].as_str()), (Some("surface"), Some("exact")));
+    assert_eq!((thesis["orientation"].as_str(), thesis["collision_model"].as_str()), (Some("uniform"), Some("boxes")));
+    let free = |r: &serde_json::Value| -> u64 {
+        r["objects"].as_array().unwrap().iter().map(|o| o["collision_free"].as_u64().unwrap()).sum()
+    };
+    for r in [&ours, &thesis] {
+        for o in r["objects"].as_array().unwrap() {
+            // Every sample is valid, colliding or not touching with every finger (or both).
+            let (v, c, t) = (
+                o["collision_free"].as_u64().unwrap(),
+                o["colliding"].as_u64().unwrap(),
+                o["not_touching"].as_u64().unwrap(),
+            );
+            assert!(v + c.max(t) <= 12 && v + c + t >= 12, "{o}");
+            assert_eq!(o["level_iterations_per_sample"].as_array().unwrap().len(), 4);
+        }
+    }
+    assert!(free(&ours) > free(&thesis), "ours {} vs thesis sampling {}", free(&ours), free(&thesis));
+}
