@@ -93,8 +93,14 @@ fn bench_isf_thesis_sampling_and_box_collisions_are_selectable_and_counted() {
     };
     let ours = run(&[]);
     let thesis = run(&["--uniform-orientation", "--box-collision"]);
-    assert_eq!((ours["orientation"].as_str(), ours["collision_model"].as_str()), (Some("surface"), Some("exact")));
-    assert_eq!((thesis["orientation"].as_str(), thesis["collision_model"].as_str()), (Some("uniform"), Some("boxes")));
+    assert_eq!(
+        (ours["orientation"].as_str(), ours["collision_model"].as_str()),
+        (Some("surface"), Some("exact"))
+    );
+    assert_eq!(
+        (thesis["orientation"].as_str(), thesis["collision_model"].as_str()),
+        (Some("uniform"), Some("boxes"))
+    );
     let free = |r: &serde_json::Value| -> u64 {
         r["objects"].as_array().unwrap().iter().map(|o| o["collision_free"].as_u64().unwrap()).sum()
     };

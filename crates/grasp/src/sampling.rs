@@ -311,7 +311,10 @@ impl Planner {
         let align = UnitQuaternion::rotation_between_axis(&opening, &axis).unwrap_or_else(|| {
             // Antiparallel: half a turn about any axis perpendicular to the opening.
             let helper = if opening.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-            UnitQuaternion::from_axis_angle(&Unit::new_normalize(opening.cross(&helper)), std::f64::consts::PI)
+            UnitQuaternion::from_axis_angle(
+                &Unit::new_normalize(opening.cross(&helper)),
+                std::f64::consts::PI,
+            )
         });
         let mut trees: Vec<&KdTree> = vec![self.object.tree()];
         if let Some(t) = &self.scene {
@@ -335,15 +338,14 @@ impl Planner {
             if self.settings.roll_candidates == 1 {
                 return Ok(config.palm);
             }
-            let inside =
-                gripper_collision(
-                    &self.hand,
-                    &config,
-                    &trees,
-                    self.settings.collision_tolerance,
-                    self.settings.exact_collision,
-                    ws,
-                )?;
+            let inside = gripper_collision(
+                &self.hand,
+                &config,
+                &trees,
+                self.settings.collision_tolerance,
+                self.settings.exact_collision,
+                ws,
+            )?;
             if best.is_none_or(|(n, _)| inside < n) {
                 best = Some((inside, config.palm));
             }

@@ -47,7 +47,8 @@ fn a_rolled_cylindrical_pad_collides_only_in_the_box_model() {
     }
     // Upright, the pads' bounding boxes are tangent too; rolled by 20 degrees their edges dig in.
     assert_eq!(gripper_collision(&ih, &rolled(0.0, 0.01), &trees, 1e-3, false, &mut ws).unwrap(), 0);
-    let boxed = gripper_collision(&ih, &rolled(20f64.to_radians(), 0.01), &trees, 1e-3, false, &mut ws).unwrap();
+    let boxed =
+        gripper_collision(&ih, &rolled(20f64.to_radians(), 0.01), &trees, 1e-3, false, &mut ws).unwrap();
     assert!(boxed > 0, "box model: {boxed}");
     // Pushed 2 mm into the faces, the exact pads collide as well.
     let deep = rolled(20f64.to_radians(), 0.008);
@@ -64,9 +65,20 @@ fn exact_collisions_are_a_subset_of_box_collisions() {
     let mut rng = rand::rngs::StdRng::seed_from_u64(11);
     let (mut strict, mut some) = (0, 0);
     for _ in 0..300 {
-        let t = Vector3::new(rng.random_range(-0.03..0.03), rng.random_range(-0.03..0.03), rng.random_range(-0.06..0.0));
-        let r = Vector3::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
-        let cfg = HandConfig { palm: Isometry3::new(t, r), q: DVector::from_element(1, rng.random_range(0.005..0.015)) };
+        let t = Vector3::new(
+            rng.random_range(-0.03..0.03),
+            rng.random_range(-0.03..0.03),
+            rng.random_range(-0.06..0.0),
+        );
+        let r = Vector3::new(
+            rng.random_range(-3.0..3.0),
+            rng.random_range(-3.0..3.0),
+            rng.random_range(-3.0..3.0),
+        );
+        let cfg = HandConfig {
+            palm: Isometry3::new(t, r),
+            q: DVector::from_element(1, rng.random_range(0.005..0.015)),
+        };
         let exact = gripper_collision(&ih, &cfg, &[&tree], 1e-3, true, &mut ws).unwrap();
         let boxed = gripper_collision(&ih, &cfg, &[&tree], 1e-3, false, &mut ws).unwrap();
         assert!(exact <= boxed, "exact {exact} > box {boxed}");
@@ -102,7 +114,8 @@ fn surface_guided_starts_put_the_jaws_on_an_antipodal_axis() {
         );
     }
     // The thesis' uniform orientations ignore the axes.
-    let uniform = Planner::new(&hand, &cloud, None, &IsfSettings { surface_orientation: false, ..settings }).unwrap();
+    let uniform =
+        Planner::new(&hand, &cloud, None, &IsfSettings { surface_orientation: false, ..settings }).unwrap();
     assert!(uniform.pregrasps().iter().all(|v| v.is_empty()));
 }
 

@@ -49,7 +49,10 @@ pub(crate) fn register<'py>(
     let mut target = cloud_arg(target)?;
     for (what, cloud) in [("source", &source), ("target", &target)] {
         if cloud.len() < 3 {
-            return Err(invalid(format!("{what}: registration needs at least 3 points, got {}", cloud.len())));
+            return Err(invalid(format!(
+                "{what}: registration needs at least 3 points, got {}",
+                cloud.len()
+            )));
         }
     }
     let settings = RegisterSettings { max_distance, max_iterations, tolerance };

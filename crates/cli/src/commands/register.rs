@@ -103,7 +103,11 @@ fn print_text(reg: &dexplan_grasp::isf::Registration, seconds: f64) {
     let t = reg.transform.translation.vector;
     let r = reg.transform.rotation.scaled_axis();
     println!("rmse:        {:.6} m", reg.rmse);
-    println!("iterations:  {} ({})", reg.iterations, if reg.converged { "converged" } else { "not converged" });
+    println!(
+        "iterations:  {} ({})",
+        reg.iterations,
+        if reg.converged { "converged" } else { "not converged" }
+    );
     println!("pairs:       {}", reg.pairs);
     println!("translation: [{:.6}, {:.6}, {:.6}] m", t.x, t.y, t.z);
     println!("rotation:    [{:.6}, {:.6}, {:.6}] (axis-angle, rad)", r.x, r.y, r.z);

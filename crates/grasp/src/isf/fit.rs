@@ -428,7 +428,10 @@ pub fn isf_observed<O: IsfObserver>(
                     ipfo_error: r.error,
                     ipfo_initial_error: r.initial_error,
                     ipfo_normal_error: settings.alpha.powi(2)
-                        * ws.pairs.iter().map(|p| ((r.rotation * p.np).dot(&p.nq) + 1.0).powi(2)).sum::<f64>(),
+                        * ws.pairs
+                            .iter()
+                            .map(|p| ((r.rotation * p.np).dot(&p.nq) + 1.0).powi(2))
+                            .sum::<f64>(),
                 });
             }
             ws.prev.clear();
