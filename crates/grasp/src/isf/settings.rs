@@ -24,7 +24,14 @@ pub struct IsfSettings {
     /// Levenberg damping of the IPFO palm step, relative to the per-pair
     /// stiffness (not in the thesis; see [`crate::isf::ipfo::DEFAULT_DAMPING`]).
     pub damping: f64,
-    /// Safety cap on IPFO iterations per call (not in the thesis).
+    /// Safety cap on IPFO iterations per call (not in the thesis). Measured on
+    /// soup_can (60 samples, 2538 IPFO calls): 96 % of the calls end within 7
+    /// iterations, 0.9 % reach the cap; those are monotone, not oscillating:
+    /// the normal-alignment term (85-90 % of their remaining energy, ~80-90
+    /// pairs of a curved pad that cannot face the object with all its normals)
+    /// falls by 1-3 % per damped palm step, i.e. 1.3-4.5e-5 m^2, just above the
+    /// absolute `delta_e` = 1e-5 m^2 on the sum over pairs. tennis_ball and
+    /// dumbbell: no call reaches the cap.
     pub ipfo_max_iterations: usize,
     /// Pyramid levels `L` (Alg. 2; thesis 4).
     pub levels: usize,
