@@ -17,8 +17,9 @@
 
 use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, LinkBox, SampleCount, SurfaceOptions};
 use dexplan_geometry::{CorrespondenceFilter, Correspondences, KdTree, OrientedBox};
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
+use super::collision::Solid;
 use super::ipfo::{FitPair, Ipfo, IpfoParams};
 use super::settings::IsfSettings;
 use super::trace::{IsfObserver, IsfStep, NoTrace};
@@ -37,6 +38,8 @@ pub struct IsfHand {
     normals: Vec<Vector3<f64>>,
     fingers: Vec<usize>,
     boxes: Vec<LinkBox>,
+    /// Per box: the element's exact primitive (`link_from_element`, solid), `None` for meshes.
+    solids: Vec<Option<(Isometry3<f64>, Solid)>>,
     q_range: [f64; 2],
     q0: f64,
 }
@@ -81,13 +84,15 @@ impl IsfHand {
             )));
         }
         let q0 = settings.initial_q.unwrap_or(hand.initial_q()[0]).clamp(q_range[0], q_range[1]);
+        let (boxes, solids) = element_boxes(hand)?;
         Ok(Self {
             hand: hand.clone(),
             links: idx.iter().map(|&i| surface.links()[i]).collect(),
             points: idx.iter().map(|&i| surface.points_in_link()[i]).collect(),
             normals: idx.iter().map(|&i| surface.normals_in_link()[i]).collect(),
             fingers: idx.iter().map(|&i| finger_of(i)).collect(),
-            boxes: element_boxes(hand)?,
+            boxes,
+            solids,
             q_range,
             q0,
         })
@@ -133,10 +138,22 @@ impl IsfHand {
     }
 
     /// The jaw width at `q`: the gap between the innermost contact points of the
-    /// first two fingers along the hand's opening direction (or the line joining
-    /// the fingers' contact centroids)
-    /// (`2 q` for the built-in parallel grippers).
+    /// first two fingers along [`Self::opening_axis`] (`2 q` for the built-in
+    /// parallel grippers).
     pub fn width(&self, q: f64, ws: &mut IsfWorkspace) -> Result<f64> {
+        let Some(axis) = self.opening_axis(q, ws)? else { return Ok(0.0) };
+        // `opening_axis` left the link poses at `q` in `ws.poses`.
+        let pos = |i: usize| ws.poses[self.links[i]] * self.points[i];
+        let on = |f: usize| (0..self.len()).filter(move |&i| self.fingers[i] == f);
+        let a = on(0).map(|i| pos(i).coords.dot(&axis)).fold(f64::INFINITY, f64::min);
+        let b = on(1).map(|i| pos(i).coords.dot(&axis)).fold(f64::NEG_INFINITY, f64::max);
+        Ok((a - b).max(0.0))
+    }
+
+    /// The opening axis (palm frame, from finger 1 towards finger 0) at `q`: the
+    /// hand's opening direction when it defines one, else the line joining the
+    /// first two fingers' contact centroids; `None` with fewer than two fingers.
+    pub fn opening_axis(&self, q: f64, ws: &mut IsfWorkspace) -> Result<Option<Unit<Vector3<f64>>>> {
         let config = HandConfig { palm: Isometry3::identity(), q: nalgebra::DVector::from_element(1, q) };
         self.hand.link_poses(&config, &mut ws.poses)?;
         let pos = |i: usize| ws.poses[self.links[i]] * self.points[i];
@@ -146,19 +163,13 @@ impl IsfHand {
                 .fold((Vector3::zeros(), 0usize), |(s, n), i| (s + pos(i).coords, n + 1));
             (n > 0).then(|| s / n as f64)
         };
-        let (Some(c0), Some(c1)) = (centroid(0), centroid(1)) else { return Ok(0.0) };
-        // Direction from finger 1 towards finger 0: the opening direction when
-        // the hand defines one, else the line joining the contact centroids.
+        let (Some(c0), Some(c1)) = (centroid(0), centroid(1)) else { return Ok(None) };
         let joint = c0 - c1;
         let axis = match self.hand.opening_direction() {
             Some(o) if o.dot(&joint).abs() > 1e-12 => o.into_inner() * o.dot(&joint).signum(),
             _ => joint,
         };
-        let Some(axis) = axis.try_normalize(1e-12) else { return Ok(0.0) };
-        let on = |f: usize| (0..self.len()).filter(move |&i| self.fingers[i] == f);
-        let a = on(0).map(|i| pos(i).coords.dot(&axis)).fold(f64::INFINITY, f64::min);
-        let b = on(1).map(|i| pos(i).coords.dot(&axis)).fold(f64::NEG_INFINITY, f64::max);
-        Ok((a - b).max(0.0))
+        Ok(Unit::try_new(axis, 1e-12))
     }
 
     /// The contact-surface points (world frame) at `config`, written into `out`
@@ -173,6 +184,22 @@ impl IsfHand {
         out.clear();
         out.extend((0..self.len()).map(|i| ws.poses[self.links[i]] * self.points[i]));
         Ok(())
+    }
+
+    /// The link of every collision box, in the order of [`Self::posed_boxes`].
+    pub fn box_links(&self) -> impl Iterator<Item = usize> + '_ {
+        self.boxes.iter().map(|b| b.link)
+    }
+
+    /// Per box of [`Self::posed_boxes`]: its exact primitive solid and
+    /// `link_from_element` pose (`None` for meshes, checked by the box).
+    pub(crate) fn solids(&self) -> &[Option<(Isometry3<f64>, Solid)>] {
+        &self.solids
+    }
+
+    /// The link of box `k`.
+    pub(crate) fn link_of_box(&self, k: usize) -> usize {
+        self.boxes[k].link
     }
 
     /// World boxes of all links at `config` (written into `ws`), for collision checks.
@@ -193,9 +220,12 @@ impl IsfHand {
 /// One box per collision element of every link (visual elements for links
 /// without collision geometry): tight boxes for primitives, a PCA fit of the
 /// vertices for meshes. Finer than one box per link, so a box never covers the
-/// space between a pad and the finger body.
-fn element_boxes(hand: &HandModel) -> Result<Vec<LinkBox>> {
+/// space between a pad and the finger body. Alongside, each primitive's exact
+/// solid (in the element frame) for [`super::collision`].
+#[allow(clippy::type_complexity)]
+fn element_boxes(hand: &HandModel) -> Result<(Vec<LinkBox>, Vec<Option<(Isometry3<f64>, Solid)>>)> {
     let mut out = Vec::new();
+    let mut solids = Vec::new();
     for (l, link) in hand.robot().links().iter().enumerate() {
         let geoms = if link.collisions.is_empty() { &link.visuals } else { &link.collisions };
         for g in geoms {
@@ -208,15 +238,16 @@ fn element_boxes(hand: &HandModel) -> Result<Vec<LinkBox>> {
                 _ => OrientedBox::from_points_in_frame(&nalgebra::UnitQuaternion::identity(), &pts)?,
             };
             out.push(LinkBox { link: l, in_link: local.transformed(&g.link_from_geometry) });
+            solids.push(Solid::of(&g.shape).map(|s| (g.link_from_geometry, s)));
         }
     }
-    Ok(out)
+    Ok((out, solids))
 }
 
 /// Reusable buffers of one ISF run (one per thread).
 #[derive(Debug, Clone)]
 pub struct IsfWorkspace {
-    poses: Vec<Isometry3<f64>>,
+    pub(crate) poses: Vec<Isometry3<f64>>,
     poses_h: Vec<Isometry3<f64>>,
     active: Vec<usize>,
     points: Vec<Point3<f64>>,
@@ -395,6 +426,12 @@ pub fn isf_observed<O: IsfObserver>(
                     pairs: ws.pairs.len(),
                     ipfo_iterations: r.iterations,
                     ipfo_error: r.error,
+                    ipfo_initial_error: r.initial_error,
+                    ipfo_normal_error: settings.alpha.powi(2)
+                        * ws.pairs
+                            .iter()
+                            .map(|p| ((r.rotation * p.np).dot(&p.nq) + 1.0).powi(2))
+                            .sum::<f64>(),
                 });
             }
             ws.prev.clear();

@@ -24,7 +24,14 @@ pub struct IsfSettings {
     /// Levenberg damping of the IPFO palm step, relative to the per-pair
     /// stiffness (not in the thesis; see [`crate::isf::ipfo::DEFAULT_DAMPING`]).
     pub damping: f64,
-    /// Safety cap on IPFO iterations per call (not in the thesis).
+    /// Safety cap on IPFO iterations per call (not in the thesis). Measured on
+    /// soup_can (60 samples, 2538 IPFO calls): 96 % of the calls end within 7
+    /// iterations, 0.9 % reach the cap; those are monotone, not oscillating:
+    /// the normal-alignment term (85-90 % of their remaining energy, ~80-90
+    /// pairs of a curved pad that cannot face the object with all its normals)
+    /// falls by 1-3 % per damped palm step, i.e. 1.3-4.5e-5 m^2, just above the
+    /// absolute `delta_e` = 1e-5 m^2 on the sum over pairs. tennis_ball and
+    /// dumbbell: no call reaches the cap.
     pub ipfo_max_iterations: usize,
     /// Pyramid levels `L` (Alg. 2; thesis 4).
     pub levels: usize,
@@ -52,11 +59,22 @@ pub struct IsfSettings {
     pub samples: usize,
     /// Collision penalty `gamma` of the regret update (Alg. 3; thesis 0.2).
     pub gamma: f64,
+    /// Initial orientations from the local surface ([`crate::isf::pregrasp`]:
+    /// the opening axis on an antipodal axis of the k-means centre, random
+    /// roll) instead of the thesis' uniformly random rotation (`false`).
+    pub surface_orientation: bool,
+    /// Random rolls tried per sample with [`Self::surface_orientation`]; the
+    /// start pose with the fewest penetrating points is kept (1: no choice).
+    pub roll_candidates: usize,
     /// Samples evaluated per regret round (1 = the sequential Alg. 3 exactly;
     /// larger batches run in parallel, see [`crate::sampling`]).
     pub batch_size: usize,
-    /// Object points deeper than this inside a link box count as collision (m).
+    /// Object points deeper than this inside a collision element count as collision (m).
     pub collision_tolerance: f64,
+    /// Test primitive collision elements (cylindrical pads, boxes, spheres,
+    /// capsules) by their exact shape; `false`: every element by its bounding
+    /// box (the earlier, more conservative model; see [`crate::isf::collision`]).
+    pub exact_collision: bool,
     /// After ISF, open the jaws until no finger point lies behind its object
     /// plane (not in the thesis: least squares lets convex pads sink into the
     /// object by their mean gap; this restores touching contact).
@@ -84,8 +102,11 @@ impl Default for IsfSettings {
             clusters: 6,
             samples: 60,
             gamma: 0.2,
+            surface_orientation: true,
+            roll_candidates: 4,
             batch_size: 6,
             collision_tolerance: 0.001,
+            exact_collision: true,
             close_to_contact: true,
             seed: 1,
         }
@@ -127,8 +148,8 @@ impl IsfSettings {
         if self.contact_points < 3 {
             return bad("contact_points must be >= 3");
         }
-        if self.clusters == 0 || self.samples == 0 || self.batch_size == 0 {
-            return bad("clusters, samples and batch_size must be >= 1");
+        if self.clusters == 0 || self.samples == 0 || self.batch_size == 0 || self.roll_candidates == 0 {
+            return bad("clusters, samples, batch_size and roll_candidates must be >= 1");
         }
         if !(self.gamma.is_finite() && self.gamma >= 0.0) {
             return bad("gamma must be finite and >= 0");
