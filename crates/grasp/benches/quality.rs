@@ -33,6 +33,7 @@ fn bench(c: &mut Criterion) {
     let mut ws = Hull6::new();
     eprintln!("4x8: {:?}, {} facets", ws.build(&w), ws.num_facets());
     c.bench_function("hull6_build_4x8", |b| b.iter(|| ws.build(black_box(&w))));
+    c.bench_function("hull6_depth_4x8", |b| b.iter(|| ws.build_depth_only(black_box(&w))));
     c.bench_function("qhull_4x8", |b| b.iter(|| WrenchHull::qhull(black_box(&w))));
     c.bench_function("full_dim_4x8", |b| b.iter(|| is_full_dimensional(black_box(&w))));
     c.bench_function("epsilon_4x8", |b| {

@@ -83,7 +83,17 @@ fn agrees_with_qhull_on_random_grasps() {
         let (ours, theirs) = (-ws.max_offset(), -reference.max_offset());
         let mut depth = Hull6::new();
         assert_eq!(depth.build_depth_only(&w), Hull6Status::Full, "grasp {i}");
-        assert_eq!(-depth.max_offset(), ours, "grasp {i}: depth-only build");
+        // Same largest offset when the origin is inside (or on the boundary; up
+        // to rounding: a flat face may be triangulated differently); outside,
+        // only its sign is meaningful.
+        let d = -depth.max_offset();
+        if ours > 1e-12 {
+            assert!(d == ours || rel(d, ours) < 1e-12, "grasp {i}: depth-only build {d} vs {ours}");
+        } else if ours < -1e-12 {
+            assert!(d < 0.0, "grasp {i}: depth-only build {d} vs {ours}");
+        } else {
+            assert!(d.abs() < 1e-12, "grasp {i}: depth-only build {d} vs {ours} (origin on the boundary)");
+        }
         if ours > 1e-9 && theirs > 1e-9 {
             fc += 1;
             assert!(rel(ours, theirs) < 1e-9, "grasp {i}: epsilon {ours} vs qhull {theirs}");
@@ -91,7 +101,13 @@ fn agrees_with_qhull_on_random_grasps() {
             assert!(ours <= 1e-9 && theirs <= 1e-9, "grasp {i}: depth {ours} vs {theirs}");
             assert!(ours.max(0.0) < 1e-12 && theirs.max(0.0) < 1e-11, "grasp {i}: boundary origin");
         }
-        assert!(rel(ws.volume(), reference.volume()) < 1e-9, "grasp {i}: volume");
+        assert!(
+            rel(ws.volume(), reference.volume()) < 1e-9,
+            "grasp {i}: volume {} vs {} joggled {}",
+            ws.volume(),
+            reference.volume(),
+            reference.joggled()
+        );
         if !reference.joggled() {
             let ours_v: Vec<usize> = (0..w.len()).filter(|&j| ws.is_vertex(j)).collect();
             assert_eq!(ours_v, reference.vertices(), "grasp {i}: vertices");

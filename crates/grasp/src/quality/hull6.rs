@@ -35,7 +35,22 @@
 //! with the closed, outward-oriented facet complex this proves the facets cover
 //! the boundary of the convex hull. If any check fails the build
 //! reports [`Hull6Status::Failed`] and the caller falls back to Qhull (with its
-//! joggle retry), see [`super::hull`]. All buffers live in [`Hull6`] and are
+//! joggle retry), see [`super::hull`].
+//!
+//! Depth-only builds (epsilon, force closure: only the facet nearest the origin
+//! matters) run in expanding-polytope order (the EPA of collision detection): the
+//! inner polytope `I` (hull of the points added so far) grows only by the point
+//! farthest above one of its candidate facets, those whose build-time offset is
+//! within `1e-8 S` of the largest; points above other facets are never added.
+//! When no point is above a candidate, the candidates' exact planes are computed
+//! and certified against every input point. Then the largest candidate offset is
+//! exact for the full hull `P`: `I` is inside `P`, so `P`'s depth is at least
+//! `I`'s, and a certified candidate plane supports `P`, so `P`'s depth is at most
+//! its distance (with the origin outside, it separates: only the sign of the
+//! offset is then meaningful). The build-time planes of the non-candidates are
+//! accurate to about `1e-14 S`; if a candidate's build-time plane is off by more
+//! than a quarter of the margin, the full finish runs instead. For 4 contacts x 8
+//! edges this adds few points and is about 20x faster than the full build. All buffers live in [`Hull6`] and are
 //! reused, so repeated builds do not allocate once they have grown.
 
 use super::facet_plane::{D, dot, plane};
@@ -46,6 +61,10 @@ const MAX_FACETS: usize = 2_000_000;
 /// Largest distance of an input point above a final facet, relative to the
 /// coordinate scale `S`, that the certificate accepts.
 const CERTIFICATE_TOL: f64 = 1e-12;
+/// Depth-only builds recompute exact planes only for facets whose build-time
+/// offset is within this margin (relative to `S`) of the largest one; build-time
+/// planes are accurate to about `1e-14 S` (checked on the candidates).
+const DEPTH_MARGIN: f64 = 1e-8;
 /// Smallest residual of a facet normal, orthogonalised against the normals seen
 /// before at the same vertex, that counts as a new direction.
 const VERTEX_RANK_TOL: f64 = 1e-9;
@@ -125,6 +144,8 @@ pub struct Hull6 {
     facets: Vec<Facet>,
     free: Vec<u32>,
     next: Vec<u32>,
+    /// Facet whose outside set holds each point (`NONE`: a vertex or inside).
+    owner: Vec<u32>,
     pending: Vec<u32>,
     stack: Vec<u32>,
     visible: Vec<u32>,
@@ -160,9 +181,11 @@ impl Hull6 {
         self.build_impl(points, true)
     }
 
-    /// Like [`Hull6::build`], but the hull vertices are not classified
-    /// ([`Hull6::is_vertex`] is then not meaningful): enough for epsilon, force
-    /// closure and the volume.
+    /// Like [`Hull6::build`], but only for [`Hull6::max_offset`] (epsilon and
+    /// force closure): exact planes and the certificate only for the facets
+    /// near the largest offset (see the module docs); [`Hull6::volume`],
+    /// [`Hull6::facets`] and [`Hull6::is_vertex`] are then not meaningful, and a
+    /// positive [`Hull6::max_offset`] (origin outside) only certifies its sign.
     pub fn build_depth_only(&mut self, points: &[[f64; D]]) -> Hull6Status {
         self.build_impl(points, false)
     }
@@ -187,6 +210,8 @@ impl Hull6 {
         }
         self.next.clear();
         self.next.resize(n, NONE);
+        self.owner.clear();
+        self.owner.resize(n, NONE);
         self.is_vertex.resize(n, false);
         for &s in &simplex {
             self.is_vertex[s as usize] = true;
@@ -206,15 +231,52 @@ impl Hull6 {
                 self.push_outside(best.0, q, best.1);
             }
         }
-        self.pending.extend(0..self.facets.len() as u32);
-        while let Some(fi) = self.pending.pop() {
-            let f = &self.facets[fi as usize];
-            if !f.alive || f.outside == NONE {
-                continue;
+        if full {
+            self.pending.extend(0..self.facets.len() as u32);
+            while let Some(fi) = self.pending.pop() {
+                let f = &self.facets[fi as usize];
+                if !f.alive || f.outside == NONE {
+                    continue;
+                }
+                let p = f.furthest;
+                if !self.add_point(points, p, fi) {
+                    return Hull6Status::Failed;
+                }
             }
-            let p = f.furthest;
-            if !self.add_point(points, p, fi) {
-                return Hull6Status::Failed;
+        } else {
+            // Expanding-polytope order: only points above a facet near the
+            // origin are added (see the module docs).
+            let margin = DEPTH_MARGIN * scale;
+            loop {
+                let lo = self.max_offset() - margin;
+                let mut best = (NONE, NONE, self.eps);
+                for (fi, f) in self.facets.iter().enumerate() {
+                    if !f.alive || f.offset < lo {
+                        continue;
+                    }
+                    for (q, &o) in self.owner.iter().enumerate() {
+                        if o != NONE {
+                            let d = distance(f, &points[q]);
+                            if d > best.2 {
+                                best = (q as u32, fi as u32, d);
+                            }
+                        }
+                    }
+                }
+                if best.0 == NONE {
+                    break;
+                }
+                if !self.add_point(points, best.0, best.1) {
+                    return Hull6Status::Failed;
+                }
+            }
+            self.pending.clear();
+        }
+        if !full {
+            match self.finish_depth(points, scale) {
+                Some(true) => return Hull6Status::Full,
+                Some(false) => {}
+                None => return Hull6Status::Failed,
             }
         }
         // Exact planes (and areas) of the final facets, then the certificate:
@@ -235,11 +297,44 @@ impl Hull6 {
         if violation.is_nan() || violation > CERTIFICATE_TOL * scale {
             return Hull6Status::Failed;
         }
-        if !full {
-            return Hull6Status::Full;
+        if full {
+            self.mark_extreme_vertices();
         }
-        self.mark_extreme_vertices();
         Hull6Status::Full
+    }
+
+    /// Depth-only finish: exact planes only for the candidate facets, whose
+    /// build-time offset is within `DEPTH_MARGIN S` of the largest one, and the
+    /// certificate for those facets only (every input point below each). The
+    /// build-time planes of the other facets stay. `Some(false)` asks for the
+    /// full finish: some candidate's build-time plane was off by more than a
+    /// quarter of the margin, so the margin may not cover the others' errors.
+    /// `None`: a candidate plane is degenerate or a point lies above one.
+    fn finish_depth(&mut self, points: &[[f64; D]], scale: f64) -> Option<bool> {
+        let top = self.max_offset();
+        let margin = DEPTH_MARGIN * scale;
+        let mut drift = 0.0f64;
+        let mut worst = f64::NEG_INFINITY;
+        for fi in 0..self.facets.len() {
+            let f = &self.facets[fi];
+            if !f.alive || f.offset < top - margin {
+                continue;
+            }
+            let (normal, offset, area) = plane(points, &f.v, &self.interior)?;
+            let dn = f.normal.iter().zip(&normal).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            drift = drift.max((f.offset - offset).abs() + dn * scale);
+            let f = &mut self.facets[fi];
+            f.normal = normal;
+            f.offset = offset;
+            f.area = area;
+            for p in points {
+                worst = worst.max(distance(f, p));
+            }
+        }
+        if drift.is_nan() || drift > 0.25 * margin {
+            return Some(false);
+        }
+        (worst <= CERTIFICATE_TOL * scale).then_some(true)
     }
 
     /// A facet vertex is a hull vertex only if the normals of its incident facets
@@ -276,6 +371,7 @@ impl Hull6 {
     }
 
     fn push_outside(&mut self, fi: u32, q: u32, d: f64) {
+        self.owner[q as usize] = fi;
         let f = &mut self.facets[fi as usize];
         self.next[q as usize] = f.outside;
         f.outside = q;
@@ -404,6 +500,12 @@ impl Hull6 {
                 }
             }
         }
+        // The facet holding p must be visible (it always is in exact arithmetic).
+        let owner = self.owner[p as usize];
+        if owner != NONE && !(self.facets[owner as usize].mark == e && self.facets[owner as usize].visible) {
+            return false;
+        }
+        self.owner[p as usize] = NONE;
         // Orphaned outside points.
         self.orphans.clear();
         for &fi in &self.visible {
@@ -411,6 +513,7 @@ impl Hull6 {
             while q != NONE {
                 if q != p {
                     self.orphans.push(q);
+                    self.owner[q as usize] = NONE;
                 }
                 q = self.next[q as usize];
             }
