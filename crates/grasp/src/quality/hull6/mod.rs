@@ -49,9 +49,12 @@
 //! its distance (with the origin outside, it separates: only the sign of the
 //! offset is then meaningful). The build-time planes of the non-candidates are
 //! accurate to about `1e-14 S`; if a candidate's build-time plane is off by more
-//! than a quarter of the margin, the full finish runs instead. For 4 contacts x 8
+//! than a quarter of the margin, the build reports [`Hull6Status::Failed`]. For 4 contacts x 8
 //! edges this adds few points and is about 20x faster than the full build. All buffers live in [`Hull6`] and are
 //! reused, so repeated builds do not allocate once they have grown.
+
+mod depth;
+mod vertices;
 
 use super::facet_plane::{D, dot, plane};
 /// Missing index.
@@ -61,13 +64,6 @@ const MAX_FACETS: usize = 2_000_000;
 /// Largest distance of an input point above a final facet, relative to the
 /// coordinate scale `S`, that the certificate accepts.
 const CERTIFICATE_TOL: f64 = 1e-12;
-/// Depth-only builds recompute exact planes only for facets whose build-time
-/// offset is within this margin (relative to `S`) of the largest one; build-time
-/// planes are accurate to about `1e-14 S` (checked on the candidates).
-const DEPTH_MARGIN: f64 = 1e-8;
-/// Smallest residual of a facet normal, orthogonalised against the normals seen
-/// before at the same vertex, that counts as a new direction.
-const VERTEX_RANK_TOL: f64 = 1e-9;
 
 #[derive(Debug, Clone, Copy)]
 struct Facet {
@@ -243,41 +239,11 @@ impl Hull6 {
                     return Hull6Status::Failed;
                 }
             }
-        } else {
-            // Expanding-polytope order: only points above a facet near the
-            // origin are added (see the module docs).
-            let margin = DEPTH_MARGIN * scale;
-            loop {
-                let lo = self.max_offset() - margin;
-                let mut best = (NONE, NONE, self.eps);
-                for (fi, f) in self.facets.iter().enumerate() {
-                    if !f.alive || f.offset < lo {
-                        continue;
-                    }
-                    for (q, &o) in self.owner.iter().enumerate() {
-                        if o != NONE {
-                            let d = distance(f, &points[q]);
-                            if d > best.2 {
-                                best = (q as u32, fi as u32, d);
-                            }
-                        }
-                    }
-                }
-                if best.0 == NONE {
-                    break;
-                }
-                if !self.add_point(points, best.0, best.1) {
-                    return Hull6Status::Failed;
-                }
-            }
-            self.pending.clear();
+        } else if !self.expand_near_origin(points, scale) {
+            return Hull6Status::Failed;
         }
         if !full {
-            match self.finish_depth(points, scale) {
-                Some(true) => return Hull6Status::Full,
-                Some(false) => {}
-                None => return Hull6Status::Failed,
-            }
+            return if self.finish_depth(points, scale) { Hull6Status::Full } else { Hull6Status::Failed };
         }
         // Exact planes (and areas) of the final facets, then the certificate:
         // every input point below every facet (see the module docs).
@@ -301,73 +267,6 @@ impl Hull6 {
             self.mark_extreme_vertices();
         }
         Hull6Status::Full
-    }
-
-    /// Depth-only finish: exact planes only for the candidate facets, whose
-    /// build-time offset is within `DEPTH_MARGIN S` of the largest one, and the
-    /// certificate for those facets only (every input point below each). The
-    /// build-time planes of the other facets stay. `Some(false)` asks for the
-    /// full finish: some candidate's build-time plane was off by more than a
-    /// quarter of the margin, so the margin may not cover the others' errors.
-    /// `None`: a candidate plane is degenerate or a point lies above one.
-    fn finish_depth(&mut self, points: &[[f64; D]], scale: f64) -> Option<bool> {
-        let top = self.max_offset();
-        let margin = DEPTH_MARGIN * scale;
-        let mut drift = 0.0f64;
-        let mut worst = f64::NEG_INFINITY;
-        for fi in 0..self.facets.len() {
-            let f = &self.facets[fi];
-            if !f.alive || f.offset < top - margin {
-                continue;
-            }
-            let (normal, offset, area) = plane(points, &f.v, &self.interior)?;
-            let dn = f.normal.iter().zip(&normal).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            drift = drift.max((f.offset - offset).abs() + dn * scale);
-            let f = &mut self.facets[fi];
-            f.normal = normal;
-            f.offset = offset;
-            f.area = area;
-            for p in points {
-                worst = worst.max(distance(f, p));
-            }
-        }
-        if drift.is_nan() || drift > 0.25 * margin {
-            return Some(false);
-        }
-        (worst <= CERTIFICATE_TOL * scale).then_some(true)
-    }
-
-    /// A facet vertex is a hull vertex only if the normals of its incident facets
-    /// span all six dimensions; otherwise it lies in the relative interior of a
-    /// flat face (several coplanar simplicial facets) and is not extreme.
-    fn mark_extreme_vertices(&mut self) {
-        let n = self.is_vertex.len();
-        self.rank.clear();
-        self.rank.resize(n, 0);
-        self.basis.resize(n, [[0.0; D]; D]);
-        for f in self.facets.iter().filter(|f| f.alive) {
-            for &v in &f.v {
-                let (k, b) = (&mut self.rank[v as usize], &mut self.basis[v as usize]);
-                if *k as usize == D {
-                    continue;
-                }
-                let mut r = f.normal;
-                for _ in 0..2 {
-                    for bi in &b[..*k as usize] {
-                        let s = dot(bi, &r);
-                        r.iter_mut().zip(bi).for_each(|(x, y)| *x -= s * y);
-                    }
-                }
-                let len = dot(&r, &r).sqrt();
-                if len > VERTEX_RANK_TOL {
-                    b[*k as usize] = r.map(|x| x / len);
-                    *k += 1;
-                }
-            }
-        }
-        for (flag, &k) in self.is_vertex.iter_mut().zip(&self.rank) {
-            *flag = k as usize == D;
-        }
     }
 
     fn push_outside(&mut self, fi: u32, q: u32, d: f64) {
