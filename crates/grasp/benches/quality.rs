@@ -3,7 +3,8 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use dexplan_grasp::quality::hull::is_full_dimensional;
 use dexplan_grasp::quality::{
-    Contact, ContactModel, GraspMap, WrenchSettings, ferrari_canny_epsilon, gsp_quality, is_force_closure_lp,
+    Contact, ContactModel, GraspMap, WrenchSettings, ferrari_canny_epsilon, gsp_quality, is_force_closure,
+    is_force_closure_lp,
 };
 use dexplan_grasp::quality::{Hull6, WrenchHull, primitive_wrenches};
 use nalgebra::{Point3, Vector3};
@@ -31,7 +32,8 @@ fn bench(c: &mut Criterion) {
     let mut w = Vec::new();
     primitive_wrenches(&four, &settings, &mut w).unwrap();
     let mut ws = Hull6::new();
-    eprintln!("4x8: {:?}, {} facets", ws.build(&w), ws.num_facets());
+    eprintln!("4x8: {:?}, {} facets, depth {:e}", ws.build(&w), ws.num_facets(), -ws.max_offset());
+    assert!(is_force_closure(&four, &settings).unwrap(), "the 4x8 bench grasp is in force closure");
     c.bench_function("hull6_build_4x8", |b| b.iter(|| ws.build(black_box(&w))));
     c.bench_function("hull6_depth_4x8", |b| b.iter(|| ws.build_depth_only(black_box(&w))));
     c.bench_function("qhull_4x8", |b| b.iter(|| WrenchHull::qhull(black_box(&w))));
@@ -42,6 +44,9 @@ fn bench(c: &mut Criterion) {
     c.bench_function("gsp_3_soft_x8", |b| b.iter(|| gsp_quality(black_box(&three_soft), &settings).unwrap()));
     let s4 = WrenchSettings { cone_edges: 4, ..settings };
     c.bench_function("gsp_3_soft_x4", |b| b.iter(|| gsp_quality(black_box(&three_soft), &s4).unwrap()));
+    c.bench_function("force_closure_hull_4x8", |b| {
+        b.iter(|| is_force_closure(black_box(&four), &settings).unwrap())
+    });
     c.bench_function("force_closure_lp_4x8", |b| {
         b.iter(|| is_force_closure_lp(black_box(&four), &settings).unwrap())
     });

@@ -19,8 +19,8 @@ use clarabel::solver::{
 };
 
 use super::contact::{Contact, WrenchSettings, primitive_wrenches};
-use super::epsilon::WrenchSpace;
-use super::hull::is_full_dimensional;
+use super::hull::{is_full_dimensional, summarize_depth};
+use super::hull6::Hull6;
 use crate::error::{GraspError, Result};
 
 /// Outcome of the force-closure LP.
@@ -99,7 +99,8 @@ pub fn is_force_closure_lp(contacts: &[Contact], settings: &WrenchSettings) -> R
 }
 
 /// Force closure of `contacts` by the convex hull (origin inside with margin
-/// [`DEFAULT_HULL_TOL`]).
+/// [`DEFAULT_HULL_TOL`]). Uses the depth-only hull ([`super::Hull6::build_depth_only`]),
+/// the same verdict as [`super::WrenchSpace::contains_origin`] without building every facet.
 ///
 /// ```
 /// use dexplan_grasp::quality::{Contact, WrenchSettings, is_force_closure};
@@ -110,7 +111,9 @@ pub fn is_force_closure_lp(contacts: &[Contact], settings: &WrenchSettings) -> R
 /// assert!(!is_force_closure(&[a, b], &WrenchSettings::default()).unwrap());
 /// ```
 pub fn is_force_closure(contacts: &[Contact], settings: &WrenchSettings) -> Result<bool> {
-    Ok(WrenchSpace::new(contacts, settings)?.contains_origin(DEFAULT_HULL_TOL))
+    let mut w = Vec::new();
+    primitive_wrenches(contacts, settings, &mut w)?;
+    Ok(summarize_depth(&w, &mut Hull6::new()).is_some_and(|h| h.max_offset() < -DEFAULT_HULL_TOL))
 }
 
 #[cfg(test)]
