@@ -35,8 +35,26 @@
 //! with the closed, outward-oriented facet complex this proves the facets cover
 //! the boundary of the convex hull. If any check fails the build
 //! reports [`Hull6Status::Failed`] and the caller falls back to Qhull (with its
-//! joggle retry), see [`super::hull`]. All buffers live in [`Hull6`] and are
+//! joggle retry), see [`super::hull`].
+//!
+//! Depth-only builds (epsilon, force closure: only the facet nearest the origin
+//! matters) run in expanding-polytope order (the EPA of collision detection): the
+//! inner polytope `I` (hull of the points added so far) grows only by the point
+//! farthest above one of its candidate facets, those whose build-time offset is
+//! within `1e-8 S` of the largest; points above other facets are never added.
+//! When no point is above a candidate, the candidates' exact planes are computed
+//! and certified against every input point. Then the largest candidate offset is
+//! exact for the full hull `P`: `I` is inside `P`, so `P`'s depth is at least
+//! `I`'s, and a certified candidate plane supports `P`, so `P`'s depth is at most
+//! its distance (with the origin outside, it separates: only the sign of the
+//! offset is then meaningful). The build-time planes of the non-candidates are
+//! accurate to about `1e-14 S`; if a candidate's build-time plane is off by more
+//! than a quarter of the margin, the build reports [`Hull6Status::Failed`]. For 4 contacts x 8
+//! edges this adds few points and is about 20x faster than the full build. All buffers live in [`Hull6`] and are
 //! reused, so repeated builds do not allocate once they have grown.
+
+mod depth;
+mod vertices;
 
 use super::facet_plane::{D, dot, plane};
 /// Missing index.
@@ -46,9 +64,6 @@ const MAX_FACETS: usize = 2_000_000;
 /// Largest distance of an input point above a final facet, relative to the
 /// coordinate scale `S`, that the certificate accepts.
 const CERTIFICATE_TOL: f64 = 1e-12;
-/// Smallest residual of a facet normal, orthogonalised against the normals seen
-/// before at the same vertex, that counts as a new direction.
-const VERTEX_RANK_TOL: f64 = 1e-9;
 
 #[derive(Debug, Clone, Copy)]
 struct Facet {
@@ -125,6 +140,8 @@ pub struct Hull6 {
     facets: Vec<Facet>,
     free: Vec<u32>,
     next: Vec<u32>,
+    /// Facet whose outside set holds each point (`NONE`: a vertex or inside).
+    owner: Vec<u32>,
     pending: Vec<u32>,
     stack: Vec<u32>,
     visible: Vec<u32>,
@@ -160,9 +177,11 @@ impl Hull6 {
         self.build_impl(points, true)
     }
 
-    /// Like [`Hull6::build`], but the hull vertices are not classified
-    /// ([`Hull6::is_vertex`] is then not meaningful): enough for epsilon, force
-    /// closure and the volume.
+    /// Like [`Hull6::build`], but only for [`Hull6::max_offset`] (epsilon and
+    /// force closure): exact planes and the certificate only for the facets
+    /// near the largest offset (see the module docs); [`Hull6::volume`],
+    /// [`Hull6::facets`] and [`Hull6::is_vertex`] are then not meaningful, and a
+    /// positive [`Hull6::max_offset`] (origin outside) only certifies its sign.
     pub fn build_depth_only(&mut self, points: &[[f64; D]]) -> Hull6Status {
         self.build_impl(points, false)
     }
@@ -187,6 +206,8 @@ impl Hull6 {
         }
         self.next.clear();
         self.next.resize(n, NONE);
+        self.owner.clear();
+        self.owner.resize(n, NONE);
         self.is_vertex.resize(n, false);
         for &s in &simplex {
             self.is_vertex[s as usize] = true;
@@ -206,16 +227,23 @@ impl Hull6 {
                 self.push_outside(best.0, q, best.1);
             }
         }
-        self.pending.extend(0..self.facets.len() as u32);
-        while let Some(fi) = self.pending.pop() {
-            let f = &self.facets[fi as usize];
-            if !f.alive || f.outside == NONE {
-                continue;
+        if full {
+            self.pending.extend(0..self.facets.len() as u32);
+            while let Some(fi) = self.pending.pop() {
+                let f = &self.facets[fi as usize];
+                if !f.alive || f.outside == NONE {
+                    continue;
+                }
+                let p = f.furthest;
+                if !self.add_point(points, p, fi) {
+                    return Hull6Status::Failed;
+                }
             }
-            let p = f.furthest;
-            if !self.add_point(points, p, fi) {
-                return Hull6Status::Failed;
-            }
+        } else if !self.expand_near_origin(points, scale) {
+            return Hull6Status::Failed;
+        }
+        if !full {
+            return if self.finish_depth(points, scale) { Hull6Status::Full } else { Hull6Status::Failed };
         }
         // Exact planes (and areas) of the final facets, then the certificate:
         // every input point below every facet (see the module docs).
@@ -235,47 +263,14 @@ impl Hull6 {
         if violation.is_nan() || violation > CERTIFICATE_TOL * scale {
             return Hull6Status::Failed;
         }
-        if !full {
-            return Hull6Status::Full;
+        if full {
+            self.mark_extreme_vertices();
         }
-        self.mark_extreme_vertices();
         Hull6Status::Full
     }
 
-    /// A facet vertex is a hull vertex only if the normals of its incident facets
-    /// span all six dimensions; otherwise it lies in the relative interior of a
-    /// flat face (several coplanar simplicial facets) and is not extreme.
-    fn mark_extreme_vertices(&mut self) {
-        let n = self.is_vertex.len();
-        self.rank.clear();
-        self.rank.resize(n, 0);
-        self.basis.resize(n, [[0.0; D]; D]);
-        for f in self.facets.iter().filter(|f| f.alive) {
-            for &v in &f.v {
-                let (k, b) = (&mut self.rank[v as usize], &mut self.basis[v as usize]);
-                if *k as usize == D {
-                    continue;
-                }
-                let mut r = f.normal;
-                for _ in 0..2 {
-                    for bi in &b[..*k as usize] {
-                        let s = dot(bi, &r);
-                        r.iter_mut().zip(bi).for_each(|(x, y)| *x -= s * y);
-                    }
-                }
-                let len = dot(&r, &r).sqrt();
-                if len > VERTEX_RANK_TOL {
-                    b[*k as usize] = r.map(|x| x / len);
-                    *k += 1;
-                }
-            }
-        }
-        for (flag, &k) in self.is_vertex.iter_mut().zip(&self.rank) {
-            *flag = k as usize == D;
-        }
-    }
-
     fn push_outside(&mut self, fi: u32, q: u32, d: f64) {
+        self.owner[q as usize] = fi;
         let f = &mut self.facets[fi as usize];
         self.next[q as usize] = f.outside;
         f.outside = q;
@@ -404,6 +399,12 @@ impl Hull6 {
                 }
             }
         }
+        // The facet holding p must be visible (it always is in exact arithmetic).
+        let owner = self.owner[p as usize];
+        if owner != NONE && !(self.facets[owner as usize].mark == e && self.facets[owner as usize].visible) {
+            return false;
+        }
+        self.owner[p as usize] = NONE;
         // Orphaned outside points.
         self.orphans.clear();
         for &fi in &self.visible {
@@ -411,6 +412,7 @@ impl Hull6 {
             while q != NONE {
                 if q != p {
                     self.orphans.push(q);
+                    self.owner[q as usize] = NONE;
                 }
                 q = self.next[q as usize];
             }
