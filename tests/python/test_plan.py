@@ -1,8 +1,6 @@
 """Grasp planning through the Python API: plan, results, pickling, GIL release."""
 
 import pickle
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -59,20 +57,10 @@ def test_plan_errors(cylinder_cloud):
         dexplan.plan(np.zeros((5, 2)), "parallel-curved")
 
 
-def test_two_threads_plan_concurrently_faster_than_serially(cylinder_cloud):
-    def work():
-        dexplan.plan(cylinder_cloud, "parallel-curved", samples=24, seed=9, batch_size=1)
+def test_plan_releases_the_gil(cylinder_cloud, assert_releases_gil):
+    result = assert_releases_gil(
+        lambda: dexplan.plan(cylinder_cloud, "parallel-curved", samples=48, seed=9, batch_size=1)
+    )
+    assert len(result) == 48
 
-    start = time.perf_counter()
-    work()
-    work()
-    serial = time.perf_counter() - start
-    threads = [threading.Thread(target=work) for _ in range(2)]
-    start = time.perf_counter()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    concurrent = time.perf_counter() - start
-    # With the GIL held the two runs would serialise (ratio ~1); released, they overlap.
-    assert concurrent < 0.85 * serial, f"concurrent {concurrent:.3f}s vs serial {serial:.3f}s"
+

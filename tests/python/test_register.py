@@ -1,7 +1,5 @@
 """Rigid point-to-plane ICP through the Python API (dexplan.register)."""
 
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -83,28 +81,9 @@ def test_register_of_disjoint_clouds_is_an_error(mug_cloud):
         dexplan.register(far, mug_cloud, max_distance=0.01)
 
 
-def test_register_releases_the_gil():
+def test_register_releases_the_gil(assert_releases_gil):
     big = dexplan.make_object("mug").sample(20000, seed=4)
     truth = _rigid(0.05, [1.0, 0.0, 0.0], [0.004, 0.0, 0.0])
     source = big.transformed(np.linalg.inv(truth))
-    ticks: list[float] = []
-    done = threading.Event()
-
-    def tick():
-        while not done.is_set():
-            ticks.append(time.perf_counter())
-            done.wait(0.001)
-
-    t = threading.Thread(target=tick)
-    t.start()
-    try:
-        t0 = time.perf_counter()
-        res = dexplan.register(source, big, tolerance=0.0, max_iterations=40)
-        t1 = time.perf_counter()
-    finally:
-        done.set()
-        t.join()
+    res = assert_releases_gil(lambda: dexplan.register(source, big, tolerance=0.0, max_iterations=40))
     assert res["iterations"] == 40
-    # With the GIL held for the whole call the ticker could not run inside it.
-    inside = [x for x in ticks if t0 < x < t1]
-    assert len(inside) >= 5, f"{len(inside)} ticks in {1e3 * (t1 - t0):.1f} ms"

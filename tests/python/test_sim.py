@@ -1,7 +1,6 @@
 """dexplan.lift_test: the simulated lift test of planned grasps (issue 6)."""
 
 import pickle
-import threading
 
 import numpy as np
 import pytest
@@ -60,25 +59,11 @@ def test_closing_on_air_drops_and_results_pickle() -> None:
             r.outcome, r.slip_distance, r.peak_total_force, r.steps)
 
 
-def test_lift_test_releases_the_gil(ball_plan) -> None:
+def test_lift_test_releases_the_gil(ball_plan, assert_releases_gil) -> None:
     cloud, result = ball_plan
     grasp = next(g for g in result.grasps if g.valid)
-    ticks = 0
-    done = threading.Event()
-
-    def count() -> None:
-        nonlocal ticks
-        while not done.is_set():
-            ticks += 1
-
-    t = threading.Thread(target=count)
-    t.start()
-    try:
-        dexplan.lift_test("parallel-curved", grasp, cloud)
-    finally:
-        done.set()
-        t.join()
-    assert ticks > 1000
+    r = assert_releases_gil(lambda: dexplan.lift_test("parallel-curved", grasp, cloud))
+    assert r.held, r
 
 
 @pytest.mark.parametrize(

@@ -127,7 +127,8 @@ fn sim_bin_writes_a_settled_cloud_with_labels_poses_and_mcap_and_isf_plans_on_it
         std::fs::read(dir.path().join("scene.ply")).unwrap()
     );
 
-    // Clutter planning on the unsegmented cloud (Fig. 2.8).
+    // Clutter planning on the unsegmented cloud (Fig. 2.8): the bin's floor, walls and the
+    // ground go into the collision-only scene, so the valid grasps hold objects.
     let plan = dexplan(
         &[
             "plan",
@@ -135,22 +136,46 @@ fn sim_bin_writes_a_settled_cloud_with_labels_poses_and_mcap_and_isf_plans_on_it
             "parallel-curved",
             "--cloud",
             "scene.ply",
-            "--method",
-            "isf",
+            "--support-planes",
+            "8",
             "--clusters",
-            "40",
+            "12",
             "--samples",
-            "1500",
+            "60",
             "--out",
             "grasps.json",
         ],
         dir.path(),
     );
     assert_ok(&plan);
+    assert!(stderr(&plan).contains("points on support planes into the collision-only scene"), "{}", stderr(&plan));
     let grasps = read_json(&dir.path().join("grasps.json"));
-    let list = grasps["grasps"].as_array().unwrap();
-    assert!(!list.is_empty());
-    assert!(list.iter().any(|g| g["collision"] == false), "at least one collision-free grasp");
+    let valid: Vec<&Value> = grasps["grasps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|g| g["collision"] == false && g["contacts"].as_array().unwrap().iter().all(|c| {
+            c["points"].as_array().unwrap().len() >= 3
+        }))
+        .collect();
+    assert!(valid.len() >= 5, "{} valid grasps", valid.len());
+    // Every contact point of the valid grasps is a cloud point on an object (label >= 2).
+    let label_of = |p: &Value| {
+        let q: Vec<f64> = p.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let i = cloud
+            .points()
+            .iter()
+            .position(|c| (c.x - q[0]).abs() < 1e-9 && (c.y - q[1]).abs() < 1e-9 && (c.z - q[2]).abs() < 1e-9)
+            .expect("contact points are cloud points");
+        codes[i]
+    };
+    for g in &valid {
+        for c in g["contacts"].as_array().unwrap() {
+            for p in c["points"].as_array().unwrap() {
+                assert!(label_of(p) >= 2, "contact on the bin or ground: {g}");
+            }
+        }
+    }
 }
 
 #[test]

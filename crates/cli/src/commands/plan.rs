@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 use dexplan_geometry::PointCloud;
-use dexplan_geometry::process::{NormalOrientation, estimate_normals};
+use dexplan_geometry::process::{NormalOrientation, RansacSettings, estimate_normals, segment_plane};
 use dexplan_geometry::robot::HandModel;
 use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::{GraspError, GraspFile, Planner};
@@ -32,6 +32,12 @@ pub(crate) struct PlanArgs {
     /// Optional scene cloud (e.g. the table) checked for collisions only.
     #[arg(long)]
     scene: Option<PathBuf>,
+    /// Before planning, move up to N dominant planes (a table, a bin's floor and walls) out of
+    /// the cloud into the collision-only scene: RANSAC, 5 mm threshold, each plane holding at
+    /// least 5% of the points. For unsegmented clutter clouds (thesis Fig. 2.8); 0 plans on the
+    /// cloud as given.
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    support_planes: usize,
     /// Planning method.
     #[arg(long, value_enum, default_value = "isf")]
     method: Method,
@@ -79,6 +85,40 @@ fn load(path: &std::path::Path, what: &str) -> anyhow::Result<PointCloud> {
         .map_err(|e| input_error(format!("{}: estimating normals failed: {e}", path.display())))
 }
 
+/// A plane must hold this fraction of the cloud to count as support (`--support-planes`).
+const MIN_SUPPORT_FRACTION: f64 = 0.05;
+
+/// Splits up to `n` dominant planes off `cloud` (largest first); returns the rest and the
+/// planes' points (`None` when no plane qualified).
+fn split_support_planes(
+    cloud: PointCloud,
+    n: usize,
+    path: &std::path::Path,
+) -> anyhow::Result<(PointCloud, Option<PointCloud>)> {
+    let total = cloud.len() as f64;
+    let (mut rest, mut support): (PointCloud, Option<PointCloud>) = (cloud, None);
+    for i in 0..n {
+        if rest.len() < 3 {
+            break;
+        }
+        let settings = RansacSettings { seed: i as u64, ..Default::default() };
+        let seg = segment_plane(&rest, &settings)
+            .map_err(|e| input_error(format!("{}: support plane {}: {e}", path.display(), i + 1)))?;
+        if (seg.inliers.len() as f64) < MIN_SUPPORT_FRACTION * total {
+            break;
+        }
+        support = Some(match support {
+            Some(s) => s.concat(&seg.plane_cloud),
+            None => seg.plane_cloud,
+        });
+        rest = seg.rest;
+    }
+    if rest.is_empty() {
+        return Err(input_error(format!("{}: every point lies on a support plane", path.display())));
+    }
+    Ok((rest, support))
+}
+
 /// Checks every output path like `--out` (no overwrite without `--force`, never
 /// an input) and that no two outputs are the same file.
 fn check_outputs(a: &PlanArgs) -> anyhow::Result<()> {
@@ -111,7 +151,24 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     }
     let hand = HandModel::load(&a.hand).map_err(|e| input_error(format!("--hand {}: {e}", a.hand)))?;
     let cloud = load(&a.cloud, "cloud")?;
-    let scene = a.scene.as_ref().map(|p| load(p, "scene")).transpose()?;
+    let mut scene = a.scene.as_ref().map(|p| load(p, "scene")).transpose()?;
+    let cloud = if a.support_planes > 0 {
+        let given = cloud.len();
+        let (rest, support) = split_support_planes(cloud, a.support_planes, &a.cloud)?;
+        if let Some(support) = support {
+            eprintln!(
+                "moved {} of {given} points on support planes into the collision-only scene",
+                support.len()
+            );
+            scene = Some(match scene {
+                Some(s) => s.concat(&support),
+                None => support,
+            });
+        }
+        rest
+    } else {
+        cloud
+    };
     let settings =
         IsfSettings { samples: a.samples, clusters: a.clusters, seed: a.seed, ..Default::default() };
     let Method::Isf = a.method;
@@ -165,7 +222,7 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
         .map_err(|e| input_error(format!("{}: cannot write: {e}", a.out.display())))?;
     let best = &file.grasps[0];
     eprintln!(
-        "{} of {} samples collision-free in {:.0} ms; best: width {:.2} cm, fitting error {:.2} mm; \
+        "{} of {} samples valid (collision-free, every finger touching) in {:.0} ms; best: width {:.2} cm, fitting error {:.2} mm; \
          mean error {:.2} -> {:.2} mm; wrote {}",
         stats.collision_free,
         stats.samples,
