@@ -16,3 +16,17 @@ def test_plan_folder_in_parallel_processes(capsys, monkeypatch):
     assert all(len(r) == 6 for _, r in results)
     assert "valid" in capsys.readouterr().out
     sys.modules.pop("plan_folder", None)
+
+
+def test_readme_python_block_runs(tmp_path, monkeypatch):
+    readme = (EXAMPLES.parent / "README.md").read_text()
+    blocks = readme.split("```python\n")[1:]
+    assert blocks, "README has a python block"
+    code = blocks[0].split("```")[0]
+    monkeypatch.chdir(tmp_path)
+    scope: dict = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    assert (tmp_path / "cloud.ply").exists()
+    assert scope["result"].grasps[0].valid
+    assert scope["icp"]["rmse"] < 1e-6 and scope["icp"]["converged"]
+    assert isinstance(scope["lift"].held, bool)

@@ -139,24 +139,33 @@ fn sim_bin_writes_a_settled_cloud_with_labels_poses_and_mcap_and_isf_plans_on_it
             "--support-planes",
             "8",
             "--clusters",
-            "12",
+            "40",
             "--samples",
-            "60",
+            "300",
             "--out",
             "grasps.json",
         ],
         dir.path(),
     );
     assert_ok(&plan);
-    assert!(stderr(&plan).contains("points on support planes into the collision-only scene"), "{}", stderr(&plan));
+    assert!(
+        stderr(&plan).contains("points on support planes into the collision-only scene"),
+        "{}",
+        stderr(&plan)
+    );
     let grasps = read_json(&dir.path().join("grasps.json"));
     let valid: Vec<&Value> = grasps["grasps"]
         .as_array()
         .unwrap()
         .iter()
-        .filter(|g| g["collision"] == false && g["contacts"].as_array().unwrap().iter().all(|c| {
-            c["points"].as_array().unwrap().len() >= 3
-        }))
+        .filter(|g| {
+            g["collision"] == false
+                && g["contacts"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .all(|c| c["points"].as_array().unwrap().len() >= 3)
+        })
         .collect();
     assert!(valid.len() >= 5, "{} valid grasps", valid.len());
     // Every contact point of the valid grasps is a cloud point on an object (label >= 2).

@@ -34,8 +34,9 @@ pub(crate) struct PlanArgs {
     scene: Option<PathBuf>,
     /// Before planning, move up to N dominant planes (a table, a bin's floor and walls) out of
     /// the cloud into the collision-only scene: RANSAC, 5 mm threshold, each plane holding at
-    /// least 5% of the points. For unsegmented clutter clouds (thesis Fig. 2.8); 0 plans on the
-    /// cloud as given.
+    /// least 2% of the points. For unsegmented clutter clouds (thesis Fig. 2.8); 0 plans on the
+    /// cloud as given. Large flat object faces can count as planes too: use the smallest N that
+    /// removes the support (1 for a table top).
     #[arg(long, default_value_t = 0, value_name = "N")]
     support_planes: usize,
     /// Planning method.
@@ -86,7 +87,7 @@ fn load(path: &std::path::Path, what: &str) -> anyhow::Result<PointCloud> {
 }
 
 /// A plane must hold this fraction of the cloud to count as support (`--support-planes`).
-const MIN_SUPPORT_FRACTION: f64 = 0.05;
+const MIN_SUPPORT_FRACTION: f64 = 0.02;
 
 /// Splits up to `n` dominant planes off `cloud` (largest first); returns the rest and the
 /// planes' points (`None` when no plane qualified).
