@@ -81,7 +81,7 @@ fn bench_isf_table_and_bad_input() {
 }
 
 #[test]
-fn bench_isf_thesis_sampling_and_box_collisions_are_selectable_and_counted() {
+fn bench_isf_thesis_sampling_and_exact_collisions_are_selectable_and_counted() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let run = |extra: &[&str]| {
@@ -92,19 +92,21 @@ fn bench_isf_thesis_sampling_and_box_collisions_are_selectable_and_counted() {
         serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
     };
     let ours = run(&[]);
-    let thesis = run(&["--uniform-orientation", "--box-collision"]);
+    let thesis = run(&["--uniform-orientation"]);
+    let exact = run(&["--exact-collision"]);
     assert_eq!(
-        (ours["orientation"].as_str(), ours["collision_model"].as_str()),
-        (Some("surface"), Some("exact"))
+        (ours["planner"]["orientation"].as_str(), ours["planner"]["collision_model"].as_str()),
+        (Some("surface"), Some("boxes"))
     );
     assert_eq!(
-        (thesis["orientation"].as_str(), thesis["collision_model"].as_str()),
+        (thesis["planner"]["orientation"].as_str(), thesis["planner"]["collision_model"].as_str()),
         (Some("uniform"), Some("boxes"))
     );
+    assert_eq!(exact["planner"]["collision_model"].as_str(), Some("exact"));
     let free = |r: &serde_json::Value| -> u64 {
         r["objects"].as_array().unwrap().iter().map(|o| o["collision_free"].as_u64().unwrap()).sum()
     };
-    for r in [&ours, &thesis] {
+    for r in [&ours, &thesis, &exact] {
         for o in r["objects"].as_array().unwrap() {
             // Every sample is valid, colliding or not touching with every finger (or both).
             let (v, c, t) = (
@@ -117,4 +119,6 @@ fn bench_isf_thesis_sampling_and_box_collisions_are_selectable_and_counted() {
         }
     }
     assert!(free(&ours) > free(&thesis), "ours {} vs thesis sampling {}", free(&ours), free(&thesis));
+    // Exact shapes only remove false collisions of the bounding boxes.
+    assert!(free(&exact) >= free(&ours), "exact {} vs boxes {}", free(&exact), free(&ours));
 }

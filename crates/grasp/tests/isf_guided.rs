@@ -120,7 +120,7 @@ fn surface_guided_starts_put_the_jaws_on_an_antipodal_axis() {
 }
 
 #[test]
-fn surface_guidance_and_exact_pads_find_more_valid_grasps_on_a_cylinder() {
+fn surface_guidance_finds_more_valid_grasps_on_a_cylinder() {
     let hand = HandModel::builtin("parallel-curved").unwrap();
     let cloud = cylinder(0.01, 0.06, 2000);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
@@ -129,8 +129,8 @@ fn surface_guidance_and_exact_pads_find_more_valid_grasps_on_a_cylinder() {
         pool.install(|| p.plan()).unwrap().stats.collision_free
     };
     let base = IsfSettings { samples: 30, ..Default::default() };
-    let thesis = valid(IsfSettings { surface_orientation: false, exact_collision: false, ..base });
+    let thesis = valid(IsfSettings { surface_orientation: false, ..base });
     let ours = valid(base);
-    assert!(ours > thesis, "surface + exact {ours} vs uniform + boxes {thesis}");
+    assert!(ours > thesis, "surface-guided {ours} vs uniform {thesis}");
     assert!(ours >= 20, "{ours}/30");
 }

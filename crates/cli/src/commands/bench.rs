@@ -60,13 +60,13 @@ enum Suite {
     Lift(lift::LiftBenchArgs),
 }
 
-/// Options of `dexplan bench isf`.
+/// Options every suite shares.
 #[derive(Debug, Args)]
-struct IsfBenchArgs {
-    /// Print machine-readable results (schema dexplan.bench.isf/1) instead of the table.
+pub(crate) struct SuiteArgs {
+    /// Print machine-readable results (the suite's `dexplan.bench.*` schema) instead of the table.
     #[arg(long)]
     json: bool,
-    /// Also write the JSON results to this file.
+    /// Also write the JSON results to this file (overwritten).
     #[arg(long)]
     out: Option<std::path::PathBuf>,
     /// Samples K_s per object.
@@ -75,20 +75,84 @@ struct IsfBenchArgs {
     /// Random seed (planner and scans).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Worker threads (the Table 2.1 timing is single-threaded).
-    #[arg(long, default_value_t = 1)]
-    threads: usize,
+    /// Only these objects (comma-separated names from the table).
+    #[arg(long, value_delimiter = ',')]
+    objects: Vec<String>,
     /// Start every sample from a uniformly random orientation (the thesis' Alg. 3)
     /// instead of the surface-guided antipodal axes.
     #[arg(long)]
     uniform_orientation: bool,
-    /// Check collisions of every hand element by its bounding box (the earlier,
-    /// more conservative model) instead of the exact primitive shapes.
+    /// Check collisions of primitive hand elements by their exact shapes instead of
+    /// their bounding boxes (more valid grasps, fewer of which hold in the simulator).
     #[arg(long)]
-    box_collision: bool,
-    /// Only these objects (comma-separated names from the table).
-    #[arg(long, value_delimiter = ',')]
-    objects: Vec<String>,
+    exact_collision: bool,
+}
+
+impl SuiteArgs {
+    /// The planner settings of the suite (thesis defaults otherwise).
+    fn isf_settings(&self) -> IsfSettings {
+        IsfSettings {
+            samples: self.samples,
+            seed: self.seed,
+            surface_orientation: !self.uniform_orientation,
+            exact_collision: self.exact_collision,
+            ..Default::default()
+        }
+    }
+
+    /// The planner variant, as recorded in the JSON reports.
+    fn variant(&self) -> Value {
+        json!({
+            "orientation": if self.uniform_orientation { "uniform" } else { "surface" },
+            "collision_model": if self.exact_collision { "exact" } else { "boxes" },
+        })
+    }
+
+    /// The chosen rows of [`ENTRIES`] (all when `--objects` is empty); checks
+    /// `--samples` and the names.
+    fn chosen(&self) -> anyhow::Result<Vec<&'static Entry>> {
+        if self.samples == 0 {
+            return Err(input_error("--samples must be at least 1"));
+        }
+        if let Some(name) = self.objects.iter().find(|n| !ENTRIES.iter().any(|e| e.name == n.as_str())) {
+            let names: Vec<&str> = ENTRIES.iter().map(|e| e.name).collect();
+            return Err(input_error(format!(
+                "--objects: unknown object '{name}' (one of {})",
+                names.join(", ")
+            )));
+        }
+        if let Some(out) = &self.out {
+            crate::output::check_writable(out, true, &[])?;
+        }
+        Ok(ENTRIES
+            .iter()
+            .filter(|e| self.objects.is_empty() || self.objects.iter().any(|n| n == e.name))
+            .collect())
+    }
+
+    /// Writes `report` to `--out` if given, then prints it as JSON or with `table`.
+    fn emit(&self, report: &Value, table: fn(&Value)) -> anyhow::Result<()> {
+        if let Some(out) = &self.out {
+            std::fs::write(out, serde_json::to_string_pretty(report)? + "\n")
+                .map_err(|e| input_error(format!("{}: cannot write: {e}", out.display())))?;
+        }
+        if self.json {
+            print_json(report)
+        } else {
+            table(report);
+            Ok(())
+        }
+    }
+}
+
+/// Options of `dexplan bench isf`.
+#[derive(Debug, Args)]
+struct IsfBenchArgs {
+    #[command(flatten)]
+    suite: SuiteArgs,
+    /// Worker threads (the Table 2.1 timing is single-threaded).
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
 }
 
 /// How a benchmark cloud is made.
@@ -143,37 +207,18 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
 }
 
 fn run_isf(a: IsfBenchArgs) -> anyhow::Result<()> {
-    if a.samples == 0 || a.threads == 0 {
-        return Err(input_error("--samples and --threads must be at least 1"));
+    if a.threads == 0 {
+        return Err(input_error("--threads must be at least 1"));
     }
-    if let Some(out) = &a.out {
-        crate::output::check_writable(out, true, &[])?;
-    }
-    for name in &a.objects {
-        if !ENTRIES.iter().any(|e| e.name == name) {
-            let names: Vec<&str> = ENTRIES.iter().map(|e| e.name).collect();
-            return Err(input_error(format!(
-                "--objects: unknown object '{name}' (one of {})",
-                names.join(", ")
-            )));
-        }
-    }
+    let chosen = a.suite.chosen()?;
     let hand = HandModel::builtin("parallel-curved")?;
-    let settings = IsfSettings {
-        samples: a.samples,
-        seed: a.seed,
-        surface_orientation: !a.uniform_orientation,
-        exact_collision: !a.box_collision,
-        ..Default::default()
-    };
+    let settings = a.suite.isf_settings();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let mut rows = Vec::new();
-    let chosen: Vec<&Entry> =
-        ENTRIES.iter().filter(|e| a.objects.is_empty() || a.objects.iter().any(|n| n == e.name)).collect();
     let progress = crate::progress::Progress::new(chosen.len() as u64, "bench isf");
     for e in chosen {
         progress.set_label(e.name);
-        let cloud = make_cloud(e, a.seed)?;
+        let cloud = make_cloud(e, a.suite.seed)?;
         rows.push(pool.install(|| bench_object(e, &cloud, &hand, &settings))?);
         progress.inc(1);
     }
@@ -181,14 +226,13 @@ fn run_isf(a: IsfBenchArgs) -> anyhow::Result<()> {
     let report = json!({
         "schema": ISF_SCHEMA,
         "hand": hand.name(),
-        "samples": a.samples,
+        "samples": a.suite.samples,
         "clusters": settings.clusters,
-        "seed": a.seed,
+        "seed": a.suite.seed,
         "threads": a.threads,
-        "orientation": if a.uniform_orientation { "uniform" } else { "surface" },
-        "collision_model": if a.box_collision { "boxes" } else { "exact" },
+        "planner": a.suite.variant(),
         "objects": rows,
-        "summary": summary(&rows, a.samples),
+        "summary": summary(&rows, a.suite.samples),
         "thesis": {
             "collision_free_mean": THESIS_FREE, "samples": 60, "total_seconds_mean": THESIS_SECONDS,
             "seconds_per_collision_free": THESIS_PER_FREE, "points_mean": THESIS_POINTS,
@@ -197,16 +241,7 @@ fn run_isf(a: IsfBenchArgs) -> anyhow::Result<()> {
         },
         "targets": { "collision_free_mean_of_60": TARGET_FREE, "seconds_per_collision_free": TARGET_PER_FREE },
     });
-    if let Some(out) = &a.out {
-        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
-            .map_err(|e| input_error(format!("{}: cannot write: {e}", out.display())))?;
-    }
-    if a.json {
-        print_json(&report)
-    } else {
-        print_table(&report);
-        Ok(())
-    }
+    a.suite.emit(&report, print_table)
 }
 
 /// The benchmark cloud of `e` (with normals).

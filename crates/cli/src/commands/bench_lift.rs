@@ -24,10 +24,9 @@ use dexplan_sim::{CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftSet
 use nalgebra::{Isometry3, Vector3};
 use serde_json::{Value, json};
 
-use super::{ENTRIES, Entry, Source, make_cloud};
+use super::{Entry, Source, SuiteArgs, make_cloud};
 use crate::commands::verify::{sim_error, verify_all};
 use crate::failure::input_error;
-use crate::output::print_json;
 
 /// Schema tag of `dexplan bench lift --json`.
 pub(crate) const LIFT_SCHEMA: &str = "dexplan.bench.lift/1";
@@ -37,18 +36,8 @@ const TARGET_HELD_FRACTION: f64 = 0.85;
 /// Options of `dexplan bench lift`.
 #[derive(Debug, Args)]
 pub(crate) struct LiftBenchArgs {
-    /// Print machine-readable results (schema dexplan.bench.lift/1) instead of the table.
-    #[arg(long)]
-    json: bool,
-    /// Also write the JSON results to this file.
-    #[arg(long)]
-    out: Option<std::path::PathBuf>,
-    /// Samples K_s per object.
-    #[arg(long, default_value_t = 60)]
-    samples: usize,
-    /// Random seed (planner and scans).
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    #[command(flatten)]
+    suite: SuiteArgs,
     /// Hand (built-in name).
     #[arg(long, default_value = "parallel-curved")]
     hand: String,
@@ -59,52 +48,37 @@ pub(crate) struct LiftBenchArgs {
     /// Worker threads for planning and lift tests (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
-    /// Only these objects (comma-separated names from the ISF table).
-    #[arg(long, value_delimiter = ',')]
-    objects: Vec<String>,
 }
 
 /// Runs the suite.
 pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
-    if a.samples == 0 || a.threads == Some(0) {
-        return Err(input_error("--samples and --threads must be at least 1"));
+    if a.threads == Some(0) {
+        return Err(input_error("--threads must be at least 1"));
     }
-    if let Some(out) = &a.out {
-        crate::output::check_writable(out, true, &[])?;
-    }
-    for name in &a.objects {
-        if !ENTRIES.iter().any(|e| e.name == name) {
-            let names: Vec<&str> = ENTRIES.iter().map(|e| e.name).collect();
-            return Err(input_error(format!(
-                "--objects: unknown object '{name}' (one of {})",
-                names.join(", ")
-            )));
-        }
-    }
+    let chosen = a.suite.chosen()?;
     let hand = HandModel::builtin(&a.hand).map_err(|e| input_error(format!("--hand: {e}")))?;
-    let isf = IsfSettings { samples: a.samples, seed: a.seed, ..Default::default() };
+    let isf = a.suite.isf_settings();
     let strategy = match a.strategy.as_str() {
         "torque" => CloseStrategy::Torque { fraction: 0.5 },
         _ => CloseStrategy::Position { squeeze: 0.3 },
     };
     let lift = LiftSettings { strategy, ..LiftSettings::default() };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
-    let chosen: Vec<&Entry> =
-        ENTRIES.iter().filter(|e| a.objects.is_empty() || a.objects.iter().any(|n| n == e.name)).collect();
     let progress = crate::progress::Progress::new(chosen.len() as u64, "bench lift");
     let start = Instant::now();
     let mut rows = Vec::new();
     for e in chosen {
         progress.set_label(e.name);
-        rows.push(pool.install(|| bench_object(e, a.seed, &hand, &isf, &lift))?);
+        rows.push(pool.install(|| bench_object(e, a.suite.seed, &hand, &isf, &lift))?);
         progress.inc(1);
     }
     progress.finish();
     let report = json!({
         "schema": LIFT_SCHEMA,
         "hand": hand.name(),
-        "samples": a.samples,
-        "seed": a.seed,
+        "samples": a.suite.samples,
+        "seed": a.suite.seed,
+        "planner": a.suite.variant(),
         "threads": pool.current_num_threads(),
         "lift": {
             "lift_height_m": lift.lift_height, "hold_seconds": lift.hold_time, "object_mass_kg": lift.object_mass,
@@ -115,16 +89,7 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
         "summary": summary(&rows, start.elapsed().as_secs_f64()),
         "targets": { "held_fraction": TARGET_HELD_FRACTION },
     });
-    if let Some(out) = &a.out {
-        std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
-            .map_err(|e| input_error(format!("{}: cannot write: {e}", out.display())))?;
-    }
-    if a.json {
-        print_json(&report)
-    } else {
-        print_table(&report);
-        Ok(())
-    }
+    a.suite.emit(&report, print_table)
 }
 
 /// The simulated object of `e`: its scaled benchmark mesh in the cloud's frame.

@@ -8,11 +8,12 @@
 //! touching a contact pad, which lies on the element's boundary, do not
 //! count). Primitive elements (box, cylinder, sphere, capsule) are tested
 //! exactly ([`Solid`]); meshes by their bounding box. With
-//! `exact_collision = false` every element is its bounding box (the earlier
-//! model: a 6 mm-radius cylindrical pad became a 12 mm cube whose edges
+//! `exact_collision = false` (the default) every element is its bounding box
+//! (a 6 mm-radius cylindrical pad became a 12 mm cube whose edges
 //! reach up to 2.5 mm beyond the pad, so a pad that rolled by ~10 degrees
 //! about its own axis on a flat face, or crossed a convex surface, counted as
-//! colliding although the pad itself does not penetrate).
+//! colliding although the pad itself does not penetrate; that margin makes
+//! the grasps hold more often in the simulator, see `IsfSettings::exact_collision`).
 
 use dexplan_geometry::robot::{HandConfig, Shape};
 use dexplan_geometry::{KdTree, OrientedBox};

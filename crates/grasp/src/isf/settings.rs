@@ -72,8 +72,12 @@ pub struct IsfSettings {
     /// Object points deeper than this inside a collision element count as collision (m).
     pub collision_tolerance: f64,
     /// Test primitive collision elements (cylindrical pads, boxes, spheres,
-    /// capsules) by their exact shape; `false`: every element by its bounding
-    /// box (the earlier, more conservative model; see [`crate::isf::collision`]).
+    /// capsules) by their exact shape; `false` (default): every element by its
+    /// bounding box, the more conservative model (see [`crate::isf::collision`]).
+    /// The exact model finds more valid grasps (bench isf 40.6 vs 34.2 of 60)
+    /// but the extra ones mostly fail the simulated lift test (`dexplan bench
+    /// lift`: 73% of exact-model grasps hold, 85% of box-model grasps), so the
+    /// default keeps the boxes' safety margin.
     pub exact_collision: bool,
     /// After ISF, open the jaws until no finger point lies behind its object
     /// plane (not in the thesis: least squares lets convex pads sink into the
@@ -106,7 +110,7 @@ impl Default for IsfSettings {
             roll_candidates: 4,
             batch_size: 6,
             collision_tolerance: 0.001,
-            exact_collision: true,
+            exact_collision: false,
             close_to_contact: true,
             seed: 1,
         }
