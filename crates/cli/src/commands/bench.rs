@@ -26,11 +26,11 @@
 use std::time::Instant;
 
 use clap::{Args, Subcommand};
-use dexplan_geometry::PointCloud;
 use dexplan_geometry::camera::{DepthCamera, DepthNoise, Intrinsics, look_at};
 use dexplan_geometry::process::{NormalOrientation, estimate_normals, voxel_downsample};
 use dexplan_geometry::robot::HandModel;
 use dexplan_geometry::shapes::benchmark_objects;
+use dexplan_geometry::{Mesh, PointCloud};
 use dexplan_grasp::Planner;
 use dexplan_grasp::isf::IsfSettings;
 use nalgebra::{Point3, Vector3};
@@ -244,14 +244,19 @@ fn run_isf(a: IsfBenchArgs) -> anyhow::Result<()> {
     a.suite.emit(&report, print_table)
 }
 
-/// The benchmark cloud of `e` (with normals).
-fn make_cloud(e: &Entry, seed: u64) -> anyhow::Result<PointCloud> {
+/// The scaled benchmark mesh of `e`.
+fn scaled_mesh(e: &Entry) -> anyhow::Result<Mesh> {
     let spec = benchmark_objects()
         .into_iter()
         .find(|(n, _)| n == e.object)
         .ok_or_else(|| anyhow::anyhow!("benchmark object '{}' is missing", e.object))?
         .1;
-    let mesh = spec.mesh()?.scaled(Vector3::repeat(e.scale))?;
+    Ok(spec.mesh()?.scaled(Vector3::repeat(e.scale))?)
+}
+
+/// The benchmark cloud of `e` (with normals).
+fn make_cloud(e: &Entry, seed: u64) -> anyhow::Result<PointCloud> {
+    let mesh = scaled_mesh(e)?;
     match e.source {
         Source::Sampled(n) => Ok(mesh.sample_surface(n, seed)?),
         Source::Scan(distance) => {

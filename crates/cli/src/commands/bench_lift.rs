@@ -17,14 +17,13 @@ use std::time::Instant;
 
 use clap::Args;
 use dexplan_geometry::robot::{HandConfig, HandModel};
-use dexplan_geometry::shapes::benchmark_objects;
 use dexplan_grasp::Planner;
 use dexplan_grasp::isf::IsfSettings;
 use dexplan_sim::{CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftSettings, ObjectShape};
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Isometry3;
 use serde_json::{Value, json};
 
-use super::{Entry, Source, SuiteArgs, make_cloud};
+use super::{Entry, Source, SuiteArgs, make_cloud, scaled_mesh};
 use crate::commands::verify::{sim_error, verify_all};
 use crate::failure::input_error;
 
@@ -94,12 +93,7 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
 
 /// The simulated object of `e`: its scaled benchmark mesh in the cloud's frame.
 fn object_shape(e: &Entry) -> anyhow::Result<ObjectShape> {
-    let spec = benchmark_objects()
-        .into_iter()
-        .find(|(n, _)| n == e.object)
-        .ok_or_else(|| anyhow::anyhow!("benchmark object '{}' is missing", e.object))?
-        .1;
-    let mesh = spec.mesh()?.scaled(Vector3::repeat(e.scale))?;
+    let mesh = scaled_mesh(e)?;
     ObjectShape::from_mesh(&mesh, Decomposition::Auto { resolution: 64 }, e.name)
         .map_err(|err| sim_error(e.name, err))
 }
