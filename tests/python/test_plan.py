@@ -59,8 +59,8 @@ def test_plan_errors(cylinder_cloud):
 
 def test_plan_releases_the_gil(cylinder_cloud, assert_releases_gil):
     result = assert_releases_gil(
-        lambda: dexplan.plan(cylinder_cloud, "parallel-curved", samples=48, seed=9, batch_size=1)
+        lambda: dexplan.plan(cylinder_cloud, "parallel-curved", samples=240, seed=9, batch_size=1)
     )
-    assert len(result) == 48
+    assert len(result) == 240
 
 

@@ -85,5 +85,5 @@ def test_register_releases_the_gil(assert_releases_gil):
     big = dexplan.make_object("mug").sample(20000, seed=4)
     truth = _rigid(0.05, [1.0, 0.0, 0.0], [0.004, 0.0, 0.0])
     source = big.transformed(np.linalg.inv(truth))
-    res = assert_releases_gil(lambda: dexplan.register(source, big, tolerance=0.0, max_iterations=40))
-    assert res["iterations"] == 40
+    res = assert_releases_gil(lambda: dexplan.register(source, big, tolerance=0.0, max_iterations=150))
+    assert res["iterations"] == 150
