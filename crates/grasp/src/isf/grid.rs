@@ -6,8 +6,10 @@
 //! rows: one offset per cell, point indices sorted by cell). A query scans the
 //! 27 cells around its own; when the best distance found is at most `h`, every
 //! point closer than it lies in those cells, so the answer is the exact nearest
-//! neighbour. Otherwise (queries far from the surface or outside the grid) the
-//! k-d tree answers. Ties go to the lowest target index on the grid path. Cell
+//! neighbour. Otherwise it scans the next shells of cells (ring `r` settles
+//! distances up to `r h`; the first ICP iterations of a displaced source need
+//! them) and, beyond ring 3 or outside the grid, the k-d tree
+//! answers. Ties go to the lowest target index on the grid path. Cell
 //! side: `(volume / (4 n))^(1/3)` of the padded bounding box, a few points per
 //! occupied cell on a surface cloud. Queries do not allocate.
 //!
@@ -22,6 +24,9 @@ use nalgebra::Point3;
 
 /// Most cells a grid may have (memory bound, 4 bytes each).
 const MAX_CELLS: usize = 1 << 22;
+/// Widest shell of cells a query scans before the k-d tree answers: ring `r`
+/// answers exactly when the nearest point is within `r h`.
+const MAX_RING: usize = 3;
 
 /// A voxel grid over the points of a k-d tree.
 #[derive(Debug)]
@@ -75,7 +80,7 @@ impl<'t> NearestGrid<'t> {
             starts: vec![0; cells + 1],
             items: vec![0; n],
         };
-        let cell_of: Vec<usize> = pts.iter().map(|p| grid.cell(p).map_or(0, |c| grid.index(c))).collect();
+        let cell_of: Vec<usize> = pts.iter().map(|p| grid.index(grid.bucket(p))).collect();
         for &c in &cell_of {
             grid.starts[c + 1] += 1;
         }
@@ -93,13 +98,23 @@ impl<'t> NearestGrid<'t> {
     fn cell(&self, p: &Point3<f64>) -> Option<[usize; 3]> {
         let mut c = [0usize; 3];
         for k in 0..3 {
-            let v = ((p[k] - self.origin[k]) * self.inv_h).floor();
+            let v = (p[k] - self.origin[k]) * self.inv_h;
             if !(v >= 1.0 && v < (self.dims[k] - 1) as f64) {
                 return None;
             }
+            // Truncation is the floor here (v >= 1), without a libm call.
             c[k] = v as usize;
         }
         Some(c)
+    }
+
+    /// The cell a target point is stored in: its own, clamped to the
+    /// interior (a point on the bounding box can round to just outside it).
+    fn bucket(&self, p: &Point3<f64>) -> [usize; 3] {
+        [0, 1, 2].map(|k| {
+            let v = (p[k] - self.origin[k]) * self.inv_h;
+            (v.max(1.0) as usize).min(self.dims[k] - 2)
+        })
     }
 
     fn index(&self, c: [usize; 3]) -> usize {
@@ -118,35 +133,81 @@ impl<'t> NearestGrid<'t> {
     #[inline]
     pub fn nearest_with_margin(&self, q: &Point3<f64>) -> (usize, f64, f64) {
         if let Some(c) = self.cell(q) {
-            let pts = self.tree.points();
-            let (mut best, mut best_d2, mut second_d2) = (usize::MAX, f64::INFINITY, f64::INFINITY);
-            for dz in 0..3 {
-                for dy in 0..3 {
-                    let row = self.index([c[0] - 1, c[1] + dy - 1, c[2] + dz - 1]);
-                    // The three cells along x are contiguous.
-                    let (a, b) = (self.starts[row] as usize, self.starts[row + 3] as usize);
-                    for &i in &self.items[a..b] {
-                        let d2 = (pts[i as usize] - q).norm_squared();
-                        if d2 < best_d2 || (d2 == best_d2 && (i as usize) < best) {
-                            second_d2 = best_d2;
-                            best = i as usize;
-                            best_d2 = d2;
-                        } else if d2 < second_d2 {
-                            second_d2 = d2;
-                        }
-                    }
+            let mut best = Best { index: usize::MAX, d2: f64::INFINITY, second_d2: f64::INFINITY };
+            for ring in 1..=MAX_RING {
+                self.scan_shell(q, c, ring, &mut best);
+                let reach2 = self.h2 * (ring * ring) as f64;
+                if best.d2 <= reach2 {
+                    // Every point within ring * h is in the block, so the true
+                    // second distance is at least min(second found, ring * h).
+                    let second = best.second_d2.min(reach2).sqrt();
+                    return (best.index, best.d2, 0.5 * (second - best.d2.sqrt()).max(0.0));
                 }
-            }
-            if best_d2 <= self.h2 {
-                // Every point within h is in the block, so the true second
-                // distance is at least min(second found, h).
-                let second = second_d2.min(self.h2).sqrt();
-                return (best, best_d2, 0.5 * (second - best_d2.sqrt()).max(0.0));
             }
         }
         let (i, d2) = self.tree.nearest_squared(q);
         (i, d2, 0.0)
     }
+
+    /// Scans the cells at Chebyshev distance exactly `ring` from cell `c`
+    /// (for `ring == 1`, the whole 3 x 3 x 3 block), clamped to the grid
+    /// (cells outside it hold no points).
+    #[inline]
+    fn scan_shell(&self, q: &Point3<f64>, c: [usize; 3], ring: usize, best: &mut Best) {
+        let r = ring as isize;
+        let lim = |k: usize| (self.dims[k] - 1) as isize;
+        let at = |k: usize, d: isize| c[k] as isize + d;
+        let x_lo = at(0, -r).max(0);
+        let x_hi = at(0, r).min(lim(0));
+        for dz in -r..=r {
+            let z = at(2, dz);
+            if z < 0 || z > lim(2) {
+                continue;
+            }
+            for dy in -r..=r {
+                let y = at(1, dy);
+                if y < 0 || y > lim(1) {
+                    continue;
+                }
+                let row = (z as usize * self.dims[1] + y as usize) * self.dims[0];
+                if ring == 1 || dy.abs() == r || dz.abs() == r {
+                    // A whole row of the shell: contiguous cells along x.
+                    self.scan_cells(q, row + x_lo as usize, row + x_hi as usize + 1, best);
+                } else {
+                    // Inside rows: only the two end cells belong to the shell.
+                    for x in [at(0, -r), at(0, r)] {
+                        if (0..=lim(0)).contains(&x) {
+                            self.scan_cells(q, row + x as usize, row + x as usize + 1, best);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Scans the points of cells `from..to` (row-major indices).
+    #[inline]
+    fn scan_cells(&self, q: &Point3<f64>, from: usize, to: usize, best: &mut Best) {
+        let pts = self.tree.points();
+        let (a, b) = (self.starts[from] as usize, self.starts[to] as usize);
+        for &i in &self.items[a..b] {
+            let d2 = (pts[i as usize] - q).norm_squared();
+            if d2 < best.d2 || (d2 == best.d2 && (i as usize) < best.index) {
+                best.second_d2 = best.d2;
+                best.index = i as usize;
+                best.d2 = d2;
+            } else if d2 < best.second_d2 {
+                best.second_d2 = d2;
+            }
+        }
+    }
+}
+
+/// Running nearest and second-nearest squared distances of a grid query.
+struct Best {
+    index: usize,
+    d2: f64,
+    second_d2: f64,
 }
 
 #[cfg(test)]
@@ -210,6 +271,44 @@ mod tests {
             }
         }
         assert!(reused > 2000, "{reused}");
+    }
+
+    #[test]
+    fn outer_rings_answer_exactly_with_valid_margins() {
+        // Points on a sphere; queries inside it, 0.5-4 cell sides below the
+        // surface, need rings 2-3 (and the tree beyond).
+        let mut rng = rng_for_item(11, 0);
+        let unit = |rng: &mut dexplan_geometry::random::DexRng| {
+            nalgebra::Vector3::new(
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+            )
+            .normalize()
+        };
+        let pts: Vec<_> = (0..3000).map(|_| Point3::from(unit(&mut rng) * 0.05)).collect();
+        let tree = KdTree::new(&pts).unwrap();
+        let grid = NearestGrid::new(&tree).unwrap();
+        let h = grid.h2.sqrt();
+        let (mut by_ring, mut outer_grid) = ([0usize; 5], 0);
+        for k in 0..2000 {
+            let q = Point3::from(unit(&mut rng) * (0.05 - h * (0.5 + 3.5 * rng.random::<f64>())));
+            let (i, d2, margin) = grid.nearest_with_margin(&q);
+            assert_eq!(d2, tree.nearest_squared(&q).1, "query {k}");
+            assert_eq!(d2, (pts[i] - q).norm_squared());
+            let ring = ((d2.sqrt() / h).ceil() as usize).min(4);
+            by_ring[ring] += 1;
+            // Only the grid path gives a margin: rings 2 and 3 answered these.
+            if (2..=3).contains(&ring) && margin > 0.0 {
+                outer_grid += 1;
+            }
+            if margin > 0.0 {
+                let moved = q + unit(&mut rng) * margin * 0.999;
+                assert_eq!(tree.nearest_squared(&moved).1, (pts[i] - moved).norm_squared(), "query {k}");
+            }
+        }
+        assert!(by_ring[2] > 200 && by_ring[3] > 200, "queries per ring {by_ring:?}");
+        assert!(outer_grid > (by_ring[2] + by_ring[3]) * 9 / 10, "{outer_grid} of {by_ring:?}");
     }
 
     #[test]

@@ -6,13 +6,15 @@
 //! * [`collision`]: the whole-gripper collision check `f_col` of Alg. 3;
 //! * [`pregrasp`]: surface-guided initial orientations (antipodal axes) for Alg. 3;
 //! * [`register`]: point-to-plane ICP (eqs. 2.3-2.5) with the same machinery;
-//! * [`grid`]: exact voxel-grid nearest neighbours for large ICP clouds;
+//! * [`grid`]: exact voxel-grid nearest neighbours for large ICP clouds
+//!   (correspondences and their filter: `correspond`);
 //! * [`settings`]: the thesis parameters;
 //! * [`trace`]: per-iteration traces (observers) for logging.
 //!
 //! The guided sampling of Alg. 3 is [`crate::sampling`].
 
 pub mod collision;
+mod correspond;
 pub mod fit;
 pub mod grid;
 pub mod ipfo;

@@ -1,32 +1,22 @@
 //! Rigid point-to-plane ICP (thesis eqs. 2.3-2.5) with the ISF machinery:
-//! nearest-neighbour correspondences with outlier/duplicate filtering (the
-//! filter of Alg. 2 line 9: pairs farther than `max_distance` dropped, one pair
-//! per target point, the closest, ties to the lowest source index), then the
-//! IPFO palm step (eq. 2.10) with no finger DOF and no normal term, in one pass
-//! over the matches, until the transform stops changing.
+//! filtered nearest-neighbour correspondences ([`super::correspond`]), then
+//! the IPFO palm step (eq. 2.10) with no finger DOF and no normal term, in one
+//! pass over the matches, until the transform stops changing.
 //!
-//! The nearest neighbours come from an exact voxel-grid search
-//! ([`super::grid::NearestGrid`], k-d tree fallback). A source point that moved
-//! less than its reuse margin since its last search keeps its neighbour (exact:
-//! see the grid module), so converging iterations skip most searches. The
-//! searches run on rayon's pool for sources of at least [`PARALLEL_MIN_POINTS`]
-//! points; every query is independent and the filtering is sequential, so the
-//! result is identical at any thread count. The iterations do not allocate.
+//! Large sources (at least [`PARALLEL_MIN_POINTS`] points) use rayon's pool
+//! for the searches, the normal equations and the point update. Every sum is
+//! taken over fixed chunks of [`CHUNK`] points and the chunk sums are added in
+//! order, the same arithmetic on the sequential path, so the result is
+//! identical at any thread count. The iterations do not allocate.
 
 use dexplan_geometry::{KdTree, PointCloud};
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Matrix6, Point3, UnitQuaternion, Vector3, Vector6};
 use rayon::prelude::*;
 
-use super::grid::NearestGrid;
-use nalgebra::{Matrix6, UnitQuaternion, Vector6};
-
+pub use super::correspond::PARALLEL_MIN_POINTS;
+use super::correspond::{CHUNK, Matcher};
 use super::ipfo::MAX_STEP_ANGLE;
 use crate::error::{GraspError, Result};
-
-/// Sources with at least this many points search their neighbours in parallel.
-pub const PARALLEL_MIN_POINTS: usize = 2048;
-/// Source points per rayon task.
-const CHUNK: usize = 512;
 
 /// Settings of [`register`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -61,98 +51,6 @@ pub struct Registration {
     pub converged: bool,
 }
 
-/// Nearest-neighbour search and filtering state of one registration.
-struct Matcher<'t> {
-    tree: &'t KdTree,
-    grid: Option<NearestGrid<'t>>,
-    max_d2: f64,
-    parallel: bool,
-    /// `(target, squared distance)` per source point.
-    nearest: Vec<(u32, f64)>,
-    /// Per source point: where it was last searched and its reuse margin.
-    cache: Vec<(Point3<f64>, f64)>,
-    /// Closest source per target (`u32::MAX`: none yet).
-    best: Vec<u32>,
-    /// Kept `(source, target)` pairs, by source index.
-    kept: Vec<(usize, usize)>,
-}
-
-impl<'t> Matcher<'t> {
-    fn new(tree: &'t KdTree, max_distance: f64, sources: usize) -> Self {
-        Self {
-            tree,
-            grid: NearestGrid::new(tree),
-            max_d2: max_distance * max_distance,
-            parallel: sources >= PARALLEL_MIN_POINTS,
-            nearest: vec![(0, 0.0); sources],
-            cache: vec![(Point3::origin(), -1.0); sources],
-            best: vec![u32::MAX; tree.len()],
-            kept: Vec::with_capacity(sources),
-        }
-    }
-
-    /// The nearest neighbour of `p`, reusing the last one when `p` moved less
-    /// than its margin.
-    fn query(&self, p: &Point3<f64>, last: &mut (u32, f64), cache: &mut (Point3<f64>, f64)) {
-        let (at, margin) = *cache;
-        if margin > 0.0 && (p - at).norm_squared() < margin * margin {
-            last.1 = (self.tree.points()[last.0 as usize] - p).norm_squared();
-            return;
-        }
-        let (i, d2, m) = match &self.grid {
-            Some(g) => g.nearest_with_margin(p),
-            None => {
-                let (i, d2) = self.tree.nearest_squared(p);
-                (i, d2, 0.0)
-            }
-        };
-        *last = (i as u32, d2);
-        *cache = (*p, m);
-    }
-
-    /// Fills `kept` with the filtered correspondences of `points`.
-    fn matches(&mut self, points: &[Point3<f64>]) {
-        let mut nearest = std::mem::take(&mut self.nearest);
-        let mut cache = std::mem::take(&mut self.cache);
-        if self.parallel {
-            nearest
-                .par_chunks_mut(CHUNK)
-                .zip(cache.par_chunks_mut(CHUNK))
-                .zip(points.par_chunks(CHUNK))
-                .for_each(|((dst, c), src)| {
-                    for ((d, c), p) in dst.iter_mut().zip(c).zip(src) {
-                        self.query(p, d, c);
-                    }
-                });
-        } else {
-            for ((d, c), p) in nearest.iter_mut().zip(cache.iter_mut()).zip(points) {
-                self.query(p, d, c);
-            }
-        }
-        self.cache = cache;
-        self.kept.clear();
-        for (s, &(t, d2)) in nearest.iter().enumerate() {
-            if d2 > self.max_d2 {
-                continue;
-            }
-            let slot = &mut self.best[t as usize];
-            // Sources come in increasing order, so `<` keeps the lowest source on ties.
-            if *slot == u32::MAX || d2 < nearest[*slot as usize].1 {
-                *slot = s as u32;
-            }
-        }
-        for (s, &(t, d2)) in nearest.iter().enumerate() {
-            if d2 <= self.max_d2 && self.best[t as usize] == s as u32 {
-                self.kept.push((s, t as usize));
-            }
-        }
-        for &(_, t) in &self.kept {
-            self.best[t] = u32::MAX;
-        }
-        self.nearest = nearest;
-    }
-}
-
 /// Aligns `source` to `target` (which needs normals) starting from the identity.
 pub fn register(
     source: &PointCloud,
@@ -167,6 +65,8 @@ pub fn register(
     }
     let tree = KdTree::new(target.points())?;
     let mut matcher = Matcher::new(&tree, settings.max_distance, source.len());
+    let parallel = matcher.parallel();
+    let mut scratch = ChunkSums::new(source.len());
     let mut moved: Vec<Point3<f64>> = source.points().to_vec();
     let mut transform = Isometry3::identity();
     let mut iterations = 0;
@@ -177,13 +77,9 @@ pub fn register(
         if matcher.kept.len() < 3 {
             break;
         }
-        let m = palm_step(&moved, &matcher.kept, tree.points(), normals);
-        let mut shift = 0.0;
-        for p in &mut moved {
-            let np = m * *p;
-            shift += (np - *p).norm_squared();
-            *p = np;
-        }
+        let pairs = Pairs { moved: &moved, kept: &matcher.kept, targets: tree.points(), normals };
+        let m = palm_step(&pairs, parallel, &mut scratch);
+        let shift = move_points(&mut moved, &m, parallel, &mut scratch.shift);
         transform = m * transform;
         if (shift / moved.len() as f64).sqrt() < settings.tolerance {
             converged = true;
@@ -203,34 +99,135 @@ pub fn register(
     Ok(Registration { transform, rmse, pairs: kept.len(), iterations, converged })
 }
 
+/// The matched pairs of one iteration.
+struct Pairs<'a> {
+    moved: &'a [Point3<f64>],
+    kept: &'a [(usize, usize)],
+    targets: &'a [Point3<f64>],
+    normals: &'a [Vector3<f64>],
+}
+
+/// Sums of the palm-step normal equations over a run of pairs: the upper
+/// triangle of `A^T A` (row-major), `A^T b` and the squared radius about the
+/// centroid.
+#[derive(Debug, Clone, Copy)]
+struct NormalSums {
+    ata: [f64; 21],
+    atb: [f64; 6],
+    radius2: f64,
+}
+
+impl NormalSums {
+    const ZERO: Self = Self { ata: [0.0; 21], atb: [0.0; 6], radius2: 0.0 };
+
+    #[inline]
+    fn add_row(&mut self, row: &[f64; 6], b: f64, radius2: f64) {
+        let mut k = 0;
+        for i in 0..6 {
+            for j in i..6 {
+                self.ata[k] += row[i] * row[j];
+                k += 1;
+            }
+            self.atb[i] += row[i] * b;
+        }
+        self.radius2 += radius2;
+    }
+
+    fn add(&mut self, o: &Self) {
+        self.ata.iter_mut().zip(&o.ata).for_each(|(a, b)| *a += b);
+        self.atb.iter_mut().zip(&o.atb).for_each(|(a, b)| *a += b);
+        self.radius2 += o.radius2;
+    }
+}
+
+/// Per-chunk partial sums, allocated once per registration.
+struct ChunkSums {
+    centroid: Vec<Vector3<f64>>,
+    normal: Vec<NormalSums>,
+    shift: Vec<f64>,
+}
+
+impl ChunkSums {
+    fn new(points: usize) -> Self {
+        let chunks = points.div_ceil(CHUNK).max(1);
+        Self {
+            centroid: vec![Vector3::zeros(); chunks],
+            normal: vec![NormalSums::ZERO; chunks],
+            shift: vec![0.0; chunks],
+        }
+    }
+}
+
+/// `out[k] = f(chunk k of items)`, on rayon's pool when `parallel`.
+fn per_chunk<T: Sync, O: Send>(items: &[T], out: &mut [O], parallel: bool, f: impl Fn(&[T]) -> O + Sync) {
+    let out = &mut out[..items.len().div_ceil(CHUNK)];
+    if parallel {
+        out.par_iter_mut().zip(items.par_chunks(CHUNK)).for_each(|(o, c)| *o = f(c));
+    } else {
+        out.iter_mut().zip(items.chunks(CHUNK)).for_each(|(o, c)| *o = f(c));
+    }
+}
+
+/// Applies `m` to every point; returns the summed squared displacement.
+fn move_points(points: &mut [Point3<f64>], m: &Isometry3<f64>, parallel: bool, shift: &mut [f64]) -> f64 {
+    // A rotation matrix applies in 9 multiplications (a quaternion in ~30).
+    let (r, t) = (m.rotation.to_rotation_matrix().into_inner(), m.translation.vector);
+    let apply = |chunk: &mut [Point3<f64>]| {
+        let mut s = 0.0;
+        for p in chunk {
+            let np = Point3::from(r * p.coords + t);
+            s += (np - *p).norm_squared();
+            *p = np;
+        }
+        s
+    };
+    let shift = &mut shift[..points.len().div_ceil(CHUNK)];
+    if parallel {
+        shift.par_iter_mut().zip(points.par_chunks_mut(CHUNK)).for_each(|(s, c)| *s = apply(c));
+    } else {
+        shift.iter_mut().zip(points.chunks_mut(CHUNK)).for_each(|(s, c)| *s = apply(c));
+    }
+    shift.iter().sum()
+}
+
 /// One IPFO palm step (eq. 2.10) without finger DOF or normal term (`alpha = 0`),
 /// exactly what [`super::Ipfo::solve`] does for one iteration on these pairs, in
 /// one pass over the matches (no per-pair records): rows
 /// `a_i = [((x_i - c) x n_i)^T, n_i^T]`, `b_i = (q_i - x_i)^T n_i` about the
 /// centroid `c` of the matched points, a negligible damping against degenerate
 /// input, the rotation composed as `exp(r)`.
-fn palm_step(
-    moved: &[Point3<f64>],
-    kept: &[(usize, usize)],
-    targets: &[Point3<f64>],
-    normals: &[Vector3<f64>],
-) -> Isometry3<f64> {
+fn palm_step(pairs: &Pairs, parallel: bool, scratch: &mut ChunkSums) -> Isometry3<f64> {
+    let Pairs { moved, kept, targets, normals } = *pairs;
     let n = kept.len() as f64;
-    let c = kept.iter().fold(Vector3::zeros(), |acc, &(s, _)| acc + moved[s].coords) / n;
+    per_chunk(kept, &mut scratch.centroid, parallel, |chunk| {
+        chunk.iter().fold(Vector3::zeros(), |acc, &(s, _)| acc + moved[s].coords)
+    });
+    let chunks = kept.len().div_ceil(CHUNK);
+    let c = scratch.centroid[..chunks].iter().sum::<Vector3<f64>>() / n;
+    per_chunk(kept, &mut scratch.normal, parallel, |chunk| {
+        let mut sums = NormalSums::ZERO;
+        for &(s, t) in chunk {
+            let x = moved[s].coords - c;
+            let nq = normals[t];
+            let a = x.cross(&nq);
+            let b = (targets[t].coords - moved[s].coords).dot(&nq);
+            sums.add_row(&[a.x, a.y, a.z, nq.x, nq.y, nq.z], b, x.norm_squared());
+        }
+        sums
+    });
+    let mut sums = NormalSums::ZERO;
+    scratch.normal[..chunks].iter().for_each(|p| sums.add(p));
     let mut ata = Matrix6::<f64>::zeros();
-    let mut atb = Vector6::<f64>::zeros();
-    let mut radius2 = 0.0;
-    for &(s, t) in kept {
-        let x = moved[s].coords - c;
-        let nq = normals[t];
-        let a = x.cross(&nq);
-        let row = Vector6::new(a.x, a.y, a.z, nq.x, nq.y, nq.z);
-        let b = (targets[t].coords - moved[s].coords).dot(&nq);
-        ata.ger(1.0, &row, &row, 1.0);
-        atb.axpy(b, &row, 1.0);
-        radius2 += x.norm_squared();
+    let mut k = 0;
+    for i in 0..6 {
+        for j in i..6 {
+            ata[(i, j)] = sums.ata[k];
+            ata[(j, i)] = sums.ata[k];
+            k += 1;
+        }
     }
-    let (lt, lr) = (1e-9 * n + 1e-300, 1e-9 * radius2 + 1e-300);
+    let atb = Vector6::from_column_slice(&sums.atb);
+    let (lt, lr) = (1e-9 * n + 1e-300, 1e-9 * sums.radius2 + 1e-300);
     for k in 0..3 {
         ata[(k, k)] += lr;
         ata[(k + 3, k + 3)] += lt;
@@ -269,7 +266,10 @@ mod tests {
             normals.push(Vector3::new((f * 0.7).cos(), (f * 0.3).sin(), 0.5).normalize());
         }
         let kept: Vec<(usize, usize)> = (0..200).map(|i| (i, i)).collect();
-        let fast = palm_step(&moved, &kept, &targets, &normals);
+        let pairs = Pairs { moved: &moved, kept: &kept, targets: &targets, normals: &normals };
+        let fast = palm_step(&pairs, false, &mut ChunkSums::new(moved.len()));
+        let par = palm_step(&pairs, true, &mut ChunkSums::new(moved.len()));
+        assert_eq!(fast, par, "identical arithmetic on both paths");
         let pairs: Vec<FitPair> = kept
             .iter()
             .map(|&(s, t)| FitPair {

@@ -1,0 +1,118 @@
+//! Correspondences of point-to-plane ICP ([`super::register`]): the nearest
+//! target point of every source point, then the filter of Alg. 2 line 9
+//! (thesis ch. 2): pairs farther than `max_distance` dropped, one pair per
+//! target point, the closest, ties to the lowest source index.
+//!
+//! The nearest neighbours come from an exact voxel-grid search
+//! ([`super::grid::NearestGrid`], k-d tree fallback). A source point that moved
+//! less than its reuse margin since its last search keeps its neighbour (exact:
+//! see the grid module), so converging iterations skip most searches. The
+//! searches run on rayon's pool for sources of at least [`PARALLEL_MIN_POINTS`]
+//! points; every query is independent and the filtering is sequential, so the
+//! result is identical at any thread count. Matching does not allocate.
+
+use dexplan_geometry::KdTree;
+use nalgebra::Point3;
+use rayon::prelude::*;
+
+use super::grid::NearestGrid;
+
+/// Sources with at least this many points search their neighbours (and
+/// accumulate the ICP normal equations) in parallel.
+pub const PARALLEL_MIN_POINTS: usize = 2048;
+/// Source points per rayon task.
+pub(crate) const CHUNK: usize = 512;
+
+/// Nearest-neighbour search and filtering state of one registration.
+pub(crate) struct Matcher<'t> {
+    tree: &'t KdTree,
+    grid: Option<NearestGrid<'t>>,
+    max_d2: f64,
+    parallel: bool,
+    /// `(target, squared distance)` per source point.
+    nearest: Vec<(u32, f64)>,
+    /// Per source point: where it was last searched and its reuse margin.
+    cache: Vec<(Point3<f64>, f64)>,
+    /// Closest `(squared distance, source)` per target (`u32::MAX`: none yet).
+    best: Vec<(f64, u32)>,
+    /// Kept `(source, target)` pairs, by source index.
+    pub(crate) kept: Vec<(usize, usize)>,
+}
+
+impl<'t> Matcher<'t> {
+    pub(crate) fn new(tree: &'t KdTree, max_distance: f64, sources: usize) -> Self {
+        Self {
+            tree,
+            grid: NearestGrid::new(tree),
+            max_d2: max_distance * max_distance,
+            parallel: sources >= PARALLEL_MIN_POINTS,
+            nearest: vec![(0, 0.0); sources],
+            cache: vec![(Point3::origin(), -1.0); sources],
+            best: vec![(f64::INFINITY, u32::MAX); tree.len()],
+            kept: Vec::with_capacity(sources),
+        }
+    }
+
+    /// Whether the per-point work runs on rayon's pool.
+    pub(crate) fn parallel(&self) -> bool {
+        self.parallel
+    }
+
+    /// The nearest neighbour of `p`, reusing the last one when `p` moved less
+    /// than its margin.
+    fn query(&self, p: &Point3<f64>, last: &mut (u32, f64), cache: &mut (Point3<f64>, f64)) {
+        let (at, margin) = *cache;
+        if margin > 0.0 && (p - at).norm_squared() < margin * margin {
+            last.1 = (self.tree.points()[last.0 as usize] - p).norm_squared();
+            return;
+        }
+        let (i, d2, m) = match &self.grid {
+            Some(g) => g.nearest_with_margin(p),
+            None => {
+                let (i, d2) = self.tree.nearest_squared(p);
+                (i, d2, 0.0)
+            }
+        };
+        *last = (i as u32, d2);
+        *cache = (*p, m);
+    }
+
+    /// Fills `kept` with the filtered correspondences of `points`.
+    pub(crate) fn matches(&mut self, points: &[Point3<f64>]) {
+        let mut nearest = std::mem::take(&mut self.nearest);
+        let mut cache = std::mem::take(&mut self.cache);
+        if self.parallel {
+            nearest
+                .par_chunks_mut(CHUNK)
+                .zip(cache.par_chunks_mut(CHUNK))
+                .zip(points.par_chunks(CHUNK))
+                .for_each(|((dst, c), src)| {
+                    for ((d, c), p) in dst.iter_mut().zip(c).zip(src) {
+                        self.query(p, d, c);
+                    }
+                });
+        } else {
+            for ((d, c), p) in nearest.iter_mut().zip(cache.iter_mut()).zip(points) {
+                self.query(p, d, c);
+            }
+        }
+        self.cache = cache;
+        self.kept.clear();
+        for (s, &(t, d2)) in nearest.iter().enumerate() {
+            // Sources come in increasing order, so `<` keeps the lowest source on ties.
+            let slot = &mut self.best[t as usize];
+            if d2 <= self.max_d2 && d2 < slot.0 {
+                *slot = (d2, s as u32);
+            }
+        }
+        for (s, &(t, _)) in nearest.iter().enumerate() {
+            if self.best[t as usize].1 == s as u32 {
+                self.kept.push((s, t as usize));
+            }
+        }
+        for &(_, t) in &self.kept {
+            self.best[t] = (f64::INFINITY, u32::MAX);
+        }
+        self.nearest = nearest;
+    }
+}
