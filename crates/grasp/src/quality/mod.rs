@@ -8,6 +8,8 @@
 //!   6-D Quickhull with a Qhull fallback) and the
 //!   Ferrari-Canny epsilon (ref. [30]);
 //! - [`force_closure`]: force closure by the hull and, independently, by an LP;
+//! - [`exact_cone`]: force closure with the exact (Coulomb / elliptic soft-finger)
+//!   cones as a second-order cone program;
 //! - [`metrics`]: contact-polygon quality `Q_o` and joint-centre quality `Q_h`
 //!   (ch. 4 eq. 4.4, ch. 9 eq. 9.1);
 //! - [`gsp`], [`extraction`], [`kmeans`]: the fast ranking metric
@@ -20,6 +22,7 @@
 
 pub mod contact;
 pub mod epsilon;
+pub mod exact_cone;
 pub mod extraction;
 mod facet_plane;
 pub mod force_closure;
@@ -36,6 +39,7 @@ pub use epsilon::{
     QualityScratch, WrenchSpace, contact_centroid, ferrari_canny_epsilon, ferrari_canny_epsilon_with,
 };
 pub use extraction::{ContactExtractor, ExtractionSettings};
+pub use exact_cone::{ExactForceClosure, force_closure_exact, is_force_closure_exact};
 pub use force_closure::{LpForceClosure, force_closure_lp, is_force_closure, is_force_closure_lp};
 pub use grasp_map::{GraspMap, hand_jacobian};
 pub use gsp::{GspQuality, GspSettings, gsp_quality, gsp_quality_with};
