@@ -53,3 +53,24 @@ def test_quality_input_errors():
         dexplan.grasp_quality([[0, 0, 0]], [[1, 0, 0]], model="sticky")
     with pytest.raises(dexplan.InvalidInputError):
         dexplan.grasp_quality([[0, 0, 0]], [[1, 0, 0]], mu=-1.0)
+
+
+def test_exact_cones_soft_pair_threshold_and_linearised_implies_exact():
+    # Normals lean by alpha from the line joining the contacts: soft fingers (elliptic cone) are in
+    # force closure iff mu > tan(alpha); point contacts never resist the torque about that line.
+    alpha = 0.3
+    pts = [[-0.05, 0, 0], [0.05, 0, 0]]
+    nrm = [[np.cos(alpha), np.sin(alpha), 0], [-np.cos(alpha), np.sin(alpha), 0]]
+    above = dexplan.grasp_quality(pts, nrm, model="soft", mu=1.05 * np.tan(alpha), torsional_mu=0.01)
+    below = dexplan.grasp_quality(pts, nrm, model="soft", mu=0.95 * np.tan(alpha), torsional_mu=0.01)
+    assert above["force_closure_exact"] and above["exact_cone_margin"] > 0
+    assert not below["force_closure_exact"]
+    hard = dexplan.grasp_quality(pts, nrm, model="pcwf", mu=2.0)
+    assert not hard["force_closure_exact"] and not hard["force_closure"]
+    # The 8-edge pyramid is inscribed in the Coulomb cone: linearised force closure implies exact.
+    pts, nrm = tetra_grasp()
+    for mu in (0.1, 0.3, 0.6):
+        q = dexplan.grasp_quality(pts, nrm, mu=mu, center=(0, 0, 0))
+        assert q["force_closure_exact"] or not q["force_closure"]
+    one = dexplan.grasp_quality([[0.05, 0, 0]], [[-1, 0, 0]])
+    assert not one["force_closure_exact"] and one["exact_cone_margin"] is None

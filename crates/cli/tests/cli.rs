@@ -215,6 +215,23 @@ fn plan_then_quality_reports_force_closure_grasps() {
         assert_eq!(r["force_closure"], r["force_closure_lp"], "hull and LP disagree: {r}");
     }
     assert!(d.join("q.json").exists());
+    assert!(rows.iter().all(|r| r["force_closure_exact"].is_boolean()), "exact-cone verdict missing");
+    // Soft fingers squeezing the cylinder: elliptic cones close some grasps too.
+    assert!(rows.iter().any(|r| r["force_closure_exact"] == true && r["exact_cone_margin"].as_f64() > Some(0.0)));
+    // Point contacts: the 8-edge pyramid is inscribed in the Coulomb cone, so every linearised
+    // force closure is an exact one; two point contacts are never in force closure.
+    let pcwf = dexplan(
+        &["quality", "--hand", "parallel-curved", "--cloud", "c.ply", "--grasps", "g.json", "--model", "pcwf", "--json"],
+        d,
+    );
+    assert_ok(&pcwf);
+    let pcwf: serde_json::Value = serde_json::from_slice(&pcwf.stdout).unwrap();
+    for r in pcwf["grasps"].as_array().unwrap().iter().filter(|r| r["force_closure"] == true) {
+        assert_eq!(r["force_closure_exact"], true, "linearised but not exact force closure: {r}");
+        assert!(r["exact_cone_margin"].as_f64().unwrap() > 0.0, "{r}");
+    }
+    let pairs: Vec<_> = pcwf["grasps"].as_array().unwrap().iter().filter(|r| r["contacts"] == 2).collect();
+    assert!(!pairs.is_empty() && pairs.iter().all(|r| r["force_closure_exact"] == false), "{pairs:?}");
     assert_input_error(
         &dexplan(&["quality", "--hand", "barrett-bh8-282", "--cloud", "c.ply", "--grasps", "g.json"], d),
         "DOFs",

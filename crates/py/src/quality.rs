@@ -3,7 +3,7 @@
 use dexplan_grasp::GraspError;
 use dexplan_grasp::quality::{
     Contact, ContactModel, GraspMap, WrenchSettings, WrenchSpace, characteristic_length, contact_centroid,
-    contact_polygon_quality, force_closure_lp, gsp_quality,
+    contact_polygon_quality, force_closure_exact, force_closure_lp, gsp_quality,
 };
 use nalgebra::Point3;
 use pyo3::prelude::*;
@@ -14,6 +14,9 @@ use crate::errors::{InternalError, guard, invalid};
 
 /// Margin of the LP force-closure cross-check (minimum weight of each primitive wrench).
 const LP_DELTA: f64 = 1e-6;
+
+/// Margin of the exact-cone (SOCP) force-closure test (normal forces summing to one).
+const SOCP_DELTA: f64 = 1e-6;
 
 /// Converts a grasp error to the matching Python exception (same message as the CLI).
 pub(crate) fn grasp_err(err: GraspError) -> PyErr {
@@ -44,6 +47,8 @@ fn contact_model(model: &str, mu: f64, torsional_mu: f64) -> PyResult<ContactMod
 /// divided by `torque_scale` (default: the largest contact distance from the centre). The linearised
 /// friction cones start at `tangents` (N, 3) when given, so that they move with the grasp. Returns a dict:
 /// epsilon (Ferrari-Canny, L1), volume, force_closure (hull), force_closure_lp (clarabel cross-check),
+/// force_closure_exact / exact_cone_margin (exact Coulomb or elliptic soft-finger cones, clarabel SOCP;
+/// the margin is None when no balancing force exists),
 /// q_vol = sqrt(det G G^T), isotropy = sigma_min / sigma_max, q_o (contact polygon area),
 /// q_gsp / q_cond / q_in (thesis eq. 6.13).
 #[pyfunction]
@@ -90,19 +95,22 @@ pub(crate) fn grasp_quality<'py>(
     let settings = WrenchSettings { cone_edges, torque_scale: scale, center };
     let d = PyDict::new(py);
     guard(|| {
-        let (space, lp, map, gsp) = py
+        let (space, lp, exact, map, gsp) = py
             .detach(|| -> Result<_, GraspError> {
                 let space = WrenchSpace::new(&contacts, &settings)?;
                 let lp = force_closure_lp(space.wrenches(), LP_DELTA)?;
+                let exact = force_closure_exact(&contacts, &settings, SOCP_DELTA)?;
                 let map = GraspMap::new(&contacts, &settings)?;
                 let gsp = gsp_quality(&contacts, &settings)?;
-                Ok((space, lp, map, gsp))
+                Ok((space, lp, exact, map, gsp))
             })
             .map_err(grasp_err)?;
         d.set_item("epsilon", space.epsilon())?;
         d.set_item("volume", space.volume())?;
         d.set_item("force_closure", space.epsilon() > 0.0)?;
         d.set_item("force_closure_lp", lp.force_closure)?;
+        d.set_item("force_closure_exact", exact.force_closure)?;
+        d.set_item("exact_cone_margin", exact.margin.is_finite().then_some(exact.margin))?;
         d.set_item("q_vol", map.q_vol())?;
         d.set_item("isotropy", map.isotropy())?;
         d.set_item("q_o", contact_polygon_quality(&positions))?;

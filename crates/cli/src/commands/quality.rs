@@ -12,7 +12,7 @@ use dexplan_geometry::process::{NormalOrientation, estimate_normals};
 use dexplan_geometry::robot::{HandSurface, SurfaceOptions};
 use dexplan_grasp::quality::{
     ContactExtractor, ContactModel, ExtractionSettings, GraspMap, WrenchSettings, WrenchSpace,
-    characteristic_length, contact_polygon_quality, force_closure_lp, gsp_quality,
+    characteristic_length, contact_polygon_quality, force_closure_exact, force_closure_lp, gsp_quality,
 };
 use serde_json::{Value, json};
 
@@ -25,7 +25,11 @@ use crate::progress::Progress;
 /// Margin of the LP force-closure cross-check.
 const LP_DELTA: f64 = 1e-6;
 
-/// Grasp-quality metrics (epsilon, wrench volume, force closure, Q_vol, isotropy, Q_o, Q_gsp) per grasp.
+/// Margin of the exact-cone (SOCP) force-closure test.
+const SOCP_DELTA: f64 = 1e-6;
+
+/// Grasp-quality metrics (epsilon, wrench volume, force closure with linearised and exact friction
+/// cones, Q_vol, isotropy, Q_o, Q_gsp) per grasp.
 #[derive(Debug, Args)]
 pub(crate) struct QualityArgs {
     /// Hand used by the grasps (built-in name or URDF).
@@ -129,6 +133,8 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
         let space = WrenchSpace::new(&contacts, &wrench)?;
         // The LP is a cross-check: when the solver gives no verdict, say so instead of failing.
         let lp = force_closure_lp(space.wrenches(), LP_DELTA).ok().map(|lp| lp.force_closure);
+        // Exact cones (Coulomb / elliptic soft finger); likewise no verdict is reported as null.
+        let exact = force_closure_exact(&contacts, &wrench, SOCP_DELTA).ok();
         let map = GraspMap::new(&contacts, &wrench)?;
         let gsp = gsp_quality(&contacts, &wrench)?;
         let positions: Vec<_> = contacts.iter().map(|c| c.position).collect();
@@ -141,6 +147,8 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
             "volume": space.volume(),
             "force_closure": space.epsilon() > 0.0,
             "force_closure_lp": lp,
+            "force_closure_exact": exact.map(|e| e.force_closure),
+            "exact_cone_margin": exact.map(|e| e.margin).filter(|m| m.is_finite()),
             "q_vol": map.q_vol(),
             "isotropy": map.isotropy(),
             "q_o": contact_polygon_quality(&positions),
@@ -165,18 +173,23 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
         return print_json(&report);
     }
     println!(
-        "{:>5} {:>8} {:>9} {:>10} {:>10} {:>5} {:>9} {:>9} {:>8}",
-        "grasp", "contacts", "collision", "epsilon", "volume", "FC", "Q_vol", "isotropy", "Q_gsp"
+        "{:>5} {:>8} {:>9} {:>10} {:>10} {:>5} {:>8} {:>9} {:>9} {:>8}",
+        "grasp", "contacts", "collision", "epsilon", "volume", "FC", "FC_exact", "Q_vol", "isotropy", "Q_gsp"
     );
     for r in &rows {
         println!(
-            "{:>5} {:>8} {:>9} {:>10.3e} {:>10.3e} {:>5} {:>9.3e} {:>9.3e} {:>8.3}",
+            "{:>5} {:>8} {:>9} {:>10.3e} {:>10.3e} {:>5} {:>8} {:>9.3e} {:>9.3e} {:>8.3}",
             r["grasp"].as_u64().unwrap_or(0),
             r["contacts"].as_u64().unwrap_or(0),
             r["collision"].as_bool().unwrap_or(false),
             r["epsilon"].as_f64().unwrap_or(0.0),
             r["volume"].as_f64().unwrap_or(0.0),
             if r["force_closure"] == true { "yes" } else { "no" },
+            match r["force_closure_exact"].as_bool() {
+                Some(true) => "yes",
+                Some(false) => "no",
+                None => "-",
+            },
             r["q_vol"].as_f64().unwrap_or(0.0),
             r["isotropy"].as_f64().unwrap_or(0.0),
             r["q_gsp"].as_f64().unwrap_or(0.0)
