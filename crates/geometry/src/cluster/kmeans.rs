@@ -11,6 +11,13 @@
 //! (each centre to the mean of its points, summed in index order; an empty
 //! cluster keeps its centre) until no label changes, the largest centre shift
 //! is at most `tolerance`, or `max_iterations` is reached.
+//!
+//! [`kmeans`] clusters a [`PointCloud`] (guided sampling, thesis ch. 2; scene
+//! splitting); [`kmeans_points`] is the same algorithm on a plain point slice,
+//! used by the `Q_gsp` contact extraction of `dexplan-grasp` (thesis ch. 6,
+//! "extracting the center points and the average normals by K-means"). Small
+//! inputs (fewer than [`PARALLEL_MIN_POINTS`]) are assigned sequentially; the
+//! result is the same either way (each label depends on its point only).
 
 use nalgebra::{Point3, Vector3};
 use rand::RngExt;
@@ -67,8 +74,27 @@ pub struct KMeans {
 /// assert_ne!(km.labels[0], km.labels[2]);
 /// ```
 pub fn kmeans(cloud: &PointCloud, k: usize, settings: &KMeansSettings) -> Result<KMeans> {
-    let points = cloud.points();
+    kmeans_points(cloud.points(), k, settings)
+}
+
+/// Inputs with at least this many points are assigned to centres in parallel (rayon).
+pub const PARALLEL_MIN_POINTS: usize = 4096;
+
+/// [`kmeans`] on a point slice. Fails like [`kmeans`], and on non-finite points.
+///
+/// ```
+/// use dexplan_geometry::cluster::{kmeans_points, KMeansSettings};
+/// use nalgebra::Point3;
+/// let pts = [Point3::new(0.0, 0.0, 0.0), Point3::new(0.2, 0.0, 0.0), Point3::new(4.0, 0.0, 0.0)];
+/// let km = kmeans_points(&pts, 2, &KMeansSettings::default()).unwrap();
+/// assert_eq!(km.labels[0], km.labels[1]);
+/// assert!((km.centres[km.labels[0]].x - 0.1).abs() < 1e-12);
+/// ```
+pub fn kmeans_points(points: &[Point3<f64>], k: usize, settings: &KMeansSettings) -> Result<KMeans> {
     let n = points.len();
+    if let Some(i) = points.iter().position(|p| !p.coords.iter().all(|v| v.is_finite())) {
+        return Err(GeometryError::invalid(format!("k-means: point {i} is not finite: {}", points[i])));
+    }
     if k == 0 {
         return Err(GeometryError::invalid("k-means needs k >= 1 clusters, got 0"));
     }
@@ -94,16 +120,17 @@ pub fn kmeans(cloud: &PointCloud, k: usize, settings: &KMeansSettings) -> Result
     let mut converged = false;
     while iterations < settings.max_iterations {
         iterations += 1;
-        let changed: usize = labels
-            .par_iter_mut()
-            .zip(points.par_iter())
-            .map(|(label, p)| {
-                let (best, _) = nearest_centre(&centres, p);
-                let moved = usize::from(*label != best);
-                *label = best;
-                moved
-            })
-            .sum();
+        let relabel = |(label, p): (&mut usize, &Point3<f64>)| {
+            let (best, _) = nearest_centre(&centres, p);
+            let moved = usize::from(*label != best);
+            *label = best;
+            moved
+        };
+        let changed: usize = if n < PARALLEL_MIN_POINTS {
+            labels.iter_mut().zip(points).map(relabel).sum()
+        } else {
+            labels.par_iter_mut().zip(points.par_iter()).map(relabel).sum()
+        };
         if changed == 0 {
             converged = true;
             break;
@@ -129,7 +156,12 @@ pub fn kmeans(cloud: &PointCloud, k: usize, settings: &KMeansSettings) -> Result
         }
     }
     // Final assignment so labels match the returned centres exactly.
-    labels.par_iter_mut().zip(points.par_iter()).for_each(|(l, p)| *l = nearest_centre(&centres, p).0);
+    let final_label = |(l, p): (&mut usize, &Point3<f64>)| *l = nearest_centre(&centres, p).0;
+    if n < PARALLEL_MIN_POINTS {
+        labels.iter_mut().zip(points).for_each(final_label);
+    } else {
+        labels.par_iter_mut().zip(points.par_iter()).for_each(final_label);
+    }
     let inertia = points.iter().zip(&labels).map(|(p, &l)| (p - centres[l]).norm_squared()).sum();
     Ok(KMeans { centres, labels, inertia, iterations, converged })
 }
@@ -204,6 +236,25 @@ mod tests {
         assert_eq!(km.centres.len(), 3);
         assert_eq!(km.inertia, 0.0);
         assert!(km.labels.iter().all(|&l| l < 3));
+    }
+
+    #[test]
+    fn slice_and_cloud_agree_and_non_finite_is_an_error() {
+        // Enough points for the parallel path, and a small prefix for the sequential one.
+        let pts: Vec<_> = (0..PARALLEL_MIN_POINTS + 100)
+            .map(|i| {
+                let t = i as f64 * 0.618;
+                Point3::new(t.sin() * (1.0 + (i % 3) as f64), t.cos(), (i % 7) as f64 * 0.1)
+            })
+            .collect();
+        let s = KMeansSettings { seed: 5, ..Default::default() };
+        for n in [50, pts.len()] {
+            let cloud = PointCloud::new(pts[..n].to_vec()).unwrap();
+            assert_eq!(kmeans(&cloud, 4, &s).unwrap(), kmeans_points(&pts[..n], 4, &s).unwrap());
+        }
+        let bad = [Point3::origin(), Point3::new(f64::NAN, 0.0, 0.0)];
+        let err = kmeans_points(&bad, 1, &s).unwrap_err();
+        assert!(err.to_string().contains("point 1"), "{err}");
     }
 
     #[test]

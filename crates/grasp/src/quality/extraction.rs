@@ -10,15 +10,16 @@
 //!    be roughly opposite, `n_hand . n_obj <= -cos(max_misalignment)`;
 //! 3. centre points and average normals are extracted by k-means: a seeded
 //!    k-means per finger link on the surviving object points
-//!    (`clusters_per_link` centres each), averaging the inward normals `-n_obj`;
+//!    (`clusters_per_link` centres each, [`dexplan_geometry::cluster::kmeans_points`],
+//!    seeded with `seed + link position` in ascending link order), averaging the
+//!    inward normals `-n_obj`;
 //! 4. the contacts use the soft-finger model.
 
-use dexplan_geometry::random::rng_from_seed;
+use dexplan_geometry::cluster::{KMeansSettings, kmeans_points};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::{Point3, Vector3};
 
 use super::contact::{Contact, ContactModel};
-use super::kmeans::kmeans;
 use crate::error::{GraspError, Result};
 
 /// Settings of the contact extraction. The thesis gives no values for steps 1-3;
@@ -139,20 +140,21 @@ impl ContactExtractor {
             }
         }
         candidates.sort_unstable();
-        let mut rng = rng_from_seed(settings.seed);
-        let (mut group, mut centres, mut assignment) = (Vec::new(), Vec::new(), Vec::new());
+        let mut group = Vec::new();
         let mut contacts = Vec::new();
-        for chunk in candidates.chunk_by(|a, b| a.0 == b.0) {
+        for (link_pos, chunk) in candidates.chunk_by(|a, b| a.0 == b.0).enumerate() {
             group.clear();
             group.extend(chunk.iter().map(|&(_, j)| self.points[j]));
-            let k = kmeans(
-                &group,
-                settings.clusters_per_link.max(1),
-                settings.kmeans_iterations,
-                &mut rng,
-                &mut centres,
-                &mut assignment,
-            );
+            // Fewer candidates than centres: one centre per candidate. Coincident points give
+            // duplicate centres whose clusters stay empty (ties go to the lower centre) and are
+            // skipped below.
+            let k = settings.clusters_per_link.max(1).min(group.len());
+            let km_settings = KMeansSettings {
+                max_iterations: settings.kmeans_iterations.max(1),
+                tolerance: 0.0,
+                seed: settings.seed.wrapping_add(link_pos as u64),
+            };
+            let assignment = kmeans_points(&group, k, &km_settings)?.labels;
             for c in 0..k {
                 let mut pos = Vector3::zeros();
                 let mut normal = Vector3::zeros();
@@ -206,5 +208,37 @@ mod tests {
         assert!((contacts[0].position - Point3::new(0.003, 0.0, 0.0)).norm() < 1e-12);
         assert!((contacts[0].normal + Vector3::z()).norm() < 1e-12);
         assert!(ex.extract(&hp, &hn, &ids[..1], &ExtractionSettings::default()).is_err());
+    }
+
+    #[test]
+    fn clusters_per_link_splits_blobs_and_merges_duplicates() {
+        // Two object patches 4 cm apart on z = 0; one link touches both, another touches a single point.
+        let mut pts = Vec::new();
+        for x0 in [0.0, 0.04] {
+            for i in 0..5 {
+                pts.push(Point3::new(x0 + i as f64 * 0.001, 0.0, 0.0));
+            }
+        }
+        pts.push(Point3::new(0.0, 0.1, 0.0));
+        let ex = ContactExtractor::new(&pts, &vec![Vector3::z(); pts.len()]).unwrap();
+        let mut hp: Vec<_> = pts[..10].iter().map(|p| p + Vector3::new(0.0, 0.0, 0.001)).collect();
+        let mut ids = vec![0; 10];
+        for _ in 0..4 {
+            hp.push(Point3::new(0.0, 0.1, 0.002));
+            ids.push(1);
+        }
+        let hn = vec![-Vector3::z(); hp.len()];
+        let s = ExtractionSettings { clusters_per_link: 3, ..Default::default() };
+        let contacts = ex.extract(&hp, &hn, &ids, &s).unwrap();
+        // Link 0: 3 centres over 2 blobs (one blob split in two); link 1: 4 hits of one object point.
+        assert_eq!(contacts.len(), 4, "{contacts:?}");
+        assert!((contacts[3].position - Point3::new(0.0, 0.1, 0.0)).norm() < 1e-12);
+        let two = ExtractionSettings { clusters_per_link: 2, ..Default::default() };
+        let mut xs: Vec<f64> = ex.extract(&hp[..10], &hn[..10], &ids[..10], &two).unwrap().iter().map(|c| c.position.x).collect();
+        xs.sort_by(f64::total_cmp);
+        assert_eq!(xs.len(), 2);
+        assert!((xs[0] - 0.002).abs() < 1e-12 && (xs[1] - 0.042).abs() < 1e-12, "{xs:?}");
+        // Deterministic for the seed.
+        assert_eq!(ex.extract(&hp, &hn, &ids, &s).unwrap(), contacts);
     }
 }

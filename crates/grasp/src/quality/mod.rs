@@ -12,9 +12,10 @@
 //!   cones as a second-order cone program;
 //! - [`metrics`]: contact-polygon quality `Q_o` and joint-centre quality `Q_h`
 //!   (ch. 4 eq. 4.4, ch. 9 eq. 9.1);
-//! - [`gsp`], [`extraction`], [`kmeans`]: the fast ranking metric
+//! - [`gsp`], [`extraction`]: the fast ranking metric
 //!   `Q_gsp = Q_vol + 3/Q_cond + 11 Q_in` (ch. 6 eq. 6.13) and its contact
-//!   extraction from a posed hand surface;
+//!   extraction from a posed hand surface (k-means from
+//!   [`dexplan_geometry::cluster`]);
 //! - [`robust`]: robust quality averaged over perturbed configurations (ch. 6).
 //!
 //! Degenerate grasps never fail: a wrench set without 6-D interior has
@@ -30,7 +31,6 @@ pub mod grasp_map;
 pub mod gsp;
 pub mod hull;
 pub mod hull6;
-pub mod kmeans;
 pub mod metrics;
 pub mod robust;
 
