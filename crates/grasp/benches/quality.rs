@@ -4,7 +4,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use dexplan_grasp::quality::hull::is_full_dimensional;
 use dexplan_grasp::quality::{
     Contact, ContactModel, GraspMap, WrenchSettings, ferrari_canny_epsilon, gsp_quality, is_force_closure,
-    is_force_closure_lp,
+    is_force_closure_exact, is_force_closure_lp,
 };
 use dexplan_grasp::quality::{Hull6, WrenchHull, primitive_wrenches};
 use nalgebra::{Point3, Vector3};
@@ -49,6 +49,13 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("force_closure_lp_4x8", |b| {
         b.iter(|| is_force_closure_lp(black_box(&four), &settings).unwrap())
+    });
+    assert!(is_force_closure_exact(&four, &settings).unwrap(), "exact cones close the 4-contact grasp");
+    c.bench_function("force_closure_exact_4", |b| {
+        b.iter(|| is_force_closure_exact(black_box(&four), &settings).unwrap())
+    });
+    c.bench_function("force_closure_exact_3_soft", |b| {
+        b.iter(|| is_force_closure_exact(black_box(&three_soft), &settings).unwrap())
     });
     c.bench_function("grasp_map_qvol_iso_4", |b| {
         b.iter(|| {

@@ -32,8 +32,9 @@
 //! (the neighbour's opposite vertex below it within `1e3 eps`), and every new
 //! ridge must be shared by exactly two new facets. Finally a certificate checks
 //! every input point against every exact facet plane (at most `1e-12 S` above):
-//! with the closed, outward-oriented facet complex this proves the facets cover
-//! the boundary of the convex hull. If any check fails the build
+//! every facet plane supports the hull, and the complex is checked to tile its
+//! boundary exactly once (ridge pairing, no folds, covering degree one; see
+//! `check`). If any check fails the build
 //! reports [`Hull6Status::Failed`] and the caller falls back to Qhull (with its
 //! joggle retry), see [`super::hull`].
 //!
@@ -53,6 +54,7 @@
 //! edges this adds few points and is about 20x faster than the full build. All buffers live in [`Hull6`] and are
 //! reused, so repeated builds do not allocate once they have grown.
 
+mod check;
 mod depth;
 mod vertices;
 
@@ -263,9 +265,11 @@ impl Hull6 {
         if violation.is_nan() || violation > CERTIFICATE_TOL * scale {
             return Hull6Status::Failed;
         }
-        if full {
-            self.mark_extreme_vertices();
+        // Full builds: the facet complex itself is checked too (see `check`).
+        if !self.complex_is_consistent(points, scale) {
+            return Hull6Status::Failed;
         }
+        self.mark_extreme_vertices();
         Hull6Status::Full
     }
 
