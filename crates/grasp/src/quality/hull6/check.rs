@@ -14,8 +14,8 @@
 //! 2. no folds: across every ridge the two facets lie on opposite sides of the ridge
 //!    as seen from the interior point `c`. For a strictly convex pair (each apex
 //!    strictly below the other facet's plane, which the certificate gives) this holds
-//!    automatically; for (near-)coplanar pairs it is tested with the signs of
-//!    `det[a - c, r_1 - c, ..., r_5 - c]` for the two apexes `a`;
+//!    automatically; for (near-)coplanar pairs the hyperplane through `c` and the
+//!    ridge must separate the two apexes;
 //! 3. covering degree one: with (1), (2) and every facet facing away from `c`, the
 //!    radial projection of the complex onto a sphere around `c` covers every regular
 //!    point equally often, so it suffices that the centroid of the largest facet lies
@@ -26,7 +26,7 @@
 
 use nalgebra::{Matrix6, Vector6};
 
-use super::{D, Hull6, NONE, distance};
+use super::{D, Hull6, NONE, distance, dot, plane};
 
 /// Relative (to the coordinate scale `S`) distance below which a neighbour's apex
 /// counts as coplanar with a facet and the fold test runs.
@@ -47,25 +47,30 @@ impl Hull6 {
                 let Some(g) = self.facets.get(gi as usize).filter(|g| g.alive && gi as usize != fi) else {
                     return false;
                 };
-                // g must contain the ridge f.v \ v[k] and link back to f across it.
+                // g must link back to f; the ridge and fold tests run once per pair.
                 let Some(m) = g.nb.iter().position(|&x| x as usize == fi) else { return false };
+                if gi < fi as u32 {
+                    continue;
+                }
+                // g must contain the ridge f.v \ v[k] and not f's apex.
                 let shared = f.v.iter().enumerate().all(|(kk, v)| kk == k || g.v.contains(v));
                 if !shared || f.v.contains(&g.v[m]) {
                     return false;
                 }
-                // Fold test for coplanar pairs (once per pair).
-                if (fi as u32) < gi && distance(f, &points[g.v[m] as usize]).abs() <= tol {
-                    let side = |apex: u32| {
-                        let mut a = Matrix6::zeros();
-                        let cols = f.v.iter().enumerate().map(|(kk, &v)| if kk == k { apex } else { v });
-                        for (j, v) in cols.enumerate() {
-                            let p = &points[v as usize];
-                            a.set_column(j, &Vector6::from_fn(|r, _| p[r] - c[r]));
+                // Fold test for coplanar pairs: the hyperplane through c and the ridge
+                // must separate the two apexes.
+                let (af, ag) = (&points[f.v[k] as usize], &points[g.v[m] as usize]);
+                if distance(f, ag).abs() <= tol {
+                    let mut cone = [c; D];
+                    let mut j = 1;
+                    for (kk, &v) in f.v.iter().enumerate() {
+                        if kk != k {
+                            cone[j] = points[v as usize];
+                            j += 1;
                         }
-                        a.determinant()
-                    };
-                    let (own, other) = (side(f.v[k]), side(g.v[m]));
-                    if !(own * other < 0.0) {
+                    }
+                    let Some((n, offset, _)) = plane(&cone, &[0, 1, 2, 3, 4, 5], af) else { return false };
+                    if !(dot(&n, ag) + offset > 0.0) {
                         return false;
                     }
                 }
@@ -191,5 +196,35 @@ mod tests {
         let apex_f = folded.facets[fi].v[k] as usize;
         moved[apex_f] = pts[apex_g as usize];
         assert!(!folded.complex_is_consistent(&moved, 6.0));
+    }
+}
+
+#[cfg(test)]
+mod soft_tests {
+    use super::super::Hull6Status;
+    use super::*;
+    use crate::quality::{Contact, ContactModel, WrenchSettings, primitive_wrenches};
+    use nalgebra::{Point3, Vector3};
+
+    /// Regression: the three-soft-finger bench grasp (flat faces from the torsion pairs)
+    /// must pass the complex check, not fall back to qhull.
+    #[test]
+    fn soft_finger_hulls_pass_the_check() {
+        let model = ContactModel::SoftFinger { mu: 0.5, torsional_mu: 0.005 };
+        let contacts: Vec<_> = [[1.0, 0.0, 0.1], [-0.5, 0.87, -0.1], [-0.5, -0.87, 0.05]]
+            .iter()
+            .map(|d| {
+                let p = Vector3::new(d[0], d[1], d[2]).normalize() * 0.05;
+                Contact::new(Point3::from(p), -p, model).unwrap()
+            })
+            .collect();
+        for edges in [4, 8] {
+            let s = WrenchSettings { cone_edges: edges, torque_scale: 0.05, ..Default::default() };
+            let mut w = Vec::new();
+            primitive_wrenches(&contacts, &s, &mut w).unwrap();
+            let mut h = Hull6::new();
+            assert_eq!(h.build(&w), Hull6Status::Full, "{edges} edges");
+            assert!(h.num_facets() > 100);
+        }
     }
 }
