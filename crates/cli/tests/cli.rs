@@ -217,11 +217,24 @@ fn plan_then_quality_reports_force_closure_grasps() {
     assert!(d.join("q.json").exists());
     assert!(rows.iter().all(|r| r["force_closure_exact"].is_boolean()), "exact-cone verdict missing");
     // Soft fingers squeezing the cylinder: elliptic cones close some grasps too.
-    assert!(rows.iter().any(|r| r["force_closure_exact"] == true && r["exact_cone_margin"].as_f64() > Some(0.0)));
+    assert!(
+        rows.iter().any(|r| r["force_closure_exact"] == true && r["exact_cone_margin"].as_f64() > Some(0.0))
+    );
     // Point contacts: the 8-edge pyramid is inscribed in the Coulomb cone, so every linearised
     // force closure is an exact one; two point contacts are never in force closure.
     let pcwf = dexplan(
-        &["quality", "--hand", "parallel-curved", "--cloud", "c.ply", "--grasps", "g.json", "--model", "pcwf", "--json"],
+        &[
+            "quality",
+            "--hand",
+            "parallel-curved",
+            "--cloud",
+            "c.ply",
+            "--grasps",
+            "g.json",
+            "--model",
+            "pcwf",
+            "--json",
+        ],
         d,
     );
     assert_ok(&pcwf);

@@ -252,6 +252,8 @@ mod tests {
         assert_eq!(lp.force_closure, r.force_closure);
         // Six of them (one per face) cannot resist torques.
         let six: Vec<_> = contacts.iter().step_by(2).copied().collect();
-        assert!(!force_closure_exact(&six, &WrenchSettings::default(), DEFAULT_SOCP_DELTA).unwrap().force_closure);
+        assert!(
+            !force_closure_exact(&six, &WrenchSettings::default(), DEFAULT_SOCP_DELTA).unwrap().force_closure
+        );
     }
 }

@@ -234,7 +234,12 @@ mod tests {
         assert_eq!(contacts.len(), 4, "{contacts:?}");
         assert!((contacts[3].position - Point3::new(0.0, 0.1, 0.0)).norm() < 1e-12);
         let two = ExtractionSettings { clusters_per_link: 2, ..Default::default() };
-        let mut xs: Vec<f64> = ex.extract(&hp[..10], &hn[..10], &ids[..10], &two).unwrap().iter().map(|c| c.position.x).collect();
+        let mut xs: Vec<f64> = ex
+            .extract(&hp[..10], &hn[..10], &ids[..10], &two)
+            .unwrap()
+            .iter()
+            .map(|c| c.position.x)
+            .collect();
         xs.sort_by(f64::total_cmp);
         assert_eq!(xs.len(), 2);
         assert!((xs[0] - 0.002).abs() < 1e-12 && (xs[1] - 0.042).abs() < 1e-12, "{xs:?}");

@@ -38,8 +38,8 @@ pub use contact::{Contact, ContactModel, WrenchSettings, characteristic_length, 
 pub use epsilon::{
     QualityScratch, WrenchSpace, contact_centroid, ferrari_canny_epsilon, ferrari_canny_epsilon_with,
 };
-pub use extraction::{ContactExtractor, ExtractionSettings};
 pub use exact_cone::{ExactForceClosure, force_closure_exact, is_force_closure_exact};
+pub use extraction::{ContactExtractor, ExtractionSettings};
 pub use force_closure::{LpForceClosure, force_closure_lp, is_force_closure, is_force_closure_lp};
 pub use grasp_map::{GraspMap, hand_jacobian};
 pub use gsp::{GspQuality, GspSettings, gsp_quality, gsp_quality_with};
