@@ -70,7 +70,8 @@ impl Hull6 {
             total_area += f.area;
         }
         // Minkowski's relation: the area-weighted outward normals of a closed boundary sum to zero.
-        if !(dot(&moment, &moment).sqrt() <= MINKOWSKI_TOL * total_area) {
+        let imbalance = dot(&moment, &moment).sqrt();
+        if imbalance.is_nan() || imbalance > MINKOWSKI_TOL * total_area {
             return false;
         }
         // Connectivity: breadth-first search over neighbours (visit marks in `rank`).
