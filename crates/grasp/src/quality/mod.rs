@@ -8,11 +8,14 @@
 //!   6-D Quickhull with a Qhull fallback) and the
 //!   Ferrari-Canny epsilon (ref. [30]);
 //! - [`force_closure`]: force closure by the hull and, independently, by an LP;
+//! - [`exact_cone`]: force closure with the exact (Coulomb / elliptic soft-finger)
+//!   cones as a second-order cone program;
 //! - [`metrics`]: contact-polygon quality `Q_o` and joint-centre quality `Q_h`
 //!   (ch. 4 eq. 4.4, ch. 9 eq. 9.1);
-//! - [`gsp`], [`extraction`], [`kmeans`]: the fast ranking metric
+//! - [`gsp`], [`extraction`]: the fast ranking metric
 //!   `Q_gsp = Q_vol + 3/Q_cond + 11 Q_in` (ch. 6 eq. 6.13) and its contact
-//!   extraction from a posed hand surface;
+//!   extraction from a posed hand surface (k-means from
+//!   [`dexplan_geometry::cluster`]);
 //! - [`robust`]: robust quality averaged over perturbed configurations (ch. 6).
 //!
 //! Degenerate grasps never fail: a wrench set without 6-D interior has
@@ -20,6 +23,7 @@
 
 pub mod contact;
 pub mod epsilon;
+pub mod exact_cone;
 pub mod extraction;
 mod facet_plane;
 pub mod force_closure;
@@ -27,7 +31,6 @@ pub mod grasp_map;
 pub mod gsp;
 pub mod hull;
 pub mod hull6;
-pub mod kmeans;
 pub mod metrics;
 pub mod robust;
 
@@ -35,6 +38,7 @@ pub use contact::{Contact, ContactModel, WrenchSettings, characteristic_length, 
 pub use epsilon::{
     QualityScratch, WrenchSpace, contact_centroid, ferrari_canny_epsilon, ferrari_canny_epsilon_with,
 };
+pub use exact_cone::{ExactForceClosure, force_closure_exact, is_force_closure_exact};
 pub use extraction::{ContactExtractor, ExtractionSettings};
 pub use force_closure::{LpForceClosure, force_closure_lp, is_force_closure, is_force_closure_lp};
 pub use grasp_map::{GraspMap, hand_jacobian};
