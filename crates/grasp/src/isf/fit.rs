@@ -11,8 +11,9 @@
 //! from where the level started, the loop ends when `eta = e_s / e_s,prev` is
 //! within `[1 - epsilon_l, 1 + epsilon_l]` (line 6), i.e. the motion stalled.
 //! Added to the thesis rule: the loop also ends when one iteration moves the
-//! points by less than `step_tolerance` (RMS), because at the finest level
-//! `e_s` is tiny and correspondence jitter keeps `eta` from settling.
+//! points by less than `2^l step_tolerance` (RMS; scaled per level like
+//! `epsilon_l`), because at the finest level `e_s` is tiny and correspondence
+//! jitter keeps `eta` from settling.
 //! The iterations do not allocate ([`IsfWorkspace`] holds the buffers).
 
 use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, LinkBox, SampleCount, SurfaceOptions};
@@ -384,6 +385,8 @@ pub fn isf_observed<O: IsfObserver>(
         select_level(hand, stride, &mut ws.active);
         let max_it = (settings.max_iterations >> l).max(1);
         let eps = settings.epsilon * stride as f64;
+        // Scaled with the level like `epsilon_l`: coarse levels only place the hand.
+        let step_tolerance = settings.step_tolerance * stride as f64;
         pose_active(hand, &config, ws)?;
         ws.start.clear();
         ws.start.extend_from_slice(&ws.points);
@@ -409,6 +412,7 @@ pub fn isf_observed<O: IsfObserver>(
             let params = IpfoParams {
                 alpha: settings.alpha,
                 delta_e: settings.delta_e,
+                relative_delta: settings.ipfo_relative_tolerance,
                 max_iterations: settings.ipfo_max_iterations,
                 dq_range: [hand.q_range[0] - q, hand.q_range[1] - q],
                 max_translation: settings.max_correspondence_distance,
@@ -454,7 +458,7 @@ pub fn isf_observed<O: IsfObserver>(
             };
             let step = rms_displacement(&ws.points, &ws.prev);
             if (1.0 - eps..=1.0 + eps).contains(&eta)
-                || step < settings.step_tolerance
+                || step < step_tolerance
                 || it >= max_it
                 || ws.pairs.is_empty()
             {

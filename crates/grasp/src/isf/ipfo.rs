@@ -25,7 +25,16 @@
 //! whose DOF is half the width, and handles revolute or asymmetric jaws too.
 //!
 //! Iteration stops when the error reduction is at most `Delta_e` (Alg. 1,
-//! line 3) or after a safety cap. [`Ipfo::solve`] does not allocate.
+//! line 3), or at most `relative_delta` times the error before the iteration,
+//! or after a safety cap. The relative test is an addition to Alg. 1: `E` is a
+//! sum over pairs dominated (on curved pads) by `alpha^2` times the normal
+//! misalignment, so the absolute `Delta_e` = 1e-5 m^2 means a different
+//! convergence level for every pair count and misalignment; the Levenberg
+//! damped palm steps then lower `E` by 1-3 % per iteration for tens of
+//! iterations (the cap) without moving the fingers measurably. Stopping when an
+//! iteration gains less than a fixed fraction is scale-free and hands over to
+//! the next ISF iteration, which re-matches the correspondences anyway.
+//! [`Ipfo::solve`] does not allocate.
 
 use nalgebra::{Matrix6, Point3, Rotation3, UnitQuaternion, Vector3, Vector6};
 
@@ -51,6 +60,9 @@ pub struct IpfoParams {
     pub alpha: f64,
     /// Stop when the error reduction is at most this (`Delta_e`, m^2).
     pub delta_e: f64,
+    /// Also stop when the error reduction is at most this fraction of the
+    /// error before the iteration (0: the absolute test of Alg. 1 only).
+    pub relative_delta: f64,
     /// Safety cap on iterations.
     pub max_iterations: usize,
     /// Allowed DOF change `[dq_min, dq_max]` (contains 0).
@@ -73,6 +85,7 @@ impl IpfoParams {
         Self {
             alpha: 0.0,
             delta_e: 0.0,
+            relative_delta: 0.0,
             max_iterations: 1,
             dq_range: [0.0, 0.0],
             max_translation: f64::INFINITY,
@@ -156,7 +169,10 @@ impl Ipfo {
         res.initial_error = err;
         let mut prev = f64::INFINITY;
         let mut capped = false;
-        while !capped && prev - err > params.delta_e && res.iterations < params.max_iterations.max(1) {
+        let rel = if params.relative_delta.is_finite() { params.relative_delta.max(0.0) } else { 0.0 };
+        let tolerance =
+            |prev: f64| if prev.is_finite() { params.delta_e.max(rel * prev) } else { params.delta_e };
+        while !capped && prev - err > tolerance(prev) && res.iterations < params.max_iterations.max(1) {
             prev = err;
             res.iterations += 1;
             // Palm step (eq. 2.10), linearised about the current estimate.
@@ -275,6 +291,7 @@ mod tests {
         IpfoParams {
             alpha: 0.01,
             delta_e: 1e-14,
+            relative_delta: 0.0,
             max_iterations: 100,
             dq_range: [-0.01, 0.01],
             max_translation: f64::INFINITY,
@@ -316,6 +333,24 @@ mod tests {
         let m = r.motion();
         let moved = m * (pairs[0].p + pairs[0].u * r.dq);
         assert!((moved.x + 0.008).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_relative_test_stops_slow_damped_descents_and_keeps_fast_ones() {
+        // Heavy damping: each palm step covers ~2 % of the way to the optimum, so the
+        // error falls ~4 % per iteration and the absolute test runs to the cap.
+        let pairs = slab_pairs(0.008, 0.008, Vector3::new(0.0015, 0.0, 0.0));
+        let slow = IpfoParams { damping: 50.0, dq_range: [0.0, 0.0], max_iterations: 60, ..params() };
+        let absolute = Ipfo::new().solve(&pairs, &slow);
+        let relative = Ipfo::new().solve(&pairs, &IpfoParams { relative_delta: 0.05, ..slow });
+        assert_eq!(absolute.iterations, 60);
+        assert!(relative.iterations < 5, "{}", relative.iterations);
+        assert!(relative.error < relative.initial_error && absolute.error < relative.error);
+        // A well-conditioned fit converges in one step either way, to the same optimum.
+        let fast = slab_pairs(0.008, 0.010, Vector3::new(0.0015, 0.0, 0.0));
+        let a = Ipfo::new().solve(&fast, &params());
+        let r = Ipfo::new().solve(&fast, &IpfoParams { relative_delta: 0.05, ..params() });
+        assert!(r.error < 1e-12 && (r.dq - a.dq).abs() < 1e-12, "{} {}", r.error, r.dq);
     }
 
     #[test]

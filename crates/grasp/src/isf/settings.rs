@@ -33,6 +33,16 @@ pub struct IsfSettings {
     /// absolute `delta_e` = 1e-5 m^2 on the sum over pairs. tennis_ball and
     /// dumbbell: no call reaches the cap.
     pub ipfo_max_iterations: usize,
+    /// IPFO also stops when one iteration lowers the error by at most this
+    /// fraction of it (not in the thesis; 0 = the absolute `delta_e` test of
+    /// Alg. 1 only; see [`crate::isf::ipfo`]). Measured with `dexplan bench isf`
+    /// (10 objects, seeds 1-4, together with the level-scaled `step_tolerance`):
+    /// 0 gave IPFO mean 1.83 / max 50 (the cap) iterations per call, 0.05 gives
+    /// 1.19 / max 22, with 36.55 instead of 35.78 valid grasps of 60 and a mean
+    /// fitting error of 1.85 instead of 1.82 mm; 0.1: max 15, error 1.84 mm. Both
+    /// cost ~15-20 % more ISF iterations (correspondence queries), which the
+    /// fewer IPFO iterations roughly pay back.
+    pub ipfo_relative_tolerance: f64,
     /// Pyramid levels `L` (Alg. 2; thesis 4).
     pub levels: usize,
     /// Maximum ISF iterations at the finest level `I_0` (Alg. 2; thesis 200); level `l` uses `I_0 / 2^l`.
@@ -40,7 +50,8 @@ pub struct IsfSettings {
     /// Convergence tolerance `epsilon_0` of the ratio test (Alg. 2; thesis 0.008); level `l` uses `2^l epsilon_0`.
     pub epsilon: f64,
     /// Also stop a level when one iteration moves the fitted points by less
-    /// than this (RMS, m; not in the thesis, see [`crate::isf::fit`]). 0.1 mm
+    /// than this (RMS, m, finest level; level `l` uses `2^l` times it like
+    /// `epsilon`; not in the thesis, see [`crate::isf::fit`]). 0.1 mm
     /// would be 1.6x faster at the same collision-free rate, but stops the
     /// damped steps short of the optimum on flat faces (0.5-1 mm error).
     pub step_tolerance: f64,
@@ -96,6 +107,7 @@ impl Default for IsfSettings {
             delta_e: 1e-5,
             damping: super::ipfo::DEFAULT_DAMPING,
             ipfo_max_iterations: 50,
+            ipfo_relative_tolerance: 0.05,
             levels: 4,
             max_iterations: 200,
             epsilon: 0.008,
@@ -127,6 +139,9 @@ impl IsfSettings {
         }
         if !(self.delta_e.is_finite() && self.delta_e >= 0.0) {
             return bad("delta_e must be finite and >= 0");
+        }
+        if !(self.ipfo_relative_tolerance.is_finite() && (0.0..1.0).contains(&self.ipfo_relative_tolerance)) {
+            return bad("ipfo_relative_tolerance must be in [0, 1)");
         }
         if !(self.damping.is_finite() && self.damping >= 0.0) {
             return bad("damping must be finite and >= 0");
