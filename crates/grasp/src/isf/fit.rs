@@ -11,9 +11,10 @@
 //! from where the level started, the loop ends when `eta = e_s / e_s,prev` is
 //! within `[1 - epsilon_l, 1 + epsilon_l]` (line 6), i.e. the motion stalled.
 //! Added to the thesis rule: the loop also ends when one iteration moves the
-//! points by less than `2^l step_tolerance` (RMS; scaled per level like
-//! `epsilon_l`), because at the finest level `e_s` is tiny and correspondence
-//! jitter keeps `eta` from settling.
+//! points by less than `step_tolerance` (RMS), because at the finest level
+//! `e_s` is tiny and correspondence jitter keeps `eta` from settling (scaling
+//! it per level like `epsilon_l` saved 3 % of the iterations but stopped the
+//! coarse levels short of a flat box face's optimum, `tests/isf_fit.rs`).
 //! The iterations do not allocate ([`IsfWorkspace`] holds the buffers).
 
 use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, LinkBox, SampleCount, SurfaceOptions};
@@ -385,8 +386,6 @@ pub fn isf_observed<O: IsfObserver>(
         select_level(hand, stride, &mut ws.active);
         let max_it = (settings.max_iterations >> l).max(1);
         let eps = settings.epsilon * stride as f64;
-        // Scaled with the level like `epsilon_l`: coarse levels only place the hand.
-        let step_tolerance = settings.step_tolerance * stride as f64;
         pose_active(hand, &config, ws)?;
         ws.start.clear();
         ws.start.extend_from_slice(&ws.points);
@@ -458,7 +457,7 @@ pub fn isf_observed<O: IsfObserver>(
             };
             let step = rms_displacement(&ws.points, &ws.prev);
             if (1.0 - eps..=1.0 + eps).contains(&eta)
-                || step < step_tolerance
+                || step < settings.step_tolerance
                 || it >= max_it
                 || ws.pairs.is_empty()
             {

@@ -36,12 +36,12 @@ pub struct IsfSettings {
     /// IPFO also stops when one iteration lowers the error by at most this
     /// fraction of it (not in the thesis; 0 = the absolute `delta_e` test of
     /// Alg. 1 only; see [`crate::isf::ipfo`]). Measured with `dexplan bench isf`
-    /// (10 objects, seeds 1-4, together with the level-scaled `step_tolerance`):
-    /// 0 gave IPFO mean 1.83 / max 50 (the cap) iterations per call, 0.05 gives
-    /// 1.19 / max 22, with 36.55 instead of 35.78 valid grasps of 60 and a mean
-    /// fitting error of 1.85 instead of 1.82 mm; 0.1: max 15, error 1.84 mm. Both
-    /// cost ~15-20 % more ISF iterations (correspondence queries), which the
-    /// fewer IPFO iterations roughly pay back.
+    /// (10 objects, seeds 1-4): 0 gave IPFO mean 1.83 / max 50 (the cap)
+    /// iterations per call, 0.05 gives 1.16 / max 24, with 36.53 instead of
+    /// 35.78 valid grasps of 60 and a mean fitting error of 1.84 instead of
+    /// 1.82 mm; 0.1: max 15, 36.58 valid, 1.84 mm. Both cost ~20 % more ISF
+    /// iterations (correspondence queries), which the fewer IPFO iterations
+    /// (53 instead of 78 per sample) pay back only in part.
     pub ipfo_relative_tolerance: f64,
     /// Pyramid levels `L` (Alg. 2; thesis 4).
     pub levels: usize,
@@ -50,8 +50,7 @@ pub struct IsfSettings {
     /// Convergence tolerance `epsilon_0` of the ratio test (Alg. 2; thesis 0.008); level `l` uses `2^l epsilon_0`.
     pub epsilon: f64,
     /// Also stop a level when one iteration moves the fitted points by less
-    /// than this (RMS, m, finest level; level `l` uses `2^l` times it like
-    /// `epsilon`; not in the thesis, see [`crate::isf::fit`]). 0.1 mm
+    /// than this (RMS, m; not in the thesis, see [`crate::isf::fit`]). 0.1 mm
     /// would be 1.6x faster at the same collision-free rate, but stops the
     /// damped steps short of the optimum on flat faces (0.5-1 mm error).
     pub step_tolerance: f64,
