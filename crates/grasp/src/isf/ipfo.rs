@@ -33,7 +33,8 @@
 //! damped palm steps then lower `E` by 1-3 % per iteration for tens of
 //! iterations (the cap) without moving the fingers measurably. Stopping when an
 //! iteration gains less than a fixed fraction is scale-free and hands over to
-//! the next ISF iteration, which re-matches the correspondences anyway.
+//! the next ISF iteration, which re-matches the correspondences anyway
+//! (`IsfSettings::ipfo_relative_tolerance`, off by default).
 //! [`Ipfo::solve`] does not allocate.
 
 use nalgebra::{Matrix6, Point3, Rotation3, UnitQuaternion, Vector3, Vector6};

@@ -41,7 +41,9 @@ pub struct IsfSettings {
     /// 35.78 valid grasps of 60 and a mean fitting error of 1.84 instead of
     /// 1.82 mm; 0.1: max 15, 36.58 valid, 1.84 mm. Both cost ~20 % more ISF
     /// iterations (correspondence queries), which the fewer IPFO iterations
-    /// (53 instead of 78 per sample) pay back only in part.
+    /// (59 instead of 78 per sample) pay back only in part. Default 0 (off):
+    /// with 0.05 the extra valid grasps held less often in `dexplan bench lift`
+    /// (287 of 350 = 82.0 % vs 290 of 342 = 84.8 %).
     pub ipfo_relative_tolerance: f64,
     /// Pyramid levels `L` (Alg. 2; thesis 4).
     pub levels: usize,
@@ -106,7 +108,7 @@ impl Default for IsfSettings {
             delta_e: 1e-5,
             damping: super::ipfo::DEFAULT_DAMPING,
             ipfo_max_iterations: 50,
-            ipfo_relative_tolerance: 0.05,
+            ipfo_relative_tolerance: 0.0,
             levels: 4,
             max_iterations: 200,
             epsilon: 0.008,
