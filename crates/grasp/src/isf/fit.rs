@@ -12,7 +12,9 @@
 //! within `[1 - epsilon_l, 1 + epsilon_l]` (line 6), i.e. the motion stalled.
 //! Added to the thesis rule: the loop also ends when one iteration moves the
 //! points by less than `step_tolerance` (RMS), because at the finest level
-//! `e_s` is tiny and correspondence jitter keeps `eta` from settling.
+//! `e_s` is tiny and correspondence jitter keeps `eta` from settling (scaling
+//! it per level like `epsilon_l` saved 3 % of the iterations but stopped the
+//! coarse levels short of a flat box face's optimum, `tests/isf_fit.rs`).
 //! The iterations do not allocate ([`IsfWorkspace`] holds the buffers).
 
 use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, LinkBox, SampleCount, SurfaceOptions};
@@ -409,6 +411,7 @@ pub fn isf_observed<O: IsfObserver>(
             let params = IpfoParams {
                 alpha: settings.alpha,
                 delta_e: settings.delta_e,
+                relative_delta: settings.ipfo_relative_tolerance,
                 max_iterations: settings.ipfo_max_iterations,
                 dq_range: [hand.q_range[0] - q, hand.q_range[1] - q],
                 max_translation: settings.max_correspondence_distance,
