@@ -1,7 +1,8 @@
 //! Lift-test throughput (issue 6 target: a BarrettHand lift test of one
 //! grasp, about 3 s simulated at 1 ms, in under 0.3 s wall time), with the
-//! default solver settings (3 substeps x 2 PGS iterations) and, for a
-//! same-run ratio, the earlier 4 x 4.
+//! default settings (moving palm frame on a fixed-root hand, 3 substeps x 2
+//! PGS iterations) and, for a same-run ratio, the arm mode (the palm driven
+//! through a 3-DOF arm joint, 11 instead of 8 multibody DOFs).
 //!
 //! Scene: `barrett-bh8-282` closing on a 4 cm sphere from above (pre-grasp opened by 5% of the range) (fingers
 //! 1 and 2 opposing finger 3), lift 10 cm, hold 2 s. Also prints the steps
@@ -9,7 +10,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use dexplan_geometry::robot::{HandConfig, HandModel};
-use dexplan_sim::{LiftObject, LiftSettings, ObjectShape, lift_test};
+use dexplan_sim::{LiftObject, LiftSettings, ObjectShape, PalmMotion, lift_test};
 use nalgebra::{DVector, Isometry3, UnitQuaternion, Vector3};
 
 fn barrett_scene() -> (HandModel, HandConfig, LiftObject) {
@@ -43,10 +44,8 @@ fn bench(c: &mut Criterion) {
         r.peak_total_force,
         r.links_in_contact
     );
-    // The solver settings before issue 6 (4 substeps x 4 PGS iterations), for a same-run ratio.
-    let mut before = settings.clone();
-    before.world.substeps = 4;
-    before.world.pgs_iterations = 4;
+    // The palm driven through the arm joint (the lift test before the moving frame).
+    let before = LiftSettings { palm_motion: PalmMotion::Arm, ..settings.clone() };
     // Interleaved runs, so that load drifting on a shared machine hits both settings alike.
     let (mut now, mut old) = (Vec::new(), Vec::new());
     for _ in 0..7 {
@@ -56,7 +55,7 @@ fn bench(c: &mut Criterion) {
     now.sort_by(f64::total_cmp);
     old.sort_by(f64::total_cmp);
     eprintln!(
-        "interleaved medians of 7: default {:.3} s ({:.0} steps/s), 4x4 solver {:.3} s ({:.0} steps/s), ratio {:.2}",
+        "interleaved medians of 7: default (moving frame) {:.3} s ({:.0} steps/s), arm mode {:.3} s ({:.0} steps/s), ratio {:.2}",
         now[3],
         r.steps as f64 / now[3],
         old[3],
@@ -68,7 +67,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("barrett_sphere_3s", |b| {
         b.iter(|| lift_test(&hand, &config, &object, &settings, None).expect("lift test runs"))
     });
-    g.bench_function("barrett_sphere_3s_4x4_solver", |b| {
+    g.bench_function("barrett_sphere_3s_arm", |b| {
         b.iter(|| lift_test(&hand, &config, &object, &before, None).expect("lift test runs"))
     });
     g.finish();

@@ -13,7 +13,10 @@
 //!
 //! The palm orientation is fixed during a run (the arm joint is
 //! translational); the arm's target positions are world-frame palm
-//! positions. Control laws are in [`crate::control`].
+//! positions. [`SimHand::build_fixed`] leaves the arm out and fixes the
+//! hand root in place (8 instead of 11 multibody DOFs for the BarrettHand):
+//! the lift test moves the palm by moving everything else
+//! ([`crate::palm_frame`]). Control laws are in [`crate::control`].
 
 use std::collections::HashMap;
 
@@ -81,7 +84,8 @@ pub(crate) struct SimJoint {
 #[derive(Debug, Clone)]
 pub struct SimHand {
     pub(crate) model: HandModel,
-    pub(crate) arm: MultibodyJointHandle,
+    /// The arm joint (`None` for a hand built with a fixed root).
+    pub(crate) arm: Option<MultibodyJointHandle>,
     /// Rapier body of every URDF link, and `body_from_link`.
     pub(crate) link_body: Vec<RigidBodyHandle>,
     pub(crate) body_from_link: Vec<Isometry3<f64>>,
@@ -152,6 +156,30 @@ impl SimHand {
         config: &HandConfig,
         settings: &HandSimSettings,
     ) -> Result<Self> {
+        Self::build_with(world, model, config, settings, true)
+    }
+
+    /// Builds the hand like [`SimHand::build`] but without the arm: the hand
+    /// root is a fixed body at `config.palm` (the palm cannot move;
+    /// [`SimHand::set_palm_target`] fails). The multibody has only the
+    /// finger DOFs, which makes every step cheaper (the mass matrix rebuilt
+    /// every substep grows with the square of the DOF count).
+    pub fn build_fixed(
+        world: &mut World,
+        model: &HandModel,
+        config: &HandConfig,
+        settings: &HandSimSettings,
+    ) -> Result<Self> {
+        Self::build_with(world, model, config, settings, false)
+    }
+
+    fn build_with(
+        world: &mut World,
+        model: &HandModel,
+        config: &HandConfig,
+        settings: &HandSimSettings,
+        with_arm: bool,
+    ) -> Result<Self> {
         let robot = model.robot();
         let rerr = |message: String| SimError::Robot { robot: robot.name().to_string(), message };
         if config.q.len() != robot.num_dofs() {
@@ -184,7 +212,8 @@ impl SimHand {
             }
         }
         let phys = &mut world.physics;
-        let anchor = phys.bodies.insert(RigidBodyBuilder::fixed().pose(iso_to(&world_from_anchor)));
+        let anchor =
+            with_arm.then(|| phys.bodies.insert(RigidBodyBuilder::fixed().pose(iso_to(&world_from_anchor))));
         let mut body_of = vec![None; n];
         let mut collider_link = HashMap::new();
         for l in 0..n {
@@ -193,12 +222,11 @@ impl SimHand {
             }
             let members: Vec<usize> = (0..n).filter(|&m| owner[m] == l).collect();
             let world_from_body = poses[l];
-            let body = phys.bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .pose(iso_to(&world_from_body))
-                    .gravity_scale(0.0)
-                    .can_sleep(false),
-            );
+            let builder =
+                if l == 0 && !with_arm { RigidBodyBuilder::fixed() } else { RigidBodyBuilder::dynamic() };
+            let body = phys
+                .bodies
+                .insert(builder.pose(iso_to(&world_from_body)).gravity_scale(0.0).can_sleep(false));
             let mut parts = Vec::new();
             for &m in &members {
                 for g in &robot.links()[m].collisions {
@@ -238,18 +266,22 @@ impl SimHand {
         let link_body: Vec<RigidBodyHandle> =
             (0..n).map(|l| body_of[owner[l]].expect("every group owner has a body")).collect();
         // Arm: anchor -> root body, three free translations.
-        let mut arm_joint = GenericJointBuilder::new(JointAxesMask::ANG_AXES).build();
-        let arm_k = (std::f64::consts::TAU * settings.arm_hz).powi(2);
-        let arm_d = 2.0 * std::f64::consts::TAU * settings.arm_hz;
-        for ax in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ] {
-            arm_joint
-                .set_motor_position(ax, 0.0, arm_k, arm_d)
-                .set_motor_max_force(ax, settings.arm_max_force);
+        let mut arm = None;
+        if let Some(anchor) = anchor {
+            let mut arm_joint = GenericJointBuilder::new(JointAxesMask::ANG_AXES).build();
+            let arm_k = (std::f64::consts::TAU * settings.arm_hz).powi(2);
+            let arm_d = 2.0 * std::f64::consts::TAU * settings.arm_hz;
+            for ax in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ] {
+                arm_joint
+                    .set_motor_position(ax, 0.0, arm_k, arm_d)
+                    .set_motor_max_force(ax, settings.arm_max_force);
+            }
+            arm = Some(
+                phys.multibody_joints
+                    .insert(anchor, link_body[0], arm_joint, true)
+                    .ok_or_else(|| rerr("cannot attach the hand root to the arm".into()))?,
+            );
         }
-        let arm = phys
-            .multibody_joints
-            .insert(anchor, link_body[0], arm_joint, true)
-            .ok_or_else(|| rerr("cannot attach the hand root to the arm".into()))?;
         // Finger joints.
         let mut q_joints = vec![0.0; robot.num_joint_coords()];
         robot.expand_actuated(config.q.as_slice(), &mut q_joints)?;
@@ -302,8 +334,11 @@ impl SimHand {
         let link_id = |h: MultibodyJointHandle, phys: &PhysicsWorld| {
             phys.multibody_joints.get(h).map(|(_, id)| id).expect("inserted joint exists")
         };
-        let root_link =
-            phys.multibody_joints.rigid_body_link(link_body[0]).copied().expect("root is in the multibody");
+        let root_link = phys
+            .multibody_joints
+            .rigid_body_link(link_body[0])
+            .copied()
+            .ok_or_else(|| rerr("a hand without movable joints needs the arm (SimHand::build)".into()))?;
         let mut couplings = Vec::new();
         for sj in &joints {
             if !sj.leader {
@@ -394,11 +429,13 @@ impl SimHand {
     }
 
     /// Commands the arm to put the palm origin at `world_palm_position`
-    /// (the palm keeps its initial orientation).
+    /// (the palm keeps its initial orientation). Fails for a hand built
+    /// with [`SimHand::build_fixed`].
     pub fn set_palm_target(&mut self, world: &mut World, world_palm_position: &Point3<f64>) -> Result<()> {
         if !world_palm_position.iter().all(|v| v.is_finite()) {
             return Err(SimError::invalid("palm target is not finite"));
         }
+        let arm = self.arm.ok_or_else(|| SimError::invalid("the hand has a fixed root and no arm"))?;
         // root = anchor * T(coords), palm = root * root_from_palm: coords = anchor^-1 * (palm_target - R root_from_palm.t)
         let world_from_root_rot = self.world_from_anchor.rotation;
         let palm_offset = world_from_root_rot * self.model.root_from_palm().translation.vector;
@@ -408,11 +445,8 @@ impl SimHand {
             (std::f64::consts::TAU * self.settings.arm_hz).powi(2),
             2.0 * std::f64::consts::TAU * self.settings.arm_hz,
         );
-        let (mb, id) = world
-            .physics
-            .multibody_joints
-            .get_mut(self.arm)
-            .ok_or_else(|| SimError::invalid("arm missing"))?;
+        let (mb, id) =
+            world.physics.multibody_joints.get_mut(arm).ok_or_else(|| SimError::invalid("arm missing"))?;
         let link = mb.link_mut(id).ok_or_else(|| SimError::invalid("arm link missing"))?;
         for (i, ax) in [JointAxis::LinX, JointAxis::LinY, JointAxis::LinZ].into_iter().enumerate() {
             link.joint.data.set_motor_position(ax, coords[i], k, d);

@@ -5,7 +5,8 @@
 //!   contact settings measured for grasping, ground, tables, bins and free
 //!   objects ([`ObjectShape`]: primitives, meshes via convex hull or VHACD,
 //!   clouds via convex hulls).
-//! * [`SimHand`]: any `HandModel` as a multibody on a translational arm,
+//! * [`SimHand`]: any `HandModel` as a multibody on a translational arm (or
+//!   on a fixed root, for the lift test's moving palm frame, [`palm_frame`]),
 //!   with joint limits, mimic couplings and per-DOF position / velocity /
 //!   torque control ([`JointCommand`]).
 //! * [`sensors`]: joint encoders and efforts, tactile contacts per link,
@@ -28,6 +29,7 @@ pub mod error;
 pub mod hand;
 pub mod lift;
 pub mod object;
+pub mod palm_frame;
 pub mod record;
 pub mod sensors;
 pub mod snapshot;
@@ -41,7 +43,9 @@ pub use camera::{RayCloud, SurfaceId, ray_cast_cloud};
 pub use control::{JointCommand, ServoGains};
 pub use error::{Result, SimError};
 pub use hand::{HandSimSettings, SimHand};
-pub use lift::{CloseStrategy, LiftObject, LiftOutcome, LiftReport, LiftSettings, Shake, Support, lift_test};
+pub use lift::{
+    CloseStrategy, LiftObject, LiftOutcome, LiftReport, LiftSettings, PalmMotion, Shake, Support, lift_test,
+};
 pub use object::{Decomposition, ObjectShape};
 pub use sensors::{Contactee, SensorNoise, TactileContact, Wrench};
 pub use snapshot::SimSnapshot;

@@ -8,6 +8,12 @@
 //! towards their common centre (finite differences of forward kinematics at
 //! the planned configuration); DOFs that barely move the fingertips
 //! radially (the BarrettHand spread) are posture DOFs held at the plan.
+//!
+//! Palm motion ([`PalmMotion`]): by default the test runs in the palm's
+//! moving frame on a fixed-root hand ([`crate::palm_frame`]: same physics,
+//! 8 instead of 11 multibody DOFs for the BarrettHand, about 2x faster);
+//! [`PalmMotion::Arm`] drives the palm through the 3-DOF arm joint. A run
+//! whose fixed palm penetrates the table is repeated in the arm mode.
 
 use std::time::Instant;
 
@@ -16,6 +22,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::error::{Result, SimError};
 use crate::hand::{HandSimSettings, SimHand};
+use crate::palm_frame::PalmFrame;
 use crate::sensors::{Contactee, TactileContact, tactile_contacts};
 use crate::snapshot::{Observer, SimSnapshot};
 use crate::world::{Material, World, WorldSettings};
@@ -59,6 +66,20 @@ pub struct Shake {
     pub duration: f64,
 }
 
+/// How the lift test moves the palm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PalmMotion {
+    /// In the palm's moving frame on a fixed-root hand: the scenery moves
+    /// the other way and free bodies feel the frame's fictitious force
+    /// (exact for a translating palm; see [`crate::palm_frame`]). Falls
+    /// back to [`PalmMotion::Arm`] when the palm penetrates the table.
+    #[default]
+    MovingFrame,
+    /// Through the arm joint's position servo (a 3-DOF translational
+    /// joint between a fixed anchor and the hand root).
+    Arm,
+}
+
 /// Settings of [`lift_test`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct LiftSettings {
@@ -98,6 +119,8 @@ pub struct LiftSettings {
     pub slip_tolerance: f64,
     /// Call the observer every this many physics steps.
     pub observe_every: u64,
+    /// How the palm is moved.
+    pub palm_motion: PalmMotion,
 }
 
 impl Default for LiftSettings {
@@ -120,6 +143,7 @@ impl Default for LiftSettings {
             control_period: 2e-3,
             slip_tolerance: 0.005,
             observe_every: 10,
+            palm_motion: PalmMotion::MovingFrame,
         }
     }
 }
@@ -301,8 +325,7 @@ pub fn lift_test(
     let pre =
         HandConfig { palm: Isometry3::from_parts(pre_palm.coords.into(), config.palm.rotation), q: open_q };
 
-    let mut world = World::new(settings.world.clone())?;
-    if settings.support == Support::Table {
+    let table = (settings.support == Support::Table).then(|| {
         let (bmin, bmax) = object.shape.local_bounds();
         let mut zmin = f64::INFINITY;
         for i in 0..8 {
@@ -313,20 +336,18 @@ pub fn lift_test(
             );
             zmin = zmin.min((object.pose * p).z);
         }
-        world.add_ground(zmin, Material::default());
+        zmin
+    });
+    let mut scene = build_scene(hand, &pre, object, settings, table, settings.palm_motion)?;
+    if let (Some(frame), Some(z)) = (&scene.frame, table) {
+        // The palm moves only along the approach segment, then up and sideways, so its
+        // lowest point over the run is at one end of the approach.
+        let low = frame.lowest_root_point(&scene.world);
+        if low.min(low + planned_palm.z - pre_palm.z) < z {
+            scene = build_scene(hand, &pre, object, settings, table, PalmMotion::Arm)?;
+        }
     }
-    let obj = world.add_object(
-        &object.name,
-        &object.shape,
-        &object.pose,
-        settings.object_mass,
-        settings.object_material,
-    )?;
-    // Gravity acts on the object from the start of the lift: until then it
-    // stays where it was planned (floating, or resting on the table; convex
-    // hulls with many-sided bases can topple on a rapier box, see the crate docs).
-    world.set_object_gravity(obj, false)?;
-    let mut sim = SimHand::build(&mut world, hand, &pre, &settings.hand)?;
+    let Scene { mut world, hand: mut sim, obj, mut frame } = scene;
     let dt = settings.world.dt;
     let ctrl_every = ((settings.control_period / dt).round() as u64).max(1);
     let link_names: Vec<String> = robot.links().iter().map(|l| l.name.clone()).collect();
@@ -336,6 +357,11 @@ pub fn lift_test(
     let mut contacts: Vec<TactileContact> = Vec::new();
     let mut peak_contact: f64 = 0.0;
     let mut peak_total: f64 = 0.0;
+    // World poses: the moving frame's bodies are shifted by the palm displacement.
+    let to_world = |frame: &Option<PalmFrame>, pose: Isometry3<f64>| match frame {
+        Some(f) => f.to_world(&pose),
+        None => pose,
+    };
 
     let approach_time = settings.pregrasp_distance / settings.approach_speed;
     let t_close = approach_time;
@@ -363,7 +389,7 @@ pub fn lift_test(
                 if lift_start.is_none() {
                     world.set_object_gravity(obj, true)?;
                     let op = world.object_pose(obj).ok_or_else(|| SimError::invalid("object vanished"))?;
-                    lift_start = Some((sim.palm_pose(&world), op));
+                    lift_start = Some((to_world(&frame, sim.palm_pose(&world)), to_world(&frame, op)));
                 }
                 let s = ((t - t_lift) / settings.lift_time).min(1.0);
                 let smooth = 0.5 - 0.5 * (std::f64::consts::PI * s).cos();
@@ -374,7 +400,13 @@ pub fn lift_test(
                     target.y += sh.amplitude * (ph * 1.3).sin();
                 }
             }
-            sim.set_palm_target(&mut world, &target)?;
+            match frame.as_mut() {
+                Some(f) => f.set_target(&target),
+                None => sim.set_palm_target(&mut world, &target)?,
+            }
+        }
+        if let Some(f) = frame.as_mut() {
+            f.before_step(&mut world);
         }
         world.step();
         let observe = observer.is_some() && world.steps() % settings.observe_every == 0;
@@ -388,20 +420,27 @@ pub fn lift_test(
             peak_total = peak_total.max(total);
         }
         if let Some(obs) = observer.as_mut().filter(|_| observe) {
-            {
-                sim.link_poses(&world, &mut link_poses)?;
-                object_poses[0] = world.object_pose(obj).unwrap_or(object.pose);
-                let snap = SimSnapshot {
-                    time: world.time(),
-                    step: world.steps(),
-                    link_names: &link_names,
-                    link_poses: &link_poses,
-                    object_names: &object_names,
-                    object_poses: &object_poses,
-                    contacts: &contacts,
-                };
-                obs(&snap);
+            sim.link_poses(&world, &mut link_poses)?;
+            object_poses[0] = world.object_pose(obj).unwrap_or(object.pose);
+            if let Some(f) = &frame {
+                let d = f.displacement();
+                for p in link_poses.iter_mut().chain(object_poses.iter_mut()) {
+                    *p = f.to_world(p);
+                }
+                for c in &mut contacts {
+                    c.point += d;
+                }
             }
+            let snap = SimSnapshot {
+                time: world.time(),
+                step: world.steps(),
+                link_names: &link_names,
+                link_poses: &link_poses,
+                object_names: &object_names,
+                object_poses: &object_poses,
+                contacts: &contacts,
+            };
+            obs(&snap);
         }
     }
     tactile_contacts(&world, &sim, &mut contacts);
@@ -412,8 +451,9 @@ pub fn lift_test(
         .collect();
     touching.sort_unstable();
     touching.dedup();
-    let palm_end = sim.palm_pose(&world);
-    let obj_end = world.object_pose(obj).ok_or_else(|| SimError::invalid("object vanished"))?;
+    let palm_end = to_world(&frame, sim.palm_pose(&world));
+    let obj_end =
+        to_world(&frame, world.object_pose(obj).ok_or_else(|| SimError::invalid("object vanished"))?);
     let (slip, rise) = match lift_start {
         Some((palm0, obj0)) => {
             let rel0 = palm0.inverse_transform_point(&Point3::from(obj0.translation.vector));
@@ -440,4 +480,53 @@ pub fn lift_test(
         sim_time: world.time(),
         wall_time: start.elapsed().as_secs_f64(),
     })
+}
+
+/// The world of one lift test.
+struct Scene {
+    world: World,
+    hand: SimHand,
+    obj: crate::world::ObjectId,
+    /// The moving frame (`None` in the arm mode).
+    frame: Option<PalmFrame>,
+}
+
+/// Builds the world of a lift test: table (top at `table`, if any), object
+/// (gravity off until the lift) and hand at the pre-grasp `pre`.
+fn build_scene(
+    hand: &HandModel,
+    pre: &HandConfig,
+    object: &LiftObject,
+    settings: &LiftSettings,
+    table: Option<f64>,
+    motion: PalmMotion,
+) -> Result<Scene> {
+    let mut world = World::new(settings.world.clone())?;
+    let arm = motion == PalmMotion::Arm;
+    let mut scenery = Vec::new();
+    if let Some(z) = table {
+        if arm {
+            world.add_ground(z, Material::default());
+        } else {
+            scenery.push(crate::palm_frame::add_moving_ground(&mut world, z, Material::default()));
+        }
+    }
+    let obj = world.add_object(
+        &object.name,
+        &object.shape,
+        &object.pose,
+        settings.object_mass,
+        settings.object_material,
+    )?;
+    // Gravity acts on the object from the start of the lift: until then it
+    // stays where it was planned (floating, or resting on the table; convex
+    // hulls with many-sided bases can topple on a rapier box, see the crate docs).
+    world.set_object_gravity(obj, false)?;
+    if arm {
+        let sim = SimHand::build(&mut world, hand, pre, &settings.hand)?;
+        return Ok(Scene { world, hand: sim, obj, frame: None });
+    }
+    let sim = SimHand::build_fixed(&mut world, hand, pre, &settings.hand)?;
+    let frame = PalmFrame::new(&world, &sim, &settings.hand, scenery);
+    Ok(Scene { world, hand: sim, obj, frame: Some(frame) })
 }
