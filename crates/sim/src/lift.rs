@@ -12,8 +12,9 @@
 //! Palm motion ([`PalmMotion`]): by default the test runs in the palm's
 //! moving frame on a fixed-root hand ([`crate::palm_frame`]: same physics,
 //! 8 instead of 11 multibody DOFs for the BarrettHand, about 2x faster);
-//! [`PalmMotion::Arm`] drives the palm through the 3-DOF arm joint. A run
-//! whose fixed palm penetrates the table is repeated in the arm mode.
+//! [`PalmMotion::Arm`] drives the palm through the 3-DOF arm joint. Runs
+//! with [`Support::Table`] always use the arm mode: fingers pressing on the
+//! table must be able to push the hand up.
 
 use std::time::Instant;
 
@@ -71,8 +72,8 @@ pub struct Shake {
 pub enum PalmMotion {
     /// In the palm's moving frame on a fixed-root hand: the scenery moves
     /// the other way and free bodies feel the frame's fictitious force
-    /// (exact for a translating palm; see [`crate::palm_frame`]). Falls
-    /// back to [`PalmMotion::Arm`] when the palm penetrates the table.
+    /// (exact for a translating palm; see [`crate::palm_frame`]). Runs with
+    /// [`Support::Table`] use [`PalmMotion::Arm`].
     #[default]
     MovingFrame,
     /// Through the arm joint's position servo (a 3-DOF translational
@@ -338,15 +339,10 @@ pub fn lift_test(
         }
         zmin
     });
-    let mut scene = build_scene(hand, &pre, object, settings, table, settings.palm_motion)?;
-    if let (Some(frame), Some(z)) = (&scene.frame, table) {
-        // The palm moves only along the approach segment, then up and sideways, so its
-        // lowest point over the run is at one end of the approach.
-        let low = frame.lowest_root_point(&scene.world);
-        if low.min(low + planned_palm.z - pre_palm.z) < z {
-            scene = build_scene(hand, &pre, object, settings, table, PalmMotion::Arm)?;
-        }
-    }
+    // With a table the arm mode is used: fingers pressing on the table must be able to push
+    // the hand up (a fixed root against a kinematic table gives unbounded forces).
+    let motion = if table.is_some() { PalmMotion::Arm } else { settings.palm_motion };
+    let scene = build_scene(hand, &pre, object, settings, table, motion)?;
     let Scene { mut world, hand: mut sim, obj, mut frame } = scene;
     let dt = settings.world.dt;
     let ctrl_every = ((settings.control_period / dt).round() as u64).max(1);

@@ -22,10 +22,11 @@
 //! lags the target like the arm mode's palm does. Unlike the arm mode it
 //! follows that path exactly, whatever the contact loads; the arm servo's
 //! deflection under the grasp forces (well below 0.1 mm for the built-in
-//! hands) is absent. A palm touching the scenery cannot be pushed back by
-//! it here (the fixed root and the kinematic scenery do not interact), so
-//! the lift test checks the palm's lowest point against the table
-//! and falls back to the arm mode when the palm would reach into it.
+//! hands) is absent, and so is the hand's yielding to the scenery: a finger
+//! pressed on the kinematic table meets unbounded resistance (a BarrettHand
+//! closing on a sphere on the table squeezed it out with 2 kN), so the lift
+//! test uses this frame only without a table (`add_moving_ground` serves
+//! scenery that the hand cannot reach).
 
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use rapier3d_f64::prelude::*;
@@ -53,8 +54,6 @@ pub(crate) struct PalmFrame {
     substeps: usize,
     /// Dynamic hand bodies and their masses.
     links: Vec<(RigidBodyHandle, f64)>,
-    /// The hand's fixed root body.
-    root: RigidBodyHandle,
     /// Kinematic scenery bodies ([`add_moving_ground`]) and their world poses at the start.
     scenery: Vec<(RigidBodyHandle, Isometry3<f64>)>,
 }
@@ -88,7 +87,6 @@ impl PalmFrame {
             dt: world.settings.dt,
             substeps: world.settings.substeps,
             links,
-            root,
             scenery,
         }
     }
@@ -142,17 +140,6 @@ impl PalmFrame {
                 b.set_next_kinematic_translation(vec_to(&(pose.translation.vector + shift)));
             }
         }
-    }
-
-    /// Lowest world z of the fixed hand root's colliders now.
-    pub(crate) fn lowest_root_point(&self, world: &World) -> f64 {
-        let phys = &world.physics;
-        phys.bodies[self.root]
-            .colliders()
-            .iter()
-            .filter_map(|c| phys.colliders.get(*c))
-            .map(|c| c.compute_aabb().mins.z)
-            .fold(f64::INFINITY, f64::min)
     }
 }
 

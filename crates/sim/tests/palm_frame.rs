@@ -92,10 +92,6 @@ fn moving_frame_matches_the_arm_for_the_parallel_jaw() {
     let torque =
         LiftSettings { strategy: CloseStrategy::Torque { fraction: 0.3 }, ..LiftSettings::default() };
     assert_equivalent("jaw torque", &g, &torque, 1e-3);
-    // On the table the arm mode's palm deviates from its path by about 2.3 mm (the jaws
-    // press on the table and the arm servo gives); the moving frame's palm does not.
-    let table = LiftSettings { support: Support::Table, ..LiftSettings::default() };
-    assert_equivalent("jaw table", &g, &table, 3e-3);
     let shake = LiftSettings {
         shake: Some(Shake { amplitude: 0.01, frequency: 2.0, duration: 1.0 }),
         ..LiftSettings::default()
@@ -108,21 +104,19 @@ fn moving_frame_matches_the_arm_for_the_barrett_hand() {
     let g = barrett_grasp();
     let s = LiftSettings { open_fraction: 0.05, ..LiftSettings::default() };
     assert_equivalent("barrett position", &g, &s, 1e-3);
+    // Torque closing drops this sphere in both modes (the fingertips squeeze it out).
     let torque = LiftSettings { strategy: CloseStrategy::Torque { fraction: 1.0 }, ..s.clone() };
-    assert_equivalent("barrett torque", &g, &torque, 1e-3);
-    let table = LiftSettings { support: Support::Table, ..s };
-    assert_equivalent("barrett table", &g, &table, 1e-3);
+    let (fr, _, _) = run(&g, &torque, PalmMotion::MovingFrame);
+    let (ar, _, _) = run(&g, &torque, PalmMotion::Arm);
+    assert_eq!((fr.outcome, ar.outcome), (LiftOutcome::Dropped, LiftOutcome::Dropped), "{fr:?} vs {ar:?}");
 }
 
 #[test]
-fn a_palm_reaching_into_the_table_falls_back_to_the_arm() {
-    // The jaw's palm planned 1 cm below the top of the table under the box (z = -0.03).
-    // The moving frame cannot resolve that (fixed palm, kinematic table), so the run
-    // must be the arm mode's, bit for bit.
-    let (hand, mut config, object) = jaw_grasp();
-    config.palm.translation.vector.z = -0.04;
-    let table = LiftSettings { support: Support::Table, ..LiftSettings::default() };
-    let g = (hand, config, object);
+fn table_support_runs_in_the_arm_mode() {
+    // Fingers pressing on the table must push the hand up, which a fixed root cannot:
+    // with a table the run is the arm mode's, bit for bit.
+    let g = barrett_grasp();
+    let table = LiftSettings { support: Support::Table, open_fraction: 0.05, ..LiftSettings::default() };
     let (fr, fobj, _) = run(&g, &table, PalmMotion::MovingFrame);
     let (ar, aobj, _) = run(&g, &table, PalmMotion::Arm);
     assert_eq!(fr.slip_distance.to_bits(), ar.slip_distance.to_bits(), "{fr:?} vs {ar:?}");
