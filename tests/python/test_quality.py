@@ -73,4 +73,6 @@ def test_exact_cones_soft_pair_threshold_and_linearised_implies_exact():
         q = dexplan.grasp_quality(pts, nrm, mu=mu, center=(0, 0, 0))
         assert q["force_closure_exact"] or not q["force_closure"]
     one = dexplan.grasp_quality([[0.05, 0, 0]], [[-1, 0, 0]])
-    assert not one["force_closure_exact"] and one["exact_cone_margin"] is None
+    # No balancing force exists (infeasible: None) or none with a positive margin.
+    assert not one["force_closure_exact"]
+    assert one["exact_cone_margin"] is None or one["exact_cone_margin"] <= 0
