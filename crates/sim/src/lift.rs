@@ -11,7 +11,7 @@
 //!
 //! Palm motion ([`PalmMotion`]): by default the test runs in the palm's
 //! moving frame on a fixed-root hand ([`crate::palm_frame`]: same physics,
-//! 8 instead of 11 multibody DOFs for the BarrettHand, about 2x faster);
+//! 8 instead of 11 multibody DOFs for the BarrettHand, 1.6x faster);
 //! [`PalmMotion::Arm`] drives the palm through the 3-DOF arm joint. Runs
 //! with [`Support::Table`] always use the arm mode: fingers pressing on the
 //! table must be able to push the hand up.
