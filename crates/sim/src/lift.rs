@@ -339,10 +339,7 @@ pub fn lift_test(
         }
         zmin
     });
-    // With a table the arm mode is used: fingers pressing on the table must be able to push
-    // the hand up (a fixed root against a kinematic table gives unbounded forces).
-    let motion = if table.is_some() { PalmMotion::Arm } else { settings.palm_motion };
-    let scene = build_scene(hand, &pre, object, settings, table, motion)?;
+    let scene = build_scene(hand, &pre, object, settings, table)?;
     let Scene { mut world, hand: mut sim, obj, mut frame } = scene;
     let dt = settings.world.dt;
     let ctrl_every = ((settings.control_period / dt).round() as u64).max(1);
@@ -488,24 +485,20 @@ struct Scene {
 }
 
 /// Builds the world of a lift test: table (top at `table`, if any), object
-/// (gravity off until the lift) and hand at the pre-grasp `pre`.
+/// (gravity off until the lift) and hand at the pre-grasp `pre`. With a
+/// table the hand is on the arm whatever `palm_motion` says: fingers pressing
+/// on the table must be able to push the hand up (a fixed root against the
+/// table gives unbounded forces).
 fn build_scene(
     hand: &HandModel,
     pre: &HandConfig,
     object: &LiftObject,
     settings: &LiftSettings,
     table: Option<f64>,
-    motion: PalmMotion,
 ) -> Result<Scene> {
     let mut world = World::new(settings.world.clone())?;
-    let arm = motion == PalmMotion::Arm;
-    let mut scenery = Vec::new();
     if let Some(z) = table {
-        if arm {
-            world.add_ground(z, Material::default());
-        } else {
-            scenery.push(crate::palm_frame::add_moving_ground(&mut world, z, Material::default()));
-        }
+        world.add_ground(z, Material::default());
     }
     let obj = world.add_object(
         &object.name,
@@ -518,11 +511,11 @@ fn build_scene(
     // stays where it was planned (floating, or resting on the table; convex
     // hulls with many-sided bases can topple on a rapier box, see the crate docs).
     world.set_object_gravity(obj, false)?;
-    if arm {
+    if table.is_some() || settings.palm_motion == PalmMotion::Arm {
         let sim = SimHand::build(&mut world, hand, pre, &settings.hand)?;
         return Ok(Scene { world, hand: sim, obj, frame: None });
     }
     let sim = SimHand::build_fixed(&mut world, hand, pre, &settings.hand)?;
-    let frame = PalmFrame::new(&world, &sim, &settings.hand, scenery);
+    let frame = PalmFrame::new(&world, &sim, &settings.hand);
     Ok(Scene { world, hand: sim, obj, frame: Some(frame) })
 }

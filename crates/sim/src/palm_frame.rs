@@ -5,9 +5,9 @@
 //! The lift test of thesis ch. 2-6 only moves the palm along a prescribed
 //! path (approach along the approach axis, lift +z, optional shake) at a
 //! fixed orientation. In the palm's translating, non-rotating frame that is
-//! the same physics with the hand on a fixed root: the scenery (ground or
-//! table, kinematic bodies here) moves along `-d(t)`, where `d(t)` is the
-//! palm displacement, and every dynamic body feels gravity plus the uniform
+//! the same physics with the hand on a fixed root: any scenery (ground or
+//! table) would move along `-d(t)`, where `d(t)` is the palm displacement,
+//! and every dynamic body feels gravity plus the uniform
 //! fictitious force `-m a_palm(t)`. The fictitious force is applied exactly
 //! in discrete form: with `v_k` the palm velocity over step `k`, each free
 //! object's velocity changes by `-(v_k - v_(k-1))` and each dynamic hand link
@@ -25,15 +25,14 @@
 //! hands) is absent, and so is the hand's yielding to the scenery: a finger
 //! pressed on the kinematic table meets unbounded resistance (a BarrettHand
 //! closing on a sphere on the table squeezed it out with 2 kN), so the lift
-//! test uses this frame only without a table (`add_moving_ground` serves
-//! scenery that the hand cannot reach).
+//! test uses this frame only without a table: there is no scenery to move.
 
 use nalgebra::{Isometry3, Point3, Translation3, Vector3};
 use rapier3d_f64::prelude::*;
 
-use crate::convert::{iso_to, vec_from, vec_to};
+use crate::convert::{vec_from, vec_to};
 use crate::hand::{HandSimSettings, SimHand};
-use crate::world::{Material, World};
+use crate::world::World;
 
 /// Frame bookkeeping of a lift test run on a fixed-root hand.
 #[derive(Debug, Clone)]
@@ -54,19 +53,12 @@ pub(crate) struct PalmFrame {
     substeps: usize,
     /// Dynamic hand bodies and their masses.
     links: Vec<(RigidBodyHandle, f64)>,
-    /// Kinematic scenery bodies ([`add_moving_ground`]) and their world poses at the start.
-    scenery: Vec<(RigidBodyHandle, Isometry3<f64>)>,
 }
 
 impl PalmFrame {
     /// The frame of `hand` (built with [`SimHand::build_fixed`]) in `world`,
     /// starting at rest at the palm's current position.
-    pub(crate) fn new(
-        world: &World,
-        hand: &SimHand,
-        settings: &HandSimSettings,
-        scenery: Vec<(RigidBodyHandle, Isometry3<f64>)>,
-    ) -> Self {
+    pub(crate) fn new(world: &World, hand: &SimHand, settings: &HandSimSettings) -> Self {
         let start = Point3::from(hand.palm_pose(world).translation.vector);
         let root = hand.root_body();
         let mut links: Vec<(RigidBodyHandle, f64)> = Vec::new();
@@ -87,7 +79,6 @@ impl PalmFrame {
             dt: world.settings.dt,
             substeps: world.settings.substeps,
             links,
-            scenery,
         }
     }
 
@@ -134,30 +125,7 @@ impl PalmFrame {
                 b.add_force(vec_to(&(force * *m)), true);
             }
         }
-        let shift = self.start - self.pos;
-        for (h, pose) in &self.scenery {
-            if let Some(b) = bodies.get_mut(*h) {
-                b.set_next_kinematic_translation(vec_to(&(pose.translation.vector + shift)));
-            }
-        }
     }
-}
-
-/// A ground slab like [`World::add_ground`] (top at z = `height`), as a
-/// kinematic body for a [`PalmFrame`] to move.
-pub(crate) fn add_moving_ground(
-    world: &mut World,
-    height: f64,
-    material: Material,
-) -> (RigidBodyHandle, Isometry3<f64>) {
-    let pose = Isometry3::translation(0.0, 0.0, height - 0.5);
-    let phys = &mut world.physics;
-    let body = phys.bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(iso_to(&pose)));
-    let col = ColliderBuilder::cuboid(10.0, 10.0, 0.5)
-        .friction(material.friction)
-        .restitution(material.restitution);
-    phys.colliders.insert_with_parent(col, body, &mut phys.bodies);
-    (body, pose)
 }
 
 #[cfg(test)]
