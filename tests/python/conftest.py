@@ -25,12 +25,13 @@ def rng() -> np.random.Generator:
     return np.random.default_rng(7)
 
 
-def _gil_coverage(call: Callable[[], Any], bin_s: float = 0.01) -> tuple[float, float, Any]:
-    """Runs `call` while a ticker thread records timestamps; returns the fraction
-    of `bin_s` time bins inside the call that saw a tick, the call's duration and
-    its result. A call that holds the GIL throughout leaves ticks only in the
-    first and last bins (where a forced GIL switch may land); one that releases
-    it leaves ticks in almost every bin."""
+def _gil_coverage(call: Callable[[], Any], min_s: float, bin_s: float = 0.005) -> tuple[float, float, list[Any]]:
+    """Runs `call` again and again until `min_s` seconds have passed, while a
+    ticker thread records timestamps; returns the fraction of `bin_s` time bins
+    inside the calls that saw a tick, the total duration and every result. Calls
+    that hold the GIL leave a tick only where the ticker grabs the GIL between two
+    calls (one bin per call, so calls of 20 ms or more stay below a third); calls
+    that release it leave ticks in almost every bin."""
     ticks: list[float] = []
     done = threading.Event()
 
@@ -41,28 +42,32 @@ def _gil_coverage(call: Callable[[], Any], bin_s: float = 0.01) -> tuple[float, 
 
     t = threading.Thread(target=tick)
     t.start()
+    results: list[Any] = []
     try:
         t0 = time.perf_counter()
-        result = call()
+        while not results or time.perf_counter() - t0 < min_s:
+            results.append(call())
         t1 = time.perf_counter()
     finally:
         done.set()
         t.join()
     bins = max(1, int((t1 - t0) / bin_s))
     hit = {int((x - t0) / bin_s) for x in ticks if t0 < x < t1}
-    return len(hit & set(range(bins))) / bins, t1 - t0, result
+    return len(hit & set(range(bins))) / bins, t1 - t0, results
 
 
 @pytest.fixture()
 def assert_releases_gil() -> Callable[[Callable[[], Any]], Any]:
-    """`assert_releases_gil(call)` runs `call` (it must take at least 80 ms so
-    that the bins above mean something) and asserts that another Python thread
-    ran during at least a third of it; returns the call's result."""
+    """`assert_releases_gil(call)` runs `call` repeatedly for at least 150 ms
+    (so that the bins above mean something on any machine), asserts that another
+    Python thread ran during at least a third of that time and that every call
+    returned the same result (the calls are deterministic); returns the result."""
 
     def check(call: Callable[[], Any]) -> Any:
-        coverage, seconds, result = _gil_coverage(call)
-        assert seconds >= 0.08, f"call took {1e3 * seconds:.1f} ms: too short to judge GIL release"
-        assert coverage >= 1 / 3, f"other threads ran in {coverage:.0%} of a {1e3 * seconds:.0f} ms call"
-        return result
+        coverage, seconds, results = _gil_coverage(call, min_s=0.15)
+        calls = len(results)
+        assert coverage >= 1 / 3, f"other threads ran in {coverage:.0%} of {calls} calls taking {1e3 * seconds:.0f} ms"
+        assert all(repr(r) == repr(results[0]) for r in results), f"{calls} calls gave different results"
+        return results[0]
 
     return check
