@@ -234,8 +234,9 @@ fn object_arg(object: &Bound<'_, PyAny>, decomposition: &str) -> PyResult<Object
 ///
 /// `grasp` is a `Grasp` from `plan`, or a 4x4 palm pose with the actuated joint values `q`. `object`
 /// is a `Mesh` (convex pieces by `decomposition`: "auto" = hull when convex else VHACD, "hull",
-/// "vhacd"), a `PointCloud` or an (N, 3) array (convex hull). The test: pre-grasp 4 cm back along the
-/// approach axis with the fingers opened, approach, close (`strategy` "position": targets beyond the
+/// "vhacd"), a `PointCloud` or an (N, 3) array (convex hull). The test: pre-grasp up to 4 cm back along
+/// the approach axis with the fingers opened (shortened until the straight approach is
+/// collision-free), approach, close (`strategy` "position": targets beyond the
 /// plan, or "torque": half the effort limits), lift 10 cm, hold 2 s (with `shake`: 5 mm at 3 Hz for
 /// 1 s). `support` "floating" holds the object still until the lift; "table" puts a table under it.
 /// Deterministic; releases the GIL.

@@ -99,7 +99,7 @@ pub struct SimHand {
     pub(crate) settings: HandSimSettings,
 }
 
-fn shape_collider(shape: &Shape, link: &str) -> Result<(SharedShape, Isometry3<f64>)> {
+pub(crate) fn shape_collider(shape: &Shape, link: &str) -> Result<(SharedShape, Isometry3<f64>)> {
     Ok(match shape {
         Shape::Box { half_extents: h } => (SharedShape::cuboid(h.x, h.y, h.z), Isometry3::identity()),
         Shape::Sphere { radius } => (SharedShape::ball(*radius), Isometry3::identity()),

@@ -20,6 +20,7 @@
 //!   implemented by [`env::GraspEnv`].
 #![warn(missing_docs)]
 
+pub mod approach;
 pub mod bin_scene;
 pub mod camera;
 pub mod control;
@@ -35,6 +36,7 @@ pub mod sensors;
 pub mod snapshot;
 pub mod world;
 
+pub use approach::Approach;
 pub use bin_scene::{
     BinCamera, BinObject, BinScene, BinSceneSettings, BinSpec, DropMode, PlacedObject, SceneLabel,
     SettleCriteria, bin_scene,

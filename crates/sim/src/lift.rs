@@ -2,7 +2,10 @@
 //! by closing the hand and lifting): put the hand at the planned
 //! `HandConfig` backed off along its approach axis with the fingers opened
 //! (pre-grasp), move in, close the fingers (position or torque strategy),
-//! lift 10 cm, hold 2 s, optionally shake, and classify the outcome.
+//! lift 10 cm, hold 2 s, optionally shake, and classify the outcome. The
+//! back-off (4 cm) and the opening (35% of each range) are shortened until
+//! the straight approach keeps the hand out of the object and the table
+//! ([`crate::approach`]); the report says which pre-grasp was used.
 //!
 //! Closing direction: for every DOF the sign that brings the fingertips
 //! towards their common centre (finite differences of forward kinematics at
@@ -21,6 +24,7 @@ use std::time::Instant;
 use dexplan_geometry::robot::{HandConfig, HandModel};
 use nalgebra::{Isometry3, Point3, Vector3};
 
+use crate::approach::{Approach, ApproachQuery, HandColliders, choose_approach};
 use crate::error::{Result, SimError};
 use crate::hand::{HandSimSettings, SimHand};
 use crate::palm_frame::PalmFrame;
@@ -94,11 +98,17 @@ pub struct LiftSettings {
     pub object_material: Material,
     /// Support before closing.
     pub support: Support,
-    /// Pre-grasp back-off along the approach axis (m).
+    /// Pre-grasp back-off along the approach axis (m); the longest tried
+    /// with `clear_approach`.
     pub pregrasp_distance: f64,
     /// Opening of the pre-grasp: fraction of each DOF's range opened
-    /// beyond the plan (clamped at the limit).
+    /// beyond the plan (clamped at the limit); the widest tried with
+    /// `clear_approach`.
     pub open_fraction: f64,
+    /// Shorten the back-off and the opening until the straight approach
+    /// keeps the hand out of the object and the table ([`crate::approach`]);
+    /// `false` always uses `pregrasp_distance` and `open_fraction`.
+    pub clear_approach: bool,
     /// Approach speed (m/s).
     pub approach_speed: f64,
     /// Time allowed for closing (s).
@@ -134,6 +144,7 @@ impl Default for LiftSettings {
             support: Support::Floating,
             pregrasp_distance: 0.04,
             open_fraction: 0.35,
+            clear_approach: true,
             approach_speed: 0.2,
             close_time: 0.3,
             strategy: CloseStrategy::Position { squeeze: 0.3 },
@@ -194,6 +205,8 @@ pub struct LiftReport {
     pub sim_time: f64,
     /// Wall-clock time (s).
     pub wall_time: f64,
+    /// The pre-grasp the test started from.
+    pub approach: Approach,
 }
 
 fn pos(v: f64, what: &str) -> Result<()> {
@@ -303,11 +316,9 @@ pub fn lift_test(
     let (lo, hi) = robot.dof_limits();
     let close = closing_directions(hand, config)?;
     let n = robot.num_dofs();
-    let mut open_q = config.q.clone();
     let mut close_cmd = Vec::with_capacity(n);
     for d in 0..n {
         let range = if (hi[d] - lo[d]).is_finite() { hi[d] - lo[d] } else { 1.0 };
-        open_q[d] = (config.q[d] - close[d] * settings.open_fraction * range).clamp(lo[d], hi[d]);
         close_cmd.push(match settings.strategy {
             _ if close[d] == 0.0 => JointCommand::Position(config.q[d]),
             CloseStrategy::Position { squeeze } => {
@@ -321,11 +332,6 @@ pub fn lift_test(
         });
     }
     let approach_world = config.palm.rotation * hand.approach_axis().into_inner();
-    let planned_palm = Point3::from(config.palm.translation.vector);
-    let pre_palm = planned_palm - approach_world * settings.pregrasp_distance;
-    let pre =
-        HandConfig { palm: Isometry3::from_parts(pre_palm.coords.into(), config.palm.rotation), q: open_q };
-
     let table = (settings.support == Support::Table).then(|| {
         let (bmin, bmax) = object.shape.local_bounds();
         let mut zmin = f64::INFINITY;
@@ -339,6 +345,32 @@ pub fn lift_test(
         }
         zmin
     });
+    let query = ApproachQuery {
+        hand,
+        colliders: &HandColliders::new(hand)?,
+        grasp: config,
+        axis: approach_world,
+        close: &close,
+        object: object.shape.shared(),
+        object_pose: &object.pose,
+        table,
+    };
+    let approach = if settings.clear_approach {
+        choose_approach(&query, settings.pregrasp_distance, settings.open_fraction)?
+    } else {
+        Approach {
+            distance: settings.pregrasp_distance,
+            open_fraction: settings.open_fraction,
+            clear: false,
+            grasp_penetration: 0.0,
+        }
+    };
+    let planned_palm = Point3::from(config.palm.translation.vector);
+    let pre_palm = planned_palm - approach_world * approach.distance;
+    let pre = HandConfig {
+        palm: Isometry3::from_parts(pre_palm.coords.into(), config.palm.rotation),
+        q: query.opened(approach.open_fraction),
+    };
     let scene = build_scene(hand, &pre, object, settings, table)?;
     let Scene { mut world, hand: mut sim, obj, mut frame } = scene;
     let dt = settings.world.dt;
@@ -356,7 +388,7 @@ pub fn lift_test(
         None => pose,
     };
 
-    let approach_time = settings.pregrasp_distance / settings.approach_speed;
+    let approach_time = approach.distance / settings.approach_speed;
     let t_close = approach_time;
     let t_lift = t_close + settings.close_time;
     let t_hold = t_lift + settings.lift_time;
@@ -374,7 +406,7 @@ pub fn lift_test(
                 closed = true;
             }
             let mut target = if t < t_close {
-                pre_palm + approach_world * (settings.approach_speed * t).min(settings.pregrasp_distance)
+                pre_palm + approach_world * (settings.approach_speed * t).min(approach.distance)
             } else {
                 planned_palm
             };
@@ -472,6 +504,7 @@ pub fn lift_test(
         steps: world.steps(),
         sim_time: world.time(),
         wall_time: start.elapsed().as_secs_f64(),
+        approach,
     })
 }
 

@@ -200,6 +200,11 @@ impl ObjectShape {
         (crate::convert::point_from(aabb.mins), crate::convert::point_from(aabb.maxs))
     }
 
+    /// The collision shape (a compound for decompositions).
+    pub(crate) fn shared(&self) -> &SharedShape {
+        &self.shape
+    }
+
     pub(crate) fn parts(&self) -> std::iter::Once<&SharedShape> {
         std::iter::once(&self.shape)
     }

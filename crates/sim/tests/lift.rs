@@ -241,3 +241,59 @@ fn grasp_env_lifts_with_a_closing_action_and_is_seeded() {
     fresh.reset(1).unwrap();
     assert!(fresh.step(&GraspAction { q_target: DVector::zeros(2), palm_offset: Vector3::zeros() }).is_err());
 }
+
+/// The box of `jaw_grasp` with a hook over the hand: a column beside the palm
+/// and a bar 13 mm above the palm's top. The grasp is collision-free, but the
+/// default 4 cm back-off along the approach axis puts the palm into the bar.
+fn hooked_box() -> LiftObject {
+    let cuboid = |lo: [f64; 3], hi: [f64; 3]| -> Vec<Point3<f64>> {
+        (0..8)
+            .map(|i| {
+                let pick = |k: usize| if i >> k & 1 == 0 { lo[k] } else { hi[k] };
+                Point3::new(pick(0), pick(1), pick(2))
+            })
+            .collect()
+    };
+    let parts = [
+        cuboid([-0.015, -0.015, -0.03], [0.015, 0.015, 0.03]),
+        cuboid([0.015, -0.01, -0.03], [0.06, 0.01, -0.02]),
+        cuboid([0.05, -0.01, -0.02], [0.06, 0.01, 0.128]),
+        cuboid([-0.03, -0.01, 0.118], [0.05, 0.01, 0.128]),
+    ];
+    let labels: Vec<usize> = (0..parts.len()).flat_map(|k| [k; 8]).collect();
+    let points: Vec<Point3<f64>> = parts.concat();
+    let cloud = dexplan_geometry::cloud::PointCloud::new(points).unwrap();
+    let shape = ObjectShape::from_cloud(&cloud, Some(&labels), "hooked box").unwrap();
+    LiftObject { name: "hooked box".into(), shape, pose: Isometry3::identity() }
+}
+
+#[test]
+fn the_approach_backs_off_only_as_far_as_it_is_clear() {
+    let (hand, config, object) = jaw_grasp(Vector3::zeros());
+    let r = lift_test(&hand, &config, &object, &LiftSettings::default(), None).unwrap();
+    let chosen = |a: &Approach| (a.distance, a.open_fraction, a.clear);
+    assert_eq!(chosen(&r.approach), (0.04, 0.35, true));
+    assert!(r.approach.grasp_penetration < 1e-4, "{r:?}");
+
+    // Largest displacement of the object during the approach (before closing).
+    let pushed = |settings: &LiftSettings| {
+        let mut trace = Vec::new();
+        let mut observe =
+            |s: &SimSnapshot<'_>| trace.push((s.time, s.object_poses[0].translation.vector.norm()));
+        let settings = LiftSettings { observe_every: 1, ..settings.clone() };
+        let r = lift_test(&hand, &config, &hooked_box(), &settings, Some(&mut observe)).unwrap();
+        let t_close = r.approach.distance / settings.approach_speed;
+        let push = trace.iter().filter(|(t, _)| *t <= t_close).map(|(_, d)| *d).fold(0.0, f64::max);
+        (r, push)
+    };
+    let (r, push) = pushed(&LiftSettings::default());
+    // 4 cm and 2 cm put the palm's top (10.5 cm) into the bar (11.8 cm); 1 cm is clear.
+    assert_eq!(chosen(&r.approach), (0.01, 0.35, true), "{r:?}");
+    assert_eq!(r.outcome, LiftOutcome::Held, "{r:?}");
+    assert!(push < 1e-4, "the clear approach moved the object by {push} m");
+
+    let (r, push) = pushed(&LiftSettings { clear_approach: false, ..LiftSettings::default() });
+    assert_eq!(chosen(&r.approach), (0.04, 0.35, false));
+    // The palm starts 2.7 cm deep in the bar and drags the object along.
+    assert!(push > 1e-3, "the blind approach through the bar moved the object by only {push} m");
+}

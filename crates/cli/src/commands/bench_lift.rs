@@ -11,7 +11,10 @@
 //! convex, VHACD otherwise), also for the scanned partial clouds. Reported per
 //! object: planned / collision-free / tested (valid) / held / slipped /
 //! dropped, the held fraction of the tested grasps, and the planning and
-//! simulation wall times; the target is that at least 85% hold.
+//! simulation wall times; the target is that at least 85% hold. The
+//! JSON also lists per grasp its fitting error and the pre-grasp the test
+//! started from (`dexplan_sim::Approach`: the straight approach is shortened
+//! until it is collision-free).
 
 use std::time::Instant;
 
@@ -112,8 +115,8 @@ fn bench_object(
     let shape = object_shape(e)?;
     let pieces = shape.pieces();
     let object = LiftObject { name: e.name.to_string(), shape, pose: Isometry3::identity() };
-    let configs: Vec<HandConfig> =
-        result.grasps.iter().filter(|g| g.is_valid()).map(|g| g.config.clone()).collect();
+    let valid: Vec<_> = result.grasps.iter().filter(|g| g.is_valid()).collect();
+    let configs: Vec<HandConfig> = valid.iter().map(|g| g.config.clone()).collect();
     let t = Instant::now();
     let reports = verify_all(hand, &configs, &object, lift)?;
     let sim_seconds = t.elapsed().as_secs_f64();
@@ -137,6 +140,9 @@ fn bench_object(
         "plan_seconds": plan_seconds,
         "sim_seconds": sim_seconds,
         "outcomes": reports.iter().map(|r| r.outcome).collect::<Vec<_>>(),
+        "fitting_errors_mm": valid.iter().map(|g| g.fitting_error * 1e3).collect::<Vec<_>>(),
+        "approaches": reports.iter().map(|r| &r.approach).collect::<Vec<_>>(),
+        "clear_approaches": reports.iter().filter(|r| r.approach.clear).count(),
     }))
 }
 

@@ -263,6 +263,7 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
                     "slip_distance": r.slip_distance, "object_rise": r.object_rise,
                     "peak_contact_force": r.peak_contact_force, "peak_total_force": r.peak_total_force,
                     "links_in_contact": r.links_in_contact, "steps": r.steps, "sim_time": r.sim_time,
+                    "approach": r.approach,
                 })
             })
             .collect();
@@ -282,23 +283,29 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
         a.mass
     );
     println!(
-        "  {:>5}  {:<5}  {:<8}  {:>9}  {:>8}  {:>8}  {:>5}",
-        "grasp", "valid", "outcome", "slip mm", "rise mm", "peak N", "links"
+        "  {:>5}  {:<5}  {:<8}  {:>9}  {:>8}  {:>8}  {:>5}  {:>11}",
+        "grasp", "valid", "outcome", "slip mm", "rise mm", "peak N", "links", "approach mm"
     );
     for ((i, g), r) in chosen.iter().zip(&reports) {
         println!(
-            "  {:>5}  {:<5}  {:<8}  {:>9.2}  {:>8.1}  {:>8.1}  {:>5}",
+            "  {:>5}  {:<5}  {:<8}  {:>9.2}  {:>8.1}  {:>8.1}  {:>5}  {:>11}",
             i,
             if g.is_valid() { "yes" } else { "no" },
             outcome_name(r.outcome),
             r.slip_distance * 1e3,
             r.object_rise * 1e3,
             r.peak_contact_force,
-            r.links_in_contact
+            r.links_in_contact,
+            approach_cell(&r.approach)
         );
     }
     let pct = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{:.1}%", x * 100.0));
     println!("held {held}/{} ({})", reports.len(), pct(rate(held, reports.len())));
     println!("collision-free grasps held {free_held}/{free_n} ({})", pct(rate(free_held, free_n)));
     Ok(())
+}
+
+/// The approach column: back-off in mm, `!` when no clear approach was found.
+fn approach_cell(a: &dexplan_sim::Approach) -> String {
+    format!("{:.0}{}", a.distance * 1e3, if a.clear { "" } else { "!" })
 }
