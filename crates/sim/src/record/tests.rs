@@ -304,7 +304,7 @@ fn unwritable_path_names_the_file() {
 #[test]
 fn validator_rejects_wrong_messages() {
     // The schema check used above can fail: a missing key, a wrong type, an extra key.
-    let schema: Value = serde_json::from_str(&schema::schema_text(schema::LOG).unwrap()).unwrap();
+    let schema: Value = serde_json::from_str(schema::schema_text(schema::LOG).unwrap()).unwrap();
     let good = encode::Enc::log(5, LogLevel::Error, "n", "m");
     assert!(validate(&good, &schema, "log").is_ok());
     let mut missing = good.clone();
