@@ -125,14 +125,7 @@ pub(crate) fn shape_collider(shape: &Shape, link: &str) -> Result<(SharedShape, 
             })?;
             (prism, Isometry3::identity())
         }
-        Shape::Mesh { mesh, .. } => {
-            let pts: Vec<_> = mesh.vertices().iter().map(point_to).collect();
-            let hull = SharedShape::convex_hull(&pts).ok_or_else(|| SimError::Robot {
-                robot: String::new(),
-                message: format!("link '{link}': mesh collision geometry is degenerate (no convex hull)"),
-            })?;
-            (hull, Isometry3::identity())
-        }
+        Shape::Mesh { mesh, .. } => (crate::link_mesh::mesh_collider(mesh, link)?, Isometry3::identity()),
     })
 }
 

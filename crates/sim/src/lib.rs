@@ -29,6 +29,7 @@ pub mod env;
 pub mod error;
 pub mod hand;
 pub mod lift;
+mod link_mesh;
 pub mod object;
 pub mod palm_frame;
 pub mod record;
