@@ -1,10 +1,11 @@
 //! Criterion benches of the grasp-quality metrics (targets: epsilon for 4 contacts
-//! x 8 cone edges <= 0.3 ms; Q_gsp of a typical grasp <= 50 us).
+//! x 8 cone edges <= 0.3 ms; Q_gsp of a typical grasp <= 50 us; the L-infinity epsilon, optional).
 use criterion::{Criterion, criterion_group, criterion_main};
 use dexplan_grasp::quality::hull::is_full_dimensional;
 use dexplan_grasp::quality::{
-    Contact, ContactModel, GraspMap, WrenchSettings, ferrari_canny_epsilon, gsp_quality, is_force_closure,
-    is_force_closure_exact, is_force_closure_lp,
+    Contact, ContactModel, GraspMap, QualityScratch, WrenchSettings, ferrari_canny_epsilon,
+    ferrari_canny_epsilon_inf_with, gsp_quality, is_force_closure, is_force_closure_exact,
+    is_force_closure_lp,
 };
 use dexplan_grasp::quality::{Hull6, WrenchHull, primitive_wrenches};
 use nalgebra::{Point3, Vector3};
@@ -41,6 +42,23 @@ fn bench(c: &mut Criterion) {
     c.bench_function("epsilon_4x8", |b| {
         b.iter(|| ferrari_canny_epsilon(black_box(&four), &settings).unwrap())
     });
+    let mut scratch = QualityScratch::new();
+    let linf = ferrari_canny_epsilon_inf_with(&four, &settings, &mut scratch).unwrap();
+    eprintln!("4x8: epsilon L1 {:e}, L-inf {linf:e}", ferrari_canny_epsilon(&four, &settings).unwrap());
+    c.bench_function("epsilon_inf_4x8", |b| {
+        b.iter(|| ferrari_canny_epsilon_inf_with(black_box(&four), &settings, &mut scratch).unwrap())
+    });
+    // The explicit Minkowski sum (9^4 = 6561 points), depth-only hull: what the EPA avoids.
+    let mut sums = vec![[0.0f64; 6]];
+    for contact in w.chunks(8) {
+        sums = sums
+            .iter()
+            .flat_map(|s| {
+                std::iter::once(*s).chain(contact.iter().map(|c| std::array::from_fn(|k| s[k] + c[k])))
+            })
+            .collect();
+    }
+    c.bench_function("explicit_linf_depth_4x8", |b| b.iter(|| ws.build_depth_only(black_box(&sums))));
     c.bench_function("gsp_3_soft_x8", |b| b.iter(|| gsp_quality(black_box(&three_soft), &settings).unwrap()));
     let s4 = WrenchSettings { cone_edges: 4, ..settings };
     c.bench_function("gsp_3_soft_x4", |b| b.iter(|| gsp_quality(black_box(&three_soft), &s4).unwrap()));

@@ -225,6 +225,20 @@ pub fn primitive_count(contact: &Contact, cone_edges: usize) -> usize {
     }
 }
 
+/// Number of primitive wrenches of each contact ([`primitive_wrenches`] writes
+/// them in contact order): 1 frictionless, `m` with friction, `2m` soft.
+pub(crate) fn primitive_counts(contacts: &[Contact], settings: &WrenchSettings) -> Vec<usize> {
+    let m = settings.cone_edges;
+    contacts
+        .iter()
+        .map(|c| match c.model {
+            ContactModel::Frictionless => 1,
+            ContactModel::PointWithFriction { .. } => m,
+            ContactModel::SoftFinger { .. } => 2 * m,
+        })
+        .collect()
+}
+
 /// Appends the primitive wrenches of all contacts to `out` (cleared first), in
 /// contact order. Validates contacts and settings.
 pub fn primitive_wrenches(

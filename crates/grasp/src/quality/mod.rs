@@ -6,7 +6,7 @@
 //!   and isotropy (thesis ch. 4 Fig. 4.9, ch. 7 eq. 7.2);
 //! - [`hull6`], [`hull`], [`epsilon`]: the 6-D grasp wrench space (a dedicated
 //!   6-D Quickhull with a Qhull fallback) and the
-//!   Ferrari-Canny epsilon (ref. [30]);
+//!   Ferrari-Canny epsilon (ref. [30]); [`linf`]: its L-infinity variant;
 //! - [`force_closure`]: force closure by the hull and, independently, by an LP;
 //! - [`exact_cone`]: force closure with the exact (Coulomb / elliptic soft-finger)
 //!   cones as a second-order cone program;
@@ -31,6 +31,7 @@ pub mod grasp_map;
 pub mod gsp;
 pub mod hull;
 pub mod hull6;
+pub mod linf;
 pub mod metrics;
 pub mod robust;
 
@@ -45,6 +46,7 @@ pub use grasp_map::{GraspMap, hand_jacobian};
 pub use gsp::{GspQuality, GspSettings, gsp_quality, gsp_quality_with};
 pub use hull::WrenchHull;
 pub use hull6::{Hull6, Hull6Status};
+pub use linf::{ferrari_canny_epsilon_inf, ferrari_canny_epsilon_inf_with};
 pub use metrics::{contact_polygon_quality, joint_centre_quality};
 pub use robust::{RobustSettings, robust_quality};
 

@@ -56,6 +56,7 @@
 
 mod check;
 mod depth;
+mod epa;
 mod vertices;
 
 use super::facet_plane::{D, dot, plane};
