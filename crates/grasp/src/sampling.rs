@@ -27,7 +27,9 @@ use rayon::prelude::*;
 
 use crate::error::{GraspError, Result};
 use crate::grasp::{ContactPatch, Grasp};
+use crate::isf::fit::finish;
 use crate::isf::pregrasp::{PreGrasp, antipodal_axes};
+use crate::isf::repair::repair_collision;
 use crate::isf::{
     IsfHand, IsfObject, IsfSettings, IsfTrace, IsfWorkspace, gripper_collision, isf, isf_observed,
 };
@@ -367,8 +369,45 @@ impl Planner {
         let start = self.start_pose(index, arm, grasp_centre, ws)?;
         let fit = isf(&self.hand, &self.object, &start, &self.settings, ws)?;
         let mut out = self.evaluate(fit, ws)?;
+        if out.grasp.collision && self.settings.repair_distance > 0.0 {
+            self.repair(&mut out, ws)?;
+        }
         out.grasp.sample = Some(index as usize);
         Ok(out)
+    }
+
+    /// Replaces a colliding grasp by its correction ([`crate::isf::repair`])
+    /// when that is valid by the same yardstick (collision-free, every finger
+    /// touching); keeps it otherwise.
+    fn repair(&self, out: &mut SampleOut, ws: &mut IsfWorkspace) -> Result<()> {
+        let trees = self.trees();
+        let s = &self.settings;
+        let Some(mut config) = repair_collision(
+            &self.hand,
+            &out.grasp.config,
+            &trees,
+            s.collision_tolerance,
+            s.repair_distance,
+            ws,
+        )?
+        else {
+            return Ok(());
+        };
+        let (error, contacts) = finish(&self.hand, &self.object, &mut config, s, ws)?;
+        let grasp = self.grasp_from(&config, error, out.grasp.iterations, &contacts, ws)?;
+        if grasp.is_valid() {
+            out.grasp = grasp;
+        }
+        Ok(())
+    }
+
+    /// The object tree and the scene's, for collision checks.
+    fn trees(&self) -> Vec<&KdTree> {
+        let mut trees: Vec<&KdTree> = vec![self.object.tree()];
+        if let Some(t) = &self.scene {
+            trees.push(t);
+        }
+        trees
     }
 
     /// Turns an ISF result into a [`Grasp`] (collision, width, contact patches).

@@ -38,11 +38,11 @@ pub struct IsfHand {
     links: Vec<usize>,
     points: Vec<Point3<f64>>,
     normals: Vec<Vector3<f64>>,
-    fingers: Vec<usize>,
-    boxes: Vec<LinkBox>,
+    pub(super) fingers: Vec<usize>,
+    pub(super) boxes: Vec<LinkBox>,
     /// Per box: the element's exact primitive (`link_from_element`, solid), `None` for meshes.
     solids: Vec<Option<(Isometry3<f64>, Solid)>>,
-    q_range: [f64; 2],
+    pub(super) q_range: [f64; 2],
     q0: f64,
 }
 
@@ -250,10 +250,10 @@ fn element_boxes(hand: &HandModel) -> Result<(Vec<LinkBox>, Vec<Option<(Isometry
 #[derive(Debug, Clone)]
 pub struct IsfWorkspace {
     pub(crate) poses: Vec<Isometry3<f64>>,
-    poses_h: Vec<Isometry3<f64>>,
-    active: Vec<usize>,
-    points: Vec<Point3<f64>>,
-    dirs: Vec<Vector3<f64>>,
+    pub(super) poses_h: Vec<Isometry3<f64>>,
+    pub(super) active: Vec<usize>,
+    pub(super) points: Vec<Point3<f64>>,
+    pub(super) dirs: Vec<Vector3<f64>>,
     normals: Vec<Vector3<f64>>,
     start: Vec<Point3<f64>>,
     prev: Vec<Point3<f64>>,
@@ -371,11 +371,7 @@ pub fn isf_observed<O: IsfObserver>(
     observer: &mut O,
 ) -> Result<IsfFit> {
     let mut config = HandConfig { palm: *start, q: nalgebra::DVector::from_element(1, hand.q0) };
-    let filter = CorrespondenceFilter {
-        max_distance: settings.max_correspondence_distance,
-        remove_duplicates: true,
-        ..Default::default()
-    };
+    let filter = correspondence_filter(settings);
     let levels = settings.levels;
     let mut level_iterations = vec![0; levels];
     let mut ipfo_iterations = 0;
@@ -470,15 +466,38 @@ pub fn isf_observed<O: IsfObserver>(
             break;
         }
     }
-    // Final correspondences of the full contact surface.
+    let (error, contacts) = finish(hand, object, &mut config, settings, ws)?;
+    Ok(IsfFit {
+        config,
+        error,
+        initial_error: initial_error.unwrap_or(error),
+        level_iterations,
+        ipfo_iterations,
+        ipfo_max_iterations,
+        contacts,
+    })
+}
+
+/// The final correspondences of the full contact surface at `config`: with
+/// `close_to_contact`, first opens the DOF until no finger point lies behind
+/// its object plane (updating `config`); then the mean point-to-plane error
+/// and the contact pairs.
+pub(crate) fn finish(
+    hand: &IsfHand,
+    object: &IsfObject,
+    config: &mut HandConfig,
+    settings: &IsfSettings,
+    ws: &mut IsfWorkspace,
+) -> Result<(f64, Vec<ContactPair>)> {
+    let filter = correspondence_filter(settings);
     select_level(hand, 1, &mut ws.active);
-    pose_active(hand, &config, ws)?;
+    pose_active(hand, config, ws)?;
     object.tree.correspondences(&ws.points, &filter, &mut ws.corr)?;
     if settings.close_to_contact {
         let dq = contact_opening(object, ws);
         if dq > 0.0 {
             config.q[0] = (config.q[0] + dq).clamp(hand.q_range[0], hand.q_range[1]);
-            pose_active(hand, &config, ws)?;
+            pose_active(hand, config, ws)?;
             object.tree.correspondences(&ws.points, &filter, &mut ws.corr)?;
         }
     }
@@ -498,15 +517,7 @@ pub fn isf_observed<O: IsfObserver>(
             }
         })
         .collect();
-    Ok(IsfFit {
-        config,
-        error,
-        initial_error: initial_error.unwrap_or(error),
-        level_iterations,
-        ipfo_iterations,
-        ipfo_max_iterations,
-        contacts,
-    })
+    Ok((error, contacts))
 }
 
 /// Mean point-to-plane distance of the current correspondences, or the outlier
@@ -540,7 +551,7 @@ fn contact_opening(object: &IsfObject, ws: &IsfWorkspace) -> f64 {
     if dq.is_finite() { dq } else { 0.0 }
 }
 
-fn select_level(hand: &IsfHand, stride: usize, active: &mut Vec<usize>) {
+pub(super) fn select_level(hand: &IsfHand, stride: usize, active: &mut Vec<usize>) {
     active.clear();
     let mut k = 0;
     for i in 0..hand.len() {
@@ -554,12 +565,27 @@ fn select_level(hand: &IsfHand, stride: usize, active: &mut Vec<usize>) {
     }
 }
 
-/// Poses the active points, their normals and `dp/dq` at `config`.
-fn pose_active(hand: &IsfHand, config: &HandConfig, ws: &mut IsfWorkspace) -> Result<()> {
+/// The finite-difference step of `dp/dq` at `q`: towards the inside of the
+/// range, so the probe stays within the limits.
+pub(super) fn dq_step(hand: &IsfHand, q: f64) -> f64 {
+    if q + DQ_STEP <= hand.q_range[1] { DQ_STEP } else { -DQ_STEP }
+}
+
+/// The filter of Alg. 2 line 9 with the settings' outlier distance.
+fn correspondence_filter(settings: &IsfSettings) -> CorrespondenceFilter {
+    CorrespondenceFilter {
+        max_distance: settings.max_correspondence_distance,
+        remove_duplicates: true,
+        ..Default::default()
+    }
+}
+
+/// Poses the active points, their normals and `dp/dq` at `config` (link
+/// poses at `q` in `ws.poses`, at `q + dq_step` in `ws.poses_h`).
+pub(super) fn pose_active(hand: &IsfHand, config: &HandConfig, ws: &mut IsfWorkspace) -> Result<()> {
     hand.hand.link_poses(config, &mut ws.poses)?;
     let q = config.q[0];
-    // Step towards the inside of the range so the probe stays within limits.
-    let h = if q + DQ_STEP <= hand.q_range[1] { DQ_STEP } else { -DQ_STEP };
+    let h = dq_step(hand, q);
     ws.probe.palm = config.palm;
     ws.probe.q[0] = q + h;
     hand.hand.link_poses(&ws.probe, &mut ws.poses_h)?;

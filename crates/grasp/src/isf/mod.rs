@@ -4,6 +4,7 @@
 //! * [`ipfo`]: iterative palm-finger optimisation (Alg. 1, eqs. 2.5-2.13);
 //! * [`fit`]: ISF over a multi-resolution pyramid (Alg. 2);
 //! * [`collision`]: the whole-gripper collision check `f_col` of Alg. 3;
+//! * [`repair`]: correction of colliding results (an extension of Alg. 2/3);
 //! * [`pregrasp`]: surface-guided initial orientations (antipodal axes) for Alg. 3;
 //! * [`register`]: point-to-plane ICP (eqs. 2.3-2.5) with the same machinery;
 //! * [`grid`]: exact voxel-grid nearest neighbours for large ICP clouds
@@ -20,6 +21,7 @@ pub mod grid;
 pub mod ipfo;
 pub mod pregrasp;
 pub mod register;
+pub mod repair;
 pub mod settings;
 pub mod trace;
 

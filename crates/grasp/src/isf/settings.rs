@@ -95,6 +95,10 @@ pub struct IsfSettings {
     /// plane (not in the thesis: least squares lets convex pads sink into the
     /// object by their mean gap; this restores touching contact).
     pub close_to_contact: bool,
+    /// Largest correction (m) that [`crate::isf::repair`] may apply to a
+    /// colliding ISF result, per finger and for the palm's retreat along the
+    /// approach axis (not in the thesis; 0: no repair, Alg. 3 exactly).
+    pub repair_distance: f64,
     /// Random seed (orientations, k-means, surface sampling).
     pub seed: u64,
 }
@@ -125,6 +129,7 @@ impl Default for IsfSettings {
             collision_tolerance: 0.001,
             exact_collision: false,
             close_to_contact: true,
+            repair_distance: 0.003,
             seed: 1,
         }
     }
@@ -176,6 +181,9 @@ impl IsfSettings {
         }
         if !(self.collision_tolerance.is_finite() && self.collision_tolerance >= 0.0) {
             return bad("collision_tolerance must be finite and >= 0");
+        }
+        if !(self.repair_distance.is_finite() && self.repair_distance >= 0.0) {
+            return bad("repair_distance must be finite and >= 0");
         }
         if let Some([lo, hi]) = self.q_range
             && !(lo.is_finite() && hi.is_finite() && lo <= hi)
