@@ -388,6 +388,7 @@ impl Planner {
             &trees,
             s.collision_tolerance,
             s.repair_distance,
+            s.repair_fingers,
             ws,
         )?
         else {

@@ -86,6 +86,15 @@ pub(crate) struct SuiteArgs {
     /// their bounding boxes (more valid grasps, fewer of which hold in the simulator).
     #[arg(long)]
     exact_collision: bool,
+    /// Largest correction of a colliding ISF result (mm; 0: no repair, the
+    /// thesis' Alg. 3): the palm's retreat along the approach axis, and with
+    /// `--repair-fingers` each finger's outward motion.
+    #[arg(long, default_value_t = 10.0)]
+    repair_mm: f64,
+    /// Also repair collisions of finger elements by moving the finger out
+    /// (more valid grasps, far fewer of which hold in the simulator).
+    #[arg(long)]
+    repair_fingers: bool,
 }
 
 impl SuiteArgs {
@@ -96,6 +105,8 @@ impl SuiteArgs {
             seed: self.seed,
             surface_orientation: !self.uniform_orientation,
             exact_collision: self.exact_collision,
+            repair_distance: self.repair_mm * 1e-3,
+            repair_fingers: self.repair_fingers,
             ..Default::default()
         }
     }
@@ -105,6 +116,8 @@ impl SuiteArgs {
         json!({
             "orientation": if self.uniform_orientation { "uniform" } else { "surface" },
             "collision_model": if self.exact_collision { "exact" } else { "boxes" },
+            "repair_mm": self.repair_mm,
+            "repair_fingers": self.repair_fingers,
         })
     }
 
@@ -113,6 +126,9 @@ impl SuiteArgs {
     fn chosen(&self) -> anyhow::Result<Vec<&'static Entry>> {
         if self.samples == 0 {
             return Err(input_error("--samples must be at least 1"));
+        }
+        if !(self.repair_mm.is_finite() && self.repair_mm >= 0.0) {
+            return Err(input_error("--repair-mm must be a finite number >= 0"));
         }
         if let Some(name) = self.objects.iter().find(|n| !ENTRIES.iter().any(|e| e.name == n.as_str())) {
             let names: Vec<&str> = ENTRIES.iter().map(|e| e.name).collect();

@@ -29,5 +29,6 @@ pub use collision::gripper_collision;
 pub use fit::{ContactPair, IsfFit, IsfHand, IsfObject, IsfWorkspace, isf, isf_observed};
 pub use ipfo::{DEFAULT_DAMPING, FitPair, Ipfo, IpfoParams, IpfoResult};
 pub use register::{PARALLEL_MIN_POINTS, RegisterSettings, Registration, register};
+pub use repair::repair_collision;
 pub use settings::IsfSettings;
 pub use trace::{IsfObserver, IsfStep, IsfTrace, NoTrace, StepFn};

@@ -8,7 +8,9 @@
 //! smallest rigid correction that takes every penetrating element out of the
 //! object is tried:
 //!
-//! * an element on finger `f` moves out along the finger's opening motion
+//! * (only with `IsfSettings::repair_fingers`, off by default: the grasps it
+//!   adds mostly fail the simulated lift test, see the setting) an element
+//!   on finger `f` moves out along the finger's opening motion
 //!   while the other fingers stay: the DOF opens by `dq` and the palm shifts
 //!   by `-dq u_o` (`u_o` the mean `dp/dq` of the other fingers' contact
 //!   points), so finger `f` moves by `dq (u_f - u_o)` (for a symmetric parallel
@@ -41,13 +43,18 @@ const MAX_FINGERS: usize = 8;
 
 /// The corrected configuration, or `None` when `config` is collision-free
 /// already, cannot be corrected within `max_distance` (m per kind of motion),
-/// or still collides after the last round.
-pub(crate) fn repair_collision(
+/// or still collides after the last round, or (with `fingers = false`) when
+/// an element on a finger collides. Collisions are those of the box
+/// model of [`super::gripper_collision`] (`exact = false`) with the given
+/// tolerance against every tree; a box-model repair is also collision-free
+/// under the exact model, which only removes box corners.
+pub fn repair_collision(
     hand: &IsfHand,
     config: &HandConfig,
     trees: &[&KdTree],
     tolerance: f64,
     max_distance: f64,
+    fingers: bool,
     ws: &mut IsfWorkspace,
 ) -> Result<Option<HandConfig>> {
     let nf = hand.hand().fingers().len().min(MAX_FINGERS);
@@ -124,13 +131,21 @@ pub(crate) fn repair_collision(
                     if !inner.contains(&p) {
                         continue;
                     }
-                    need = need.max(exit_distance(&inner.pose.inverse_transform_point(&p), &rel, &inner.half_extents));
+                    need = need.max(exit_distance(
+                        &inner.pose.inverse_transform_point(&p),
+                        &rel,
+                        &inner.half_extents,
+                    ));
                 }
             }
             if need <= 0.0 {
                 continue;
             }
             colliding = true;
+            if finger.is_some() && !fingers {
+                ws.near = near;
+                return Ok(None);
+            }
             match finger {
                 None => back = back.max(need + CLEARANCE),
                 Some(f) => dist[f] = dist[f].max(need + CLEARANCE),

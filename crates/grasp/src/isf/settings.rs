@@ -96,9 +96,24 @@ pub struct IsfSettings {
     /// object by their mean gap; this restores touching contact).
     pub close_to_contact: bool,
     /// Largest correction (m) that [`crate::isf::repair`] may apply to a
-    /// colliding ISF result, per finger and for the palm's retreat along the
-    /// approach axis (not in the thesis; 0: no repair, Alg. 3 exactly).
+    /// colliding ISF result: the palm's retreat along the approach axis and,
+    /// with [`Self::repair_fingers`], each finger's outward motion (not in the
+    /// thesis; 0: no repair, Alg. 3 exactly). Measured (`dexplan bench isf` /
+    /// `bench lift`, seed 1, palm only): 10 mm turns 6 palm collisions of
+    /// bottle_scan into valid grasps (15 -> 21 of 60), 5 of which hold
+    /// (held fraction 292/348 = 83.9 % vs 287/342 = 83.9 % without repair);
+    /// 6 mm: 20 valid, 16 held; 3 mm: 19, 15. No other object changes: the
+    /// palm collisions of screwdriver are deeper or lose the finger contacts.
     pub repair_distance: f64,
+    /// Also repair collisions of elements on a finger by moving that finger
+    /// out along its opening motion (not in the thesis; default off).
+    /// Measured with 3 mm (seed 1): 34.2 -> 41.5 valid grasps of 60, but the
+    /// extra grasps mostly fail `dexplan bench lift` (294 of 415 held = 70.8 %
+    /// vs 287 of 342 = 83.9 %; star: 19 extra, none held); limiting the
+    /// finger motion to 0.5 mm still gave 292 of 369 (79.1 %). A pad whose
+    /// bounding box reaches into the object sits across a curving surface or
+    /// rolled on a face, and moving it out does not make that a good grasp.
+    pub repair_fingers: bool,
     /// Random seed (orientations, k-means, surface sampling).
     pub seed: u64,
 }
@@ -129,7 +144,8 @@ impl Default for IsfSettings {
             collision_tolerance: 0.001,
             exact_collision: false,
             close_to_contact: true,
-            repair_distance: 0.003,
+            repair_distance: 0.01,
+            repair_fingers: false,
             seed: 1,
         }
     }
