@@ -39,6 +39,11 @@ struct SampleOut {
     grasp: Grasp,
     /// Fitting error before ISF.
     before: f64,
+    /// Fitting error of the ISF result (before any repair).
+    after: f64,
+    /// The regret update's inputs from the ISF result before any repair:
+    /// error (the outlier distance when a finger touches nothing) and `f_col`.
+    feedback: (f64, bool),
     /// ISF iterations per level.
     levels: Vec<usize>,
     /// IPFO iterations summed and the most of one call.
@@ -83,7 +88,8 @@ pub struct PlanStats {
     pub ipfo_max_iterations: usize,
     /// Mean fitting error before ISF over samples (m).
     pub mean_error_before: f64,
-    /// Mean fitting error after ISF over samples (m).
+    /// Mean fitting error after ISF over samples (m; of the ISF results, before
+    /// [`crate::isf::repair`] moves colliding ones: the Fig. 2.5 profile).
     pub mean_error_after: f64,
     /// Final regret per k-means centre.
     pub regrets: Vec<f64>,
@@ -188,7 +194,7 @@ impl Planner {
                 *acc += v;
             }
             before += r.before;
-            after += r.grasp.fitting_error;
+            after += r.after;
             ipfo_iterations += r.ipfo.0;
             ipfo_max_iterations = ipfo_max_iterations.max(r.ipfo.1);
         }
@@ -262,14 +268,8 @@ impl Planner {
                 .collect();
             for ((_, arm), r) in arms.iter().zip(batch) {
                 let r = r?;
-                let col = if r.grasp.collision { 1.0 } else { 0.0 };
-                // A sample whose fingers do not all touch fitted nothing: count it at the
-                // largest error a correspondence may have, not at its (tiny) one-sided error.
-                let error = if r.grasp.touches_every_finger() {
-                    r.grasp.fitting_error
-                } else {
-                    s.max_correspondence_distance
-                };
+                let (error, collision) = r.feedback;
+                let col = if collision { 1.0 } else { 0.0 };
                 let (regret, trial) = (&mut bandit.regret, &mut bandit.trial);
                 let t = trial[*arm] as f64;
                 regret[*arm] = (regret[*arm] * t + error) / (t + 1.0);
@@ -378,7 +378,9 @@ impl Planner {
 
     /// Replaces a colliding grasp by its correction ([`crate::isf::repair`])
     /// when that is valid by the same yardstick (collision-free, every finger
-    /// touching); keeps it otherwise.
+    /// touching); keeps it otherwise. The regret update still sees the ISF
+    /// result (its `f_col` = 1): repair never changes which samples run, it
+    /// only turns some colliding results into valid grasps.
     fn repair(&self, out: &mut SampleOut, ws: &mut IsfWorkspace) -> Result<()> {
         let trees = self.trees();
         let s = &self.settings;
@@ -415,9 +417,19 @@ impl Planner {
     fn evaluate(&self, fit: crate::isf::IsfFit, ws: &mut IsfWorkspace) -> Result<SampleOut> {
         let grasp =
             self.grasp_from(&fit.config, fit.error, fit.level_iterations.iter().sum(), &fit.contacts, ws)?;
+        // A sample whose fingers do not all touch fitted nothing: count it at the
+        // largest error a correspondence may have, not at its (tiny) one-sided error.
+        let error = if grasp.touches_every_finger() {
+            grasp.fitting_error
+        } else {
+            self.settings.max_correspondence_distance
+        };
+        let feedback = (error, grasp.collision);
         Ok(SampleOut {
             grasp,
             before: fit.initial_error,
+            after: fit.error,
+            feedback,
             levels: fit.level_iterations,
             ipfo: (fit.ipfo_iterations, fit.ipfo_max_iterations),
         })

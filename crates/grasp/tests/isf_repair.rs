@@ -125,3 +125,43 @@ fn collisions_beyond_the_budget_and_free_poses_are_left_alone() {
     assert_eq!(collisions(&mut s, &free, &tree), 0);
     assert!(repair_collision(&s.hand, &free, &[&tree], TOL, 0.003, true, &mut s.ws).unwrap().is_none());
 }
+
+#[test]
+fn repair_keeps_every_sample_and_only_turns_colliding_ones_valid() {
+    use dexplan_geometry::shapes::{CylinderParams, ShapeSpec};
+    use dexplan_grasp::Planner;
+    // A 2 cm cylinder: starts near its ends put the palm on a cap.
+    let cloud = ShapeSpec::Cylinder(CylinderParams { radius: 0.01, height: 0.06, segments: 48 })
+        .mesh()
+        .unwrap()
+        .sample_surface(2000, 5)
+        .unwrap();
+    let model = HandModel::builtin("parallel-curved").unwrap();
+    let plan = |repair: f64| {
+        let settings = IsfSettings { samples: 24, repair_distance: repair, ..Default::default() };
+        let mut g = Planner::new(&model, &cloud, None, &settings).unwrap().plan().unwrap().grasps;
+        g.sort_by_key(|g| g.sample);
+        g
+    };
+    let (off, on) = (plan(0.0), plan(0.01));
+    assert_eq!(off.len(), on.len());
+    let mut repaired = 0;
+    for (a, b) in off.iter().zip(&on) {
+        assert_eq!(a.sample, b.sample);
+        if a != b {
+            assert!(a.collision && b.is_valid(), "sample {:?} changed without being repaired", a.sample);
+            // Palm-only repair: the orientation stays, the palm moved back along its approach
+            // axis, the jaw at most opened (to touching contact, `close_to_contact`).
+            assert!(b.config.q[0] >= a.config.q[0]);
+            assert!(a.config.palm.rotation.angle_to(&b.config.palm.rotation) < 1e-12);
+            let moved = b.config.palm.translation.vector - a.config.palm.translation.vector;
+            let approach = a.config.palm.rotation * model.approach_axis().into_inner();
+            assert!(moved.cross(&approach).norm() < 1e-9, "{moved:?}");
+            assert!((-0.01..0.0).contains(&moved.dot(&approach)), "{moved:?}");
+            repaired += 1;
+        }
+    }
+    let valid = |g: &[dexplan_grasp::Grasp]| g.iter().filter(|g| g.is_valid()).count();
+    assert_eq!(valid(&on), valid(&off) + repaired);
+    assert!(repaired > 0, "no sample needed a repair");
+}

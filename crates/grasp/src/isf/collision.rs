@@ -15,9 +15,9 @@
 //! colliding although the pad itself does not penetrate; that margin makes
 //! the grasps hold more often in the simulator, see `IsfSettings::exact_collision`).
 
-use dexplan_geometry::robot::{HandConfig, Shape};
+use dexplan_geometry::robot::{HandConfig, HandModel, LinkBox, Shape};
 use dexplan_geometry::{KdTree, OrientedBox};
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3};
 
 use super::fit::{IsfHand, IsfWorkspace};
 use crate::error::Result;
@@ -144,6 +144,35 @@ pub fn gripper_collision(
     }
     ws.near = near;
     Ok(count)
+}
+
+/// One box per collision element of every link (visual elements for links
+/// without collision geometry): tight boxes for primitives, a PCA fit of the
+/// vertices for meshes. Finer than one box per link, so a box never covers the
+/// space between a pad and the finger body. Alongside, each primitive's exact
+/// solid (in the element frame) for [`super::collision`].
+#[allow(clippy::type_complexity)]
+pub(super) fn element_boxes(
+    hand: &HandModel,
+) -> Result<(Vec<LinkBox>, Vec<Option<(Isometry3<f64>, Solid)>>)> {
+    let mut out = Vec::new();
+    let mut solids = Vec::new();
+    for (l, link) in hand.robot().links().iter().enumerate() {
+        let geoms = if link.collisions.is_empty() { &link.visuals } else { &link.collisions };
+        for g in geoms {
+            let pts = g.shape.hull_points();
+            if pts.is_empty() {
+                continue;
+            }
+            let local = match g.shape {
+                dexplan_geometry::robot::Shape::Mesh { .. } => OrientedBox::from_points(&pts)?,
+                _ => OrientedBox::from_points_in_frame(&nalgebra::UnitQuaternion::identity(), &pts)?,
+            };
+            out.push(LinkBox { link: l, in_link: local.transformed(&g.link_from_geometry) });
+            solids.push(Solid::of(&g.shape).map(|s| (g.link_from_geometry, s)));
+        }
+    }
+    Ok((out, solids))
 }
 
 #[cfg(test)]

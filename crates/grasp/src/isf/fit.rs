@@ -21,7 +21,7 @@ use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, LinkBox, Sampl
 use dexplan_geometry::{CorrespondenceFilter, Correspondences, KdTree, OrientedBox};
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
-use super::collision::Solid;
+use super::collision::{Solid, element_boxes};
 use super::ipfo::{FitPair, Ipfo, IpfoParams};
 use super::settings::IsfSettings;
 use super::trace::{IsfObserver, IsfStep, NoTrace};
@@ -217,33 +217,6 @@ impl IsfHand {
         }
         Ok(&ws.boxes)
     }
-}
-
-/// One box per collision element of every link (visual elements for links
-/// without collision geometry): tight boxes for primitives, a PCA fit of the
-/// vertices for meshes. Finer than one box per link, so a box never covers the
-/// space between a pad and the finger body. Alongside, each primitive's exact
-/// solid (in the element frame) for [`super::collision`].
-#[allow(clippy::type_complexity)]
-fn element_boxes(hand: &HandModel) -> Result<(Vec<LinkBox>, Vec<Option<(Isometry3<f64>, Solid)>>)> {
-    let mut out = Vec::new();
-    let mut solids = Vec::new();
-    for (l, link) in hand.robot().links().iter().enumerate() {
-        let geoms = if link.collisions.is_empty() { &link.visuals } else { &link.collisions };
-        for g in geoms {
-            let pts = g.shape.hull_points();
-            if pts.is_empty() {
-                continue;
-            }
-            let local = match g.shape {
-                dexplan_geometry::robot::Shape::Mesh { .. } => OrientedBox::from_points(&pts)?,
-                _ => OrientedBox::from_points_in_frame(&nalgebra::UnitQuaternion::identity(), &pts)?,
-            };
-            out.push(LinkBox { link: l, in_link: local.transformed(&g.link_from_geometry) });
-            solids.push(Solid::of(&g.shape).map(|s| (g.link_from_geometry, s)));
-        }
-    }
-    Ok((out, solids))
 }
 
 /// Reusable buffers of one ISF run (one per thread).
