@@ -73,6 +73,8 @@ fn bench_isf_table_and_bad_input() {
     for (args, needle) in [
         (vec!["bench", "isf", "--samples", "0"], "--samples"),
         (vec!["bench", "isf", "--objects", "teapot"], "unknown object 'teapot'"),
+        (vec!["bench", "isf", "--repair-mm", "-1"], "--repair-mm"),
+        (vec!["bench", "lift", "--repair-mm", "nan"], "--repair-mm"),
     ] {
         let out = dexplan(&args, d);
         assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
@@ -121,4 +123,27 @@ fn bench_isf_thesis_sampling_and_exact_collisions_are_selectable_and_counted() {
     assert!(free(&ours) > free(&thesis), "ours {} vs thesis sampling {}", free(&ours), free(&thesis));
     // Exact shapes only remove false collisions of the bounding boxes.
     assert!(free(&exact) >= free(&ours), "exact {} vs boxes {}", free(&exact), free(&ours));
+}
+
+#[test]
+fn bench_isf_palm_repair_only_adds_valid_grasps_on_the_bottle_scan() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["bench", "isf", "--json", "--objects", "bottle_scan"];
+        args.extend_from_slice(extra);
+        let out = dexplan(&args, d);
+        assert_ok(&out);
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let (on, off) = (run(&[]), run(&["--repair-mm", "0"]));
+    assert_eq!(on["planner"]["repair_mm"].as_f64(), Some(10.0));
+    assert_eq!(off["planner"]["repair_mm"].as_f64(), Some(0.0));
+    let row = |r: &serde_json::Value, k: &str| r["objects"][0][k].as_u64().unwrap();
+    // Repair never changes which samples run: every grasp it adds was colliding.
+    let added = row(&on, "collision_free") - row(&off, "collision_free");
+    assert!(added > 0, "no palm collision of the bottle scan was repaired");
+    assert_eq!(row(&off, "colliding") - row(&on, "colliding"), added);
+    // The Fig. 2.5 profile is that of the ISF results, unchanged by repair.
+    assert_eq!(on["objects"][0]["error_after_mm"], off["objects"][0]["error_after_mm"]);
 }

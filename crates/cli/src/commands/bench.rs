@@ -89,7 +89,7 @@ pub(crate) struct SuiteArgs {
     /// Largest correction of a colliding ISF result (mm; 0: no repair, the
     /// thesis' Alg. 3): the palm's retreat along the approach axis, and with
     /// `--repair-fingers` each finger's outward motion.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     repair_mm: f64,
     /// Also repair collisions of finger elements by moving the finger out
     /// (more valid grasps, far fewer of which hold in the simulator).

@@ -8,15 +8,16 @@
 //! smallest rigid correction that takes every penetrating element out of the
 //! object is tried:
 //!
-//! * (only with `IsfSettings::repair_fingers`, off by default: the grasps it
-//!   adds mostly fail the simulated lift test, see the setting) an element
-//!   on finger `f` moves out along the finger's opening motion
-//!   while the other fingers stay: the DOF opens by `dq` and the palm shifts
-//!   by `-dq u_o` (`u_o` the mean `dp/dq` of the other fingers' contact
-//!   points), so finger `f` moves by `dq (u_f - u_o)` (for a symmetric parallel
-//!   gripper: one jaw moves by `2 dq`, the other stays);
 //! * an element that does not move with the DOF (the palm) retreats along the
-//!   approach axis.
+//!   approach axis;
+//! * only with `IsfSettings::repair_fingers` (off by default: the grasps it
+//!   adds mostly fail the simulated lift test, see the setting), an element
+//!   on finger `f` moves out along the finger's opening motion while the
+//!   other fingers stay: the DOF opens by `dq` and the palm shifts by
+//!   `-dq u_o` (`u_o` the mean `dp/dq` of the other fingers' contact points),
+//!   so finger `f` moves by `dq (u_f - u_o)` (for a symmetric parallel
+//!   gripper: one jaw moves by `2 dq`, the other stays). Without it, a
+//!   collision of a finger element ends the repair.
 //!
 //! The distance is exact for the box model: the largest exit distance, along
 //! the motion, of the object points inside the element's box shrunk by the
@@ -24,8 +25,10 @@
 //! step repeats for a few rounds; the total motion of each kind is bounded by
 //! `IsfSettings::repair_distance`. The caller re-evaluates the corrected
 //! configuration with the unchanged yardstick (collision check and contact
-//! test of [`crate::sampling`]) and keeps it only when it is valid.
-//! Repair does not allocate beyond the workspace buffers.
+//! test of [`crate::sampling`]) and keeps it only when it is valid; the
+//! regret update of Alg. 3 still sees the uncorrected ISF result, so repair
+//! never changes which samples run. Repair allocates only the returned
+//! configuration (the searches use the workspace buffers).
 
 use dexplan_geometry::KdTree;
 use dexplan_geometry::robot::HandConfig;

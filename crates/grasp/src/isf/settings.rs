@@ -98,12 +98,13 @@ pub struct IsfSettings {
     /// Largest correction (m) that [`crate::isf::repair`] may apply to a
     /// colliding ISF result: the palm's retreat along the approach axis and,
     /// with [`Self::repair_fingers`], each finger's outward motion (not in the
-    /// thesis; 0: no repair, Alg. 3 exactly). Measured (`dexplan bench isf` /
-    /// `bench lift`, seed 1, palm only): 10 mm turns 6 palm collisions of
-    /// bottle_scan into valid grasps (15 -> 21 of 60), 5 of which hold
-    /// (held fraction 292/348 = 83.9 % vs 287/342 = 83.9 % without repair);
-    /// 6 mm: 20 valid, 16 held; 3 mm: 19, 15. No other object changes: the
-    /// palm collisions of screwdriver are deeper or lose the finger contacts.
+    /// thesis; 0: no repair, Alg. 3 exactly). Measured with `dexplan bench
+    /// isf` (10 objects, seeds 1-4, palm only, 10 mm): 35.78 -> 36.78 valid
+    /// grasps of 60 (bottle_scan 21.0 -> 25.0, bottle 39.25 -> 41.75,
+    /// dumbbell_scan 27.0 -> 28.75, screwdriver, star, dumbbell +0.25-1);
+    /// seed 1: 34.2 -> 34.7, only bottle_scan changes (15 -> 20), and
+    /// `dexplan bench lift` holds 4 of the 5 added grasps (291 of 347 =
+    /// 83.9 % vs 287 of 342)..
     pub repair_distance: f64,
     /// Also repair collisions of elements on a finger by moving that finger
     /// out along its opening motion (not in the thesis; default off).
