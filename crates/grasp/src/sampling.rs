@@ -226,6 +226,10 @@ impl Planner {
     /// The iteration trace of sample `index` of [`Self::plan`] (same seed, same
     /// arm, same result): replays the regret rounds before the sample's round,
     /// then runs that sample with a recording observer. Costs at most one plan.
+    /// The steps are those of ISF; when the plan repaired the sample's
+    /// collision ([`crate::isf::repair`]), the trace's `fit` holds the repaired
+    /// configuration, error and contacts (the planned grasp), so it still ends
+    /// where the plan did.
     pub fn trace_sample(&self, index: usize) -> Result<IsfTrace> {
         let s = &self.settings;
         if index >= s.samples {
@@ -241,7 +245,14 @@ impl Planner {
         let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws)?;
         let start = self.start_pose(index as u64, arm, &centre, &mut ws)?;
         let mut trace = IsfTrace::new(index, start);
-        let fit = isf_observed(&self.hand, &self.object, &start, &self.settings, &mut ws, &mut trace)?;
+        let mut fit = isf_observed(&self.hand, &self.object, &start, &self.settings, &mut ws, &mut trace)?;
+        let iterations = fit.level_iterations.iter().sum();
+        let grasp = self.grasp_from(&fit.config, fit.error, iterations, &fit.contacts, &mut ws)?;
+        if let Some((fixed, error, contacts)) = self.repair(&grasp, &mut ws)? {
+            fit.config = fixed.config;
+            fit.error = error;
+            fit.contacts = contacts;
+        }
         trace.fit = Some(fit);
         Ok(trace)
     }
@@ -369,24 +380,32 @@ impl Planner {
         let start = self.start_pose(index, arm, grasp_centre, ws)?;
         let fit = isf(&self.hand, &self.object, &start, &self.settings, ws)?;
         let mut out = self.evaluate(fit, ws)?;
-        if out.grasp.collision && self.settings.repair_distance > 0.0 {
-            self.repair(&mut out, ws)?;
+        if let Some((grasp, _, _)) = self.repair(&out.grasp, ws)? {
+            out.grasp = grasp;
         }
         out.grasp.sample = Some(index as usize);
         Ok(out)
     }
 
-    /// Replaces a colliding grasp by its correction ([`crate::isf::repair`])
-    /// when that is valid by the same yardstick (collision-free, every finger
-    /// touching); keeps it otherwise. The regret update still sees the ISF
-    /// result (its `f_col` = 1): repair never changes which samples run, it
-    /// only turns some colliding results into valid grasps.
-    fn repair(&self, out: &mut SampleOut, ws: &mut IsfWorkspace) -> Result<()> {
-        let trees = self.trees();
+    /// The correction ([`crate::isf::repair`]) of a colliding `grasp` with its
+    /// fitting error and contacts, when it is valid by the same yardstick
+    /// (collision-free, every finger touching); `None` otherwise. The regret
+    /// update still sees the ISF result (its `f_col` = 1): repair never
+    /// changes which samples run, it only turns some colliding results into
+    /// valid grasps.
+    fn repair(
+        &self,
+        grasp: &Grasp,
+        ws: &mut IsfWorkspace,
+    ) -> Result<Option<(Grasp, f64, Vec<crate::isf::ContactPair>)>> {
         let s = &self.settings;
+        if !grasp.collision || s.repair_distance <= 0.0 {
+            return Ok(None);
+        }
+        let trees = self.trees();
         let Some(mut config) = repair_collision(
             &self.hand,
-            &out.grasp.config,
+            &grasp.config,
             &trees,
             s.collision_tolerance,
             s.repair_distance,
@@ -394,14 +413,11 @@ impl Planner {
             ws,
         )?
         else {
-            return Ok(());
+            return Ok(None);
         };
         let (error, contacts) = finish(&self.hand, &self.object, &mut config, s, ws)?;
-        let grasp = self.grasp_from(&config, error, out.grasp.iterations, &contacts, ws)?;
-        if grasp.is_valid() {
-            out.grasp = grasp;
-        }
-        Ok(())
+        let fixed = self.grasp_from(&config, error, grasp.iterations, &contacts, ws)?;
+        Ok(fixed.is_valid().then_some((fixed, error, contacts)))
     }
 
     /// The object tree and the scene's, for collision checks.

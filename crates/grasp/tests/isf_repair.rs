@@ -137,13 +137,17 @@ fn repair_keeps_every_sample_and_only_turns_colliding_ones_valid() {
         .sample_surface(2000, 5)
         .unwrap();
     let model = HandModel::builtin("parallel-curved").unwrap();
-    let plan = |repair: f64| {
+    let planner = |repair: f64| {
         let settings = IsfSettings { samples: 24, repair_distance: repair, ..Default::default() };
-        let mut g = Planner::new(&model, &cloud, None, &settings).unwrap().plan().unwrap().grasps;
+        Planner::new(&model, &cloud, None, &settings).unwrap()
+    };
+    let plan = |repair: f64| {
+        let mut g = planner(repair).plan().unwrap().grasps;
         g.sort_by_key(|g| g.sample);
         g
     };
     let (off, on) = (plan(0.0), plan(0.01));
+    let repairing = planner(0.01);
     assert_eq!(off.len(), on.len());
     let mut repaired = 0;
     for (a, b) in off.iter().zip(&on) {
@@ -158,6 +162,9 @@ fn repair_keeps_every_sample_and_only_turns_colliding_ones_valid() {
             let approach = a.config.palm.rotation * model.approach_axis().into_inner();
             assert!(moved.cross(&approach).norm() < 1e-9, "{moved:?}");
             assert!((-0.01..0.0).contains(&moved.dot(&approach)), "{moved:?}");
+            // The replayed trace ends at the repaired grasp (the MCAP log's check).
+            let trace = repairing.trace_sample(b.sample.unwrap()).unwrap();
+            assert_eq!(trace.fit.as_ref().map(|f| &f.config), Some(&b.config));
             repaired += 1;
         }
     }
