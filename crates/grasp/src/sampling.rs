@@ -27,7 +27,9 @@ use rayon::prelude::*;
 
 use crate::error::{GraspError, Result};
 use crate::grasp::{ContactPatch, Grasp};
+use crate::isf::fit::finish;
 use crate::isf::pregrasp::{PreGrasp, antipodal_axes};
+use crate::isf::repair::repair_collision;
 use crate::isf::{
     IsfHand, IsfObject, IsfSettings, IsfTrace, IsfWorkspace, gripper_collision, isf, isf_observed,
 };
@@ -37,6 +39,11 @@ struct SampleOut {
     grasp: Grasp,
     /// Fitting error before ISF.
     before: f64,
+    /// Fitting error of the ISF result (before any repair).
+    after: f64,
+    /// The regret update's inputs from the ISF result before any repair:
+    /// error (the outlier distance when a finger touches nothing) and `f_col`.
+    feedback: (f64, bool),
     /// ISF iterations per level.
     levels: Vec<usize>,
     /// IPFO iterations summed and the most of one call.
@@ -81,7 +88,8 @@ pub struct PlanStats {
     pub ipfo_max_iterations: usize,
     /// Mean fitting error before ISF over samples (m).
     pub mean_error_before: f64,
-    /// Mean fitting error after ISF over samples (m).
+    /// Mean fitting error after ISF over samples (m; of the ISF results, before
+    /// [`crate::isf::repair`] moves colliding ones: the Fig. 2.5 profile).
     pub mean_error_after: f64,
     /// Final regret per k-means centre.
     pub regrets: Vec<f64>,
@@ -186,7 +194,7 @@ impl Planner {
                 *acc += v;
             }
             before += r.before;
-            after += r.grasp.fitting_error;
+            after += r.after;
             ipfo_iterations += r.ipfo.0;
             ipfo_max_iterations = ipfo_max_iterations.max(r.ipfo.1);
         }
@@ -218,6 +226,10 @@ impl Planner {
     /// The iteration trace of sample `index` of [`Self::plan`] (same seed, same
     /// arm, same result): replays the regret rounds before the sample's round,
     /// then runs that sample with a recording observer. Costs at most one plan.
+    /// The steps are those of ISF; when the plan repaired the sample's
+    /// collision ([`crate::isf::repair`]), the trace's `fit` holds the repaired
+    /// configuration, error and contacts (the planned grasp), so it still ends
+    /// where the plan did.
     pub fn trace_sample(&self, index: usize) -> Result<IsfTrace> {
         let s = &self.settings;
         if index >= s.samples {
@@ -233,7 +245,14 @@ impl Planner {
         let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws)?;
         let start = self.start_pose(index as u64, arm, &centre, &mut ws)?;
         let mut trace = IsfTrace::new(index, start);
-        let fit = isf_observed(&self.hand, &self.object, &start, &self.settings, &mut ws, &mut trace)?;
+        let mut fit = isf_observed(&self.hand, &self.object, &start, &self.settings, &mut ws, &mut trace)?;
+        let iterations = fit.level_iterations.iter().sum();
+        let grasp = self.grasp_from(&fit.config, fit.error, iterations, &fit.contacts, &mut ws)?;
+        if let Some((fixed, error, contacts)) = self.repair(&grasp, &mut ws)? {
+            fit.config = fixed.config;
+            fit.error = error;
+            fit.contacts = contacts;
+        }
         trace.fit = Some(fit);
         Ok(trace)
     }
@@ -260,14 +279,8 @@ impl Planner {
                 .collect();
             for ((_, arm), r) in arms.iter().zip(batch) {
                 let r = r?;
-                let col = if r.grasp.collision { 1.0 } else { 0.0 };
-                // A sample whose fingers do not all touch fitted nothing: count it at the
-                // largest error a correspondence may have, not at its (tiny) one-sided error.
-                let error = if r.grasp.touches_every_finger() {
-                    r.grasp.fitting_error
-                } else {
-                    s.max_correspondence_distance
-                };
+                let (error, collision) = r.feedback;
+                let col = if collision { 1.0 } else { 0.0 };
                 let (regret, trial) = (&mut bandit.regret, &mut bandit.trial);
                 let t = trial[*arm] as f64;
                 regret[*arm] = (regret[*arm] * t + error) / (t + 1.0);
@@ -367,17 +380,72 @@ impl Planner {
         let start = self.start_pose(index, arm, grasp_centre, ws)?;
         let fit = isf(&self.hand, &self.object, &start, &self.settings, ws)?;
         let mut out = self.evaluate(fit, ws)?;
+        if let Some((grasp, _, _)) = self.repair(&out.grasp, ws)? {
+            out.grasp = grasp;
+        }
         out.grasp.sample = Some(index as usize);
         Ok(out)
+    }
+
+    /// The correction ([`crate::isf::repair`]) of a colliding `grasp` with its
+    /// fitting error and contacts, when it is valid by the same yardstick
+    /// (collision-free, every finger touching); `None` otherwise. The regret
+    /// update still sees the ISF result (its `f_col` = 1): repair never
+    /// changes which samples run, it only turns some colliding results into
+    /// valid grasps.
+    fn repair(
+        &self,
+        grasp: &Grasp,
+        ws: &mut IsfWorkspace,
+    ) -> Result<Option<(Grasp, f64, Vec<crate::isf::ContactPair>)>> {
+        let s = &self.settings;
+        if !grasp.collision || s.repair_distance <= 0.0 {
+            return Ok(None);
+        }
+        let trees = self.trees();
+        let Some(mut config) = repair_collision(
+            &self.hand,
+            &grasp.config,
+            &trees,
+            s.collision_tolerance,
+            s.repair_distance,
+            s.repair_fingers,
+            ws,
+        )?
+        else {
+            return Ok(None);
+        };
+        let (error, contacts) = finish(&self.hand, &self.object, &mut config, s, ws)?;
+        let fixed = self.grasp_from(&config, error, grasp.iterations, &contacts, ws)?;
+        Ok(fixed.is_valid().then_some((fixed, error, contacts)))
+    }
+
+    /// The object tree and the scene's, for collision checks.
+    fn trees(&self) -> Vec<&KdTree> {
+        let mut trees: Vec<&KdTree> = vec![self.object.tree()];
+        if let Some(t) = &self.scene {
+            trees.push(t);
+        }
+        trees
     }
 
     /// Turns an ISF result into a [`Grasp`] (collision, width, contact patches).
     fn evaluate(&self, fit: crate::isf::IsfFit, ws: &mut IsfWorkspace) -> Result<SampleOut> {
         let grasp =
             self.grasp_from(&fit.config, fit.error, fit.level_iterations.iter().sum(), &fit.contacts, ws)?;
+        // A sample whose fingers do not all touch fitted nothing: count it at the
+        // largest error a correspondence may have, not at its (tiny) one-sided error.
+        let error = if grasp.touches_every_finger() {
+            grasp.fitting_error
+        } else {
+            self.settings.max_correspondence_distance
+        };
+        let feedback = (error, grasp.collision);
         Ok(SampleOut {
             grasp,
             before: fit.initial_error,
+            after: fit.error,
+            feedback,
             levels: fit.level_iterations,
             ipfo: (fit.ipfo_iterations, fit.ipfo_max_iterations),
         })

@@ -95,6 +95,26 @@ pub struct IsfSettings {
     /// plane (not in the thesis: least squares lets convex pads sink into the
     /// object by their mean gap; this restores touching contact).
     pub close_to_contact: bool,
+    /// Largest correction (m) that [`crate::isf::repair`] may apply to a
+    /// colliding ISF result: the palm's retreat along the approach axis and,
+    /// with [`Self::repair_fingers`], each finger's outward motion (not in the
+    /// thesis; 0: no repair, Alg. 3 exactly). Measured with `dexplan bench
+    /// isf` (10 objects, seeds 1-4, palm only, 10 mm): 35.78 -> 36.78 valid
+    /// grasps of 60 (bottle_scan 21.0 -> 25.0, bottle 39.25 -> 41.75,
+    /// dumbbell_scan 27.0 -> 28.75, screwdriver, star, dumbbell +0.25-1);
+    /// seed 1: 34.2 -> 34.7, only bottle_scan changes (15 -> 20), and
+    /// `dexplan bench lift` holds 4 of the 5 added grasps (291 of 347 =
+    /// 83.9 % vs 287 of 342)..
+    pub repair_distance: f64,
+    /// Also repair collisions of elements on a finger by moving that finger
+    /// out along its opening motion (not in the thesis; default off).
+    /// Measured with 3 mm (seed 1): 34.2 -> 41.5 valid grasps of 60, but the
+    /// extra grasps mostly fail `dexplan bench lift` (294 of 415 held = 70.8 %
+    /// vs 287 of 342 = 83.9 %; star: 19 extra, none held); limiting the
+    /// finger motion to 0.5 mm still gave 292 of 369 (79.1 %). A pad whose
+    /// bounding box reaches into the object sits across a curving surface or
+    /// rolled on a face, and moving it out does not make that a good grasp.
+    pub repair_fingers: bool,
     /// Random seed (orientations, k-means, surface sampling).
     pub seed: u64,
 }
@@ -125,6 +145,8 @@ impl Default for IsfSettings {
             collision_tolerance: 0.001,
             exact_collision: false,
             close_to_contact: true,
+            repair_distance: 0.01,
+            repair_fingers: false,
             seed: 1,
         }
     }
@@ -176,6 +198,9 @@ impl IsfSettings {
         }
         if !(self.collision_tolerance.is_finite() && self.collision_tolerance >= 0.0) {
             return bad("collision_tolerance must be finite and >= 0");
+        }
+        if !(self.repair_distance.is_finite() && self.repair_distance >= 0.0) {
+            return bad("repair_distance must be finite and >= 0");
         }
         if let Some([lo, hi]) = self.q_range
             && !(lo.is_finite() && hi.is_finite() && lo <= hi)
