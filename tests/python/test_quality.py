@@ -23,6 +23,9 @@ def test_symmetric_grasp_is_force_closure_and_invariant_under_rigid_motion():
     shift = np.array([0.3, -0.2, 0.1])
     moved = dexplan.grasp_quality(pts @ rot.T + shift, nrm @ rot.T, mu=0.5, center=tuple(shift), tangents=tan @ rot.T)
     assert moved["epsilon"] == pytest.approx(q["epsilon"], rel=1e-9)
+    # L-infinity (each normal force <= 1) contains the L1 space (sum <= 1): deeper.
+    assert q["epsilon_inf"] > q["epsilon"]
+    assert moved["epsilon_inf"] == pytest.approx(q["epsilon_inf"], rel=1e-9)
     assert moved["q_vol"] == pytest.approx(q["q_vol"], rel=1e-9)
 
 
@@ -36,7 +39,7 @@ def test_degenerate_grasps_are_zero_not_nan():
     one = dexplan.grasp_quality([[0.05, 0, 0]], [[-1, 0, 0]])
     assert one["epsilon"] == 0 and not one["force_closure"] and not one["force_closure_lp"]
     two = dexplan.grasp_quality([[0.05, 0, 0], [-0.05, 0, 0]], [[-1, 0, 0], [1, 0, 0]])
-    assert two["epsilon"] == 0 and not two["force_closure"]
+    assert two["epsilon"] == 0 and two["epsilon_inf"] == 0 and not two["force_closure"]
     soft = dexplan.grasp_quality([[0.05, 0, 0], [-0.05, 0, 0]], [[-1, 0, 0], [1, 0, 0]], model="soft", torsional_mu=0.01)
     assert soft["q_in"]
     pts, nrm = tetra_grasp()

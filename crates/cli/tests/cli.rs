@@ -214,6 +214,11 @@ fn plan_then_quality_reports_force_closure_grasps() {
     for r in rows.iter().filter(|r| !r["force_closure_lp"].is_null()) {
         assert_eq!(r["force_closure"], r["force_closure_lp"], "hull and LP disagree: {r}");
     }
+    // The L-infinity epsilon is positive exactly with force closure and never below the L1 one.
+    for r in rows.iter().filter(|r| !r["epsilon_inf"].is_null()) {
+        let (l1, linf) = (r["epsilon"].as_f64().unwrap(), r["epsilon_inf"].as_f64().unwrap());
+        assert!(linf >= l1 - 1e-12 && (linf > 0.0) == (l1 > 0.0), "{r}");
+    }
     assert!(d.join("q.json").exists());
     assert!(rows.iter().all(|r| r["force_closure_exact"].is_boolean()), "exact-cone verdict missing");
     // Soft fingers squeezing the cylinder: elliptic cones close some grasps too.

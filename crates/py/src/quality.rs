@@ -3,7 +3,7 @@
 use dexplan_grasp::GraspError;
 use dexplan_grasp::quality::{
     Contact, ContactModel, GraspMap, WrenchSettings, WrenchSpace, characteristic_length, contact_centroid,
-    contact_polygon_quality, force_closure_exact, force_closure_lp, gsp_quality,
+    contact_polygon_quality, ferrari_canny_epsilon_inf, force_closure_exact, force_closure_lp, gsp_quality,
 };
 use nalgebra::Point3;
 use pyo3::prelude::*;
@@ -46,7 +46,8 @@ fn contact_model(model: &str, mu: f64, torsional_mu: f64) -> PyResult<ContactMod
 /// friction `torsional_mu`, metres). Torques are taken about `center` (default: contact centroid) and
 /// divided by `torque_scale` (default: the largest contact distance from the centre). The linearised
 /// friction cones start at `tangents` (N, 3) when given, so that they move with the grasp. Returns a dict:
-/// epsilon (Ferrari-Canny, L1), volume, force_closure (hull), force_closure_lp (clarabel cross-check),
+/// epsilon (Ferrari-Canny, L1), epsilon_inf (L-infinity; None when its hull fails on a grasp too large
+/// for the explicit fallback), volume, force_closure (hull), force_closure_lp (clarabel cross-check),
 /// force_closure_exact / exact_cone_margin (exact Coulomb or elliptic soft-finger cones, clarabel SOCP;
 /// the margin is None when no balancing force exists),
 /// q_vol = sqrt(det G G^T), isotropy = sigma_min / sigma_max, q_o (contact polygon area),
@@ -95,17 +96,19 @@ pub(crate) fn grasp_quality<'py>(
     let settings = WrenchSettings { cone_edges, torque_scale: scale, center };
     let d = PyDict::new(py);
     guard(|| {
-        let (space, lp, exact, map, gsp) = py
+        let (space, lp, exact, map, gsp, epsilon_inf) = py
             .detach(|| -> Result<_, GraspError> {
                 let space = WrenchSpace::new(&contacts, &settings)?;
                 let lp = force_closure_lp(space.wrenches(), LP_DELTA)?;
                 let exact = force_closure_exact(&contacts, &settings, SOCP_DELTA)?;
                 let map = GraspMap::new(&contacts, &settings)?;
                 let gsp = gsp_quality(&contacts, &settings)?;
-                Ok((space, lp, exact, map, gsp))
+                let epsilon_inf = ferrari_canny_epsilon_inf(&contacts, &settings).ok();
+                Ok((space, lp, exact, map, gsp, epsilon_inf))
             })
             .map_err(grasp_err)?;
         d.set_item("epsilon", space.epsilon())?;
+        d.set_item("epsilon_inf", epsilon_inf)?;
         d.set_item("volume", space.volume())?;
         d.set_item("force_closure", space.epsilon() > 0.0)?;
         d.set_item("force_closure_lp", lp.force_closure)?;

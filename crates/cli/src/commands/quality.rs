@@ -12,7 +12,8 @@ use dexplan_geometry::process::{NormalOrientation, estimate_normals};
 use dexplan_geometry::robot::{HandSurface, SurfaceOptions};
 use dexplan_grasp::quality::{
     ContactExtractor, ContactModel, ExtractionSettings, GraspMap, WrenchSettings, WrenchSpace,
-    characteristic_length, contact_polygon_quality, force_closure_exact, force_closure_lp, gsp_quality,
+    characteristic_length, contact_polygon_quality, ferrari_canny_epsilon_inf, force_closure_exact,
+    force_closure_lp, gsp_quality,
 };
 use serde_json::{Value, json};
 
@@ -137,6 +138,8 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
         let exact = force_closure_exact(&contacts, &wrench, SOCP_DELTA).ok();
         let map = GraspMap::new(&contacts, &wrench)?;
         let gsp = gsp_quality(&contacts, &wrench)?;
+        // L-infinity epsilon; null when its hull fails and the grasp is too large for the fallback.
+        let epsilon_inf = ferrari_canny_epsilon_inf(&contacts, &wrench).ok();
         let positions: Vec<_> = contacts.iter().map(|c| c.position).collect();
         rows.push(json!({
             "grasp": i,
@@ -144,6 +147,7 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
             "collision": grasp.collision,
             "fitting_error": grasp.fitting_error,
             "epsilon": space.epsilon(),
+            "epsilon_inf": epsilon_inf,
             "volume": space.volume(),
             "force_closure": space.epsilon() > 0.0,
             "force_closure_lp": lp,

@@ -130,7 +130,7 @@ fn explicit_depth(
     let total = groups.iter().try_fold(1usize, |acc, g| acc.checked_mul(g.len() + 1));
     if total.is_none_or(|t| t > MAX_EXPLICIT_POINTS) {
         return Err(GraspError::Solver {
-            solver: "L-infinity wrench space".into(),
+            solver: "L-infinity wrench space",
             message: "the 6-D hull failed a precision check and the grasp is too large for the explicit sum"
                 .into(),
         });
