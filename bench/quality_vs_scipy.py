@@ -7,7 +7,11 @@ box), computes the L1 epsilon with the reference written below and with dexplan
 relative difference where both are positive (above the NOISE floor below), the number of zero/positive
 disagreements and the speed ratio (time in the metric only, excluding JSON I/O).
 
-Usage: python3 bench/quality_vs_scipy.py [--grasps 1000] [--seed 0]
+With --norm linf it compares the L-infinity epsilon instead (each normal force at most one): the
+reference hulls the explicit Minkowski sum of conv({0} u W_i) over the contacts, (m+1)^k points, so
+these grasps have 3-4 contacts and 4 cone edges; dexplan finds the depth by EPA without the sum.
+
+Usage: python3 bench/quality_vs_scipy.py [--grasps 1000] [--seed 0] [--norm l1|linf]
 Needs numpy and scipy (e.g. python3 -m venv .venv-bench && .venv-bench/bin/pip install numpy scipy).
 """
 import argparse
@@ -21,6 +25,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CONE_EDGES = 8
+LINF_CONE_EDGES = 4
 TORQUE_SCALE = 0.05
 FLAT_TOL = 1e-12
 # Epsilons below this are rounding noise of an origin lying on a facet plane
@@ -28,8 +33,8 @@ FLAT_TOL = 1e-12
 NOISE = 1e-12
 
 
-def random_grasp(rng):
-    k = int(rng.integers(3, 6))
+def random_grasp(rng, max_contacts=5):
+    k = int(rng.integers(3, max_contacts + 1))
     contacts = []
     on_sphere = rng.random() < 0.5
     half = np.array([0.04, 0.03, 0.02])
@@ -51,21 +56,31 @@ def random_grasp(rng):
     return {"mu": float(rng.uniform(0.1, 1.0)), "contacts": contacts}
 
 
-def primitive_wrenches(grasp):
+def primitive_wrenches(grasp, cone_edges=CONE_EDGES):
     rows = []
     mu = grasp["mu"]
     for c in grasp["contacts"]:
         p, n, t1 = (np.array(c[k]) for k in ("p", "n", "t"))
         t2 = np.cross(n, t1)
-        for j in range(CONE_EDGES):
-            th = 2.0 * np.pi * j / CONE_EDGES
+        for j in range(cone_edges):
+            th = 2.0 * np.pi * j / cone_edges
             f = n + mu * (np.cos(th) * t1 + np.sin(th) * t2)
             rows.append(np.concatenate([f, np.cross(p, f) / TORQUE_SCALE]))
     return np.array(rows)
 
 
-def reference_epsilon(grasp):
-    w = primitive_wrenches(grasp)
+def minkowski_sum(grasp, cone_edges):
+    """Every choice of one primitive wrench or zero per contact, summed."""
+    w = primitive_wrenches(grasp, cone_edges)
+    sums = np.zeros((1, 6))
+    for c in range(len(grasp["contacts"])):
+        options = np.vstack([np.zeros((1, 6)), w[c * cone_edges:(c + 1) * cone_edges]])
+        sums = (sums[:, None, :] + options[None, :, :]).reshape(-1, 6)
+    return sums
+
+
+def reference_epsilon(grasp, norm="l1"):
+    w = primitive_wrenches(grasp) if norm == "l1" else minkowski_sum(grasp, LINF_CONE_EDGES)
     centred = w - w.mean(axis=0)
     eig = np.linalg.eigvalsh(centred.T @ centred)
     if eig.max() <= 0 or eig.min() <= FLAT_TOL * eig.max():
@@ -81,18 +96,21 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--grasps", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--norm", choices=["l1", "linf"], default="l1")
     args = ap.parse_args()
     rng = np.random.default_rng(args.seed)
-    grasps = [random_grasp(rng) for _ in range(args.grasps)]
+    linf = args.norm == "linf"
+    grasps = [random_grasp(rng, max_contacts=4 if linf else 5) for _ in range(args.grasps)]
+    edges = LINF_CONE_EDGES if linf else CONE_EDGES
 
     t0 = time.perf_counter()
-    ref = np.array([reference_epsilon(g) for g in grasps])
+    ref = np.array([reference_epsilon(g, args.norm) for g in grasps])
     t_ref = time.perf_counter() - t0
 
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "dexplan-grasp", "--example", "epsilon_json"],
                    cwd=ROOT, check=True)
     exe = ROOT / "target" / "release" / "examples" / "epsilon_json"
-    payload = json.dumps({"cone_edges": CONE_EDGES, "torque_scale": TORQUE_SCALE, "grasps": grasps})
+    payload = json.dumps({"cone_edges": edges, "torque_scale": TORQUE_SCALE, "norm": args.norm, "grasps": grasps})
     out = subprocess.run([str(exe)], input=payload, capture_output=True, text=True, check=True)
     res = json.loads(out.stdout)
     ours = np.array(res["epsilon"])
@@ -102,6 +120,7 @@ def main():
     rel = np.abs(ours[both] - ref[both]) / ref[both]
     disagree = int(np.sum((ref > NOISE) != (ours > NOISE)))
     max_rel = float(rel.max()) if rel.size else 0.0
+    print(f"{args.norm} epsilon, {edges} cone edges")
     print(f"grasps: {len(grasps)}  force-closure (both): {int(both.sum())}  zero (both): "
           f"{int(np.sum((ref <= NOISE) & (ours <= NOISE)))}  zero/positive disagreements: {disagree}")
     print(f"max relative difference (both > 0): {max_rel:.3e}")

@@ -1,13 +1,14 @@
 //! Reads grasps as JSON on stdin, writes their Ferrari-Canny epsilon as JSON on
 //! stdout (used by `bench/quality_vs_scipy.py`).
 //!
-//! Input: `{"cone_edges": 8, "torque_scale": 0.05, "grasps": [{"mu": 0.5,
-//! "contacts": [{"p": [x,y,z], "n": [x,y,z], "t": [x,y,z]}, ...]}, ...]}`.
+//! Input: `{"cone_edges": 8, "torque_scale": 0.05, "norm": "l1", "grasps": [{"mu": 0.5,
+//! "contacts": [{"p": [x,y,z], "n": [x,y,z], "t": [x,y,z]}, ...]}, ...]}`; `norm` is "l1" (default) or
+//! "linf" (the L-infinity epsilon).
 //! Output: `{"epsilon": [...], "seconds": <time spent in the metric>}`.
 use std::io::Read;
 use std::time::Instant;
 
-use dexplan_grasp::quality::{Contact, WrenchSettings, ferrari_canny_epsilon};
+use dexplan_grasp::quality::{Contact, WrenchSettings, ferrari_canny_epsilon, ferrari_canny_epsilon_inf};
 use nalgebra::{Point3, Vector3};
 use serde::Deserialize;
 
@@ -15,6 +16,8 @@ use serde::Deserialize;
 struct In {
     cone_edges: usize,
     torque_scale: f64,
+    #[serde(default)]
+    norm: Option<String>,
     grasps: Vec<Grasp>,
 }
 #[derive(Deserialize)]
@@ -51,8 +54,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .collect::<Result<Vec<_>, _>>()
         })
         .collect::<Result<_, _>>()?;
+    let metric = match input.norm.as_deref().unwrap_or("l1") {
+        "l1" => ferrari_canny_epsilon,
+        "linf" => ferrari_canny_epsilon_inf,
+        other => return Err(format!("norm must be \"l1\" or \"linf\", got {other:?}").into()),
+    };
     let start = Instant::now();
-    let eps = grasps.iter().map(|g| ferrari_canny_epsilon(g, &settings)).collect::<Result<Vec<f64>, _>>()?;
+    let eps = grasps.iter().map(|g| metric(g, &settings)).collect::<Result<Vec<f64>, _>>()?;
     let seconds = start.elapsed().as_secs_f64();
     println!("{}", serde_json::json!({ "epsilon": eps, "seconds": seconds }));
     Ok(())
