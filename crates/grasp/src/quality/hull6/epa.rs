@@ -40,39 +40,19 @@ impl Hull6 {
         let margin = EPA_MARGIN * scale;
         let certificate = CERTIFICATE_TOL * scale;
         for _ in 0..MAX_INSERTIONS {
-            // The candidate whose support point lies farthest above it.
-            let top = self.max_offset();
-            let mut best = (NONE, [0.0; D], self.eps);
-            for (fi, f) in self.facets.iter().enumerate() {
-                if f.alive && f.offset >= top - margin {
-                    let s = support(&f.normal);
-                    let d = distance(f, &s);
-                    if d > best.2 {
-                        best = (fi as u32, s, d);
+            let best = match self.farthest_support(margin, self.eps, &mut support) {
+                Some(best) => best,
+                None => {
+                    // Exact planes of the candidates, then their support values.
+                    if !self.finish_depth(seeds, scale) {
+                        return Err(Hull6Status::Failed);
+                    }
+                    match self.farthest_support(margin, certificate, &mut support) {
+                        Some(worst) => worst,
+                        None => return Ok(self.max_offset()),
                     }
                 }
-            }
-            if best.0 == NONE {
-                // Exact planes of the candidates, then their support values.
-                if !self.finish_depth(seeds, scale) {
-                    return Err(Hull6Status::Failed);
-                }
-                let top = self.max_offset();
-                let mut worst = (NONE, [0.0; D], certificate);
-                for (fi, f) in self.facets.iter().enumerate() {
-                    if f.alive && f.offset >= top - margin {
-                        let s = support(&f.normal);
-                        let d = distance(f, &s);
-                        if d > worst.2 {
-                            worst = (fi as u32, s, d);
-                        }
-                    }
-                }
-                if worst.0 == NONE {
-                    return Ok(top);
-                }
-                best = worst;
-            }
+            };
             if !best.1.iter().all(|x| x.is_finite()) || dot(&best.1, &best.1) > scale * scale * 1e6 {
                 return Err(Hull6Status::Failed);
             }
@@ -87,5 +67,27 @@ impl Hull6 {
             self.pending.clear();
         }
         Err(Hull6Status::Failed)
+    }
+
+    /// The candidate facet (offset within `margin` of the largest) whose support
+    /// point lies farthest above it, by more than `threshold`, with that point.
+    fn farthest_support(
+        &self,
+        margin: f64,
+        threshold: f64,
+        support: &mut impl FnMut(&[f64; D]) -> [f64; D],
+    ) -> Option<(u32, [f64; D])> {
+        let top = self.max_offset();
+        let mut best = (NONE, [0.0; D], threshold);
+        for (fi, f) in self.facets.iter().enumerate() {
+            if f.alive && f.offset >= top - margin {
+                let s = support(&f.normal);
+                let d = distance(f, &s);
+                if d > best.2 {
+                    best = (fi as u32, s, d);
+                }
+            }
+        }
+        (best.0 != NONE).then_some((best.0, best.1))
     }
 }
