@@ -50,7 +50,7 @@ fn main() {
         }
         std::hint::black_box(acc);
     });
-    let grid = dexplan_grasp::isf::grid::NearestGrid::new(&tree).unwrap();
+    let grid = dexplan_grasp::isf::grid::NearestGrid::new(target.points()).unwrap();
     let near: Vec<_> = target.points().iter().map(|p| p + Vector3::new(0.0005, -0.0003, 0.0004)).collect();
     let grid_src = time(&mut || {
         let mut acc = 0usize;

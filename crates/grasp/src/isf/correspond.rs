@@ -4,8 +4,10 @@
 //! target point, the closest, ties to the lowest source index.
 //!
 //! The nearest neighbours come from an exact voxel-grid search
-//! ([`super::grid::NearestGrid`], k-d tree fallback). A source point that moved
-//! less than its reuse margin since its last search keeps its neighbour (exact:
+//! ([`super::grid::NearestGrid`]) bounded by `max_distance`: a source point
+//! with no target within it is an outlier without a full search. A k-d tree
+//! answers only for a degenerate target (no grid). A source point that moved
+//! less than its reuse margin since its last search keeps its answer (exact:
 //! see the grid module), so converging iterations skip most searches. The
 //! searches run on rayon's pool for sources of at least [`PARALLEL_MIN_POINTS`]
 //! points; every query is independent and the filtering is sequential, so the
@@ -15,7 +17,8 @@ use dexplan_geometry::KdTree;
 use nalgebra::Point3;
 use rayon::prelude::*;
 
-use super::grid::NearestGrid;
+use super::grid::{GridAnswer, NearestGrid};
+use crate::error::Result;
 
 /// Sources with at least this many points search their neighbours (and
 /// accumulate the ICP normal equations) in parallel.
@@ -23,13 +26,21 @@ pub const PARALLEL_MIN_POINTS: usize = 2048;
 /// Source points per rayon task.
 pub(crate) const CHUNK: usize = 512;
 
+/// The nearest-neighbour search over the target points.
+enum Search<'t> {
+    Grid(NearestGrid<'t>),
+    Tree(KdTree),
+}
+
 /// Nearest-neighbour search and filtering state of one registration.
 pub(crate) struct Matcher<'t> {
-    tree: &'t KdTree,
-    grid: Option<NearestGrid<'t>>,
+    targets: &'t [Point3<f64>],
+    search: Search<'t>,
+    max_distance: f64,
     max_d2: f64,
     parallel: bool,
-    /// `(target, squared distance)` per source point.
+    /// `(target, squared distance)` per source point (infinite: no target
+    /// within `max_distance`).
     nearest: Vec<(u32, f64)>,
     /// Per source point: where it was last searched and its reuse margin.
     cache: Vec<(Point3<f64>, f64)>,
@@ -40,17 +51,24 @@ pub(crate) struct Matcher<'t> {
 }
 
 impl<'t> Matcher<'t> {
-    pub(crate) fn new(tree: &'t KdTree, max_distance: f64, sources: usize) -> Self {
-        Self {
-            tree,
-            grid: NearestGrid::new(tree),
+    /// Fails when the targets are unusable for a k-d tree (empty or
+    /// non-finite).
+    pub(crate) fn new(targets: &'t [Point3<f64>], max_distance: f64, sources: usize) -> Result<Self> {
+        let search = match NearestGrid::new(targets) {
+            Some(g) => Search::Grid(g),
+            None => Search::Tree(KdTree::new(targets)?),
+        };
+        Ok(Self {
+            targets,
+            search,
+            max_distance,
             max_d2: max_distance * max_distance,
             parallel: sources >= PARALLEL_MIN_POINTS,
-            nearest: vec![(0, 0.0); sources],
+            nearest: vec![(0, f64::INFINITY); sources],
             cache: vec![(Point3::origin(), -1.0); sources],
-            best: vec![(f64::INFINITY, u32::MAX); tree.len()],
+            best: vec![(f64::INFINITY, u32::MAX); targets.len()],
             kept: Vec::with_capacity(sources),
-        }
+        })
     }
 
     /// Whether the per-point work runs on rayon's pool.
@@ -63,17 +81,23 @@ impl<'t> Matcher<'t> {
     fn query(&self, p: &Point3<f64>, last: &mut (u32, f64), cache: &mut (Point3<f64>, f64)) {
         let (at, margin) = *cache;
         if margin > 0.0 && (p - at).norm_squared() < margin * margin {
-            last.1 = (self.tree.points()[last.0 as usize] - p).norm_squared();
+            // Same nearest target (or still none within max_distance).
+            if last.1.is_finite() {
+                last.1 = (self.targets[last.0 as usize] - p).norm_squared();
+            }
             return;
         }
-        let (i, d2, m) = match &self.grid {
-            Some(g) => g.nearest_with_margin(p),
-            None => {
-                let (i, d2) = self.tree.nearest_squared(p);
-                (i, d2, 0.0)
+        let (i, d2, m) = match &self.search {
+            Search::Grid(g) => match g.nearest_within(p, self.max_distance) {
+                GridAnswer::Nearest { index, d2, margin } => (index as u32, d2, margin),
+                GridAnswer::Beyond { margin } => (0, f64::INFINITY, margin),
+            },
+            Search::Tree(t) => {
+                let (i, d2) = t.nearest_squared(p);
+                (i as u32, d2, 0.0)
             }
         };
-        *last = (i as u32, d2);
+        *last = (i, d2);
         *cache = (*p, m);
     }
 
@@ -105,6 +129,7 @@ impl<'t> Matcher<'t> {
                 *slot = (d2, s as u32);
             }
         }
+        // An outlier never claimed a slot, so it cannot be its slot's source.
         for (s, &(t, _)) in nearest.iter().enumerate() {
             if self.best[t as usize].1 == s as u32 {
                 self.kept.push((s, t as usize));

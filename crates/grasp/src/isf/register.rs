@@ -9,7 +9,7 @@
 //! order, the same arithmetic on the sequential path, so the result is
 //! identical at any thread count. The iterations do not allocate.
 
-use dexplan_geometry::{KdTree, PointCloud};
+use dexplan_geometry::PointCloud;
 use nalgebra::{Isometry3, Matrix6, Point3, UnitQuaternion, Vector3, Vector6};
 use rayon::prelude::*;
 
@@ -63,8 +63,8 @@ pub fn register(
     if !(settings.max_distance.is_finite() && settings.max_distance > 0.0) {
         return Err(GraspError::invalid("registration: max_distance must be > 0"));
     }
-    let tree = KdTree::new(target.points())?;
-    let mut matcher = Matcher::new(&tree, settings.max_distance, source.len());
+    let targets = target.points();
+    let mut matcher = Matcher::new(targets, settings.max_distance, source.len())?;
     let parallel = matcher.parallel();
     let mut scratch = ChunkSums::new(source.len());
     let mut moved: Vec<Point3<f64>> = source.points().to_vec();
@@ -77,7 +77,7 @@ pub fn register(
         if matcher.kept.len() < 3 {
             break;
         }
-        let pairs = Pairs { moved: &moved, kept: &matcher.kept, targets: tree.points(), normals };
+        let pairs = Pairs { moved: &moved, kept: &matcher.kept, targets, normals };
         let m = palm_step(&pairs, parallel, &mut scratch);
         let shift = move_points(&mut moved, &m, parallel, &mut scratch.shift);
         transform = m * transform;
@@ -94,7 +94,7 @@ pub fn register(
             settings.max_distance
         )));
     }
-    let s: f64 = kept.iter().map(|&(s, t)| (moved[s] - tree.points()[t]).dot(&normals[t]).powi(2)).sum();
+    let s: f64 = kept.iter().map(|&(s, t)| (moved[s] - targets[t]).dot(&normals[t]).powi(2)).sum();
     let rmse = (s / kept.len() as f64).sqrt();
     Ok(Registration { transform, rmse, pairs: kept.len(), iterations, converged })
 }
