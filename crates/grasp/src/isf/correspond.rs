@@ -10,11 +10,14 @@
 //! less than its reuse margin since its last search keeps its answer (exact:
 //! see the grid module), so converging iterations skip most searches. The
 //! searches run on rayon's pool for sources of at least [`PARALLEL_MIN_POINTS`]
-//! points; every query is independent and the filtering is sequential, so the
-//! result is identical at any thread count. Matching does not allocate.
+//! points, each after moving its point by the last ICP step (one pass over
+//! the sources per iteration); every query is independent, the displacement
+//! is summed over fixed chunks in order and the filtering (with the sum of
+//! the kept points, for the centroid) is sequential, so the result is
+//! identical at any thread count. Matching does not allocate.
 
 use dexplan_geometry::KdTree;
-use nalgebra::Point3;
+use nalgebra::{Matrix3, Point3, Vector3};
 use rayon::prelude::*;
 
 use super::grid::{GridAnswer, NearestGrid};
@@ -46,8 +49,12 @@ pub(crate) struct Matcher<'t> {
     cache: Vec<(Point3<f64>, f64)>,
     /// Closest `(squared distance, source)` per target (`u32::MAX`: none yet).
     best: Vec<(f64, u32)>,
+    /// Per chunk of sources: the summed squared displacement of the last move.
+    shift: Vec<f64>,
     /// Kept `(source, target)` pairs, by source index.
     pub(crate) kept: Vec<(usize, usize)>,
+    /// Sum of the kept source points (in source order).
+    pub(crate) kept_sum: Vector3<f64>,
 }
 
 impl<'t> Matcher<'t> {
@@ -67,7 +74,9 @@ impl<'t> Matcher<'t> {
             nearest: vec![(0, f64::INFINITY); sources],
             cache: vec![(Point3::origin(), -1.0); sources],
             best: vec![(f64::INFINITY, u32::MAX); targets.len()],
+            shift: vec![0.0; sources.div_ceil(CHUNK)],
             kept: Vec::with_capacity(sources),
+            kept_sum: Vector3::zeros(),
         })
     }
 
@@ -101,25 +110,50 @@ impl<'t> Matcher<'t> {
         *cache = (*p, m);
     }
 
-    /// Fills `kept` with the filtered correspondences of `points`.
-    pub(crate) fn matches(&mut self, points: &[Point3<f64>]) {
+    /// Moves `points` by `motion` (rotation matrix, translation; `None`: they
+    /// stay), then fills `kept` with their filtered correspondences and
+    /// `kept_sum` with the sum of the kept points. Returns the summed squared
+    /// displacement of the move, added over fixed chunks in order.
+    pub(crate) fn matches(
+        &mut self,
+        points: &mut [Point3<f64>],
+        motion: Option<(&Matrix3<f64>, &Vector3<f64>)>,
+    ) -> f64 {
         let mut nearest = std::mem::take(&mut self.nearest);
         let mut cache = std::mem::take(&mut self.cache);
-        if self.parallel {
-            nearest
-                .par_chunks_mut(CHUNK)
-                .zip(cache.par_chunks_mut(CHUNK))
-                .zip(points.par_chunks(CHUNK))
-                .for_each(|((dst, c), src)| {
-                    for ((d, c), p) in dst.iter_mut().zip(c).zip(src) {
-                        self.query(p, d, c);
-                    }
-                });
-        } else {
-            for ((d, c), p) in nearest.iter_mut().zip(cache.iter_mut()).zip(points) {
+        let mut shift = std::mem::take(&mut self.shift);
+        let chunk = |dst: &mut [(u32, f64)], c: &mut [(Point3<f64>, f64)], src: &mut [Point3<f64>]| {
+            let mut s = 0.0;
+            for ((d, c), p) in dst.iter_mut().zip(c).zip(src) {
+                if let Some((r, t)) = motion {
+                    // A rotation matrix applies in 9 multiplications (a quaternion in ~30).
+                    let np = Point3::from(r * p.coords + t);
+                    s += (np - *p).norm_squared();
+                    *p = np;
+                }
                 self.query(p, d, c);
             }
+            s
+        };
+        if self.parallel {
+            shift
+                .par_iter_mut()
+                .zip(nearest.par_chunks_mut(CHUNK))
+                .zip(cache.par_chunks_mut(CHUNK))
+                .zip(points.par_chunks_mut(CHUNK))
+                .for_each(|(((s, dst), c), src)| *s = chunk(dst, c, src));
+        } else {
+            for (((s, dst), c), src) in shift
+                .iter_mut()
+                .zip(nearest.chunks_mut(CHUNK))
+                .zip(cache.chunks_mut(CHUNK))
+                .zip(points.chunks_mut(CHUNK))
+            {
+                *s = chunk(dst, c, src);
+            }
         }
+        let moved: f64 = shift.iter().sum();
+        self.shift = shift;
         self.cache = cache;
         self.kept.clear();
         for (s, &(t, d2)) in nearest.iter().enumerate() {
@@ -130,14 +164,17 @@ impl<'t> Matcher<'t> {
             }
         }
         // An outlier never claimed a slot, so it cannot be its slot's source.
+        self.kept_sum = Vector3::zeros();
         for (s, &(t, _)) in nearest.iter().enumerate() {
             if self.best[t as usize].1 == s as u32 {
                 self.kept.push((s, t as usize));
+                self.kept_sum += points[s].coords;
             }
         }
         for &(_, t) in &self.kept {
             self.best[t] = (f64::INFINITY, u32::MAX);
         }
         self.nearest = nearest;
+        moved
     }
 }

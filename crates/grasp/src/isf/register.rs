@@ -3,14 +3,17 @@
 //! the IPFO palm step (eq. 2.10) with no finger DOF and no normal term, in one
 //! pass over the matches, until the transform stops changing.
 //!
-//! Large sources (at least [`PARALLEL_MIN_POINTS`] points) use rayon's pool
-//! for the searches, the normal equations and the point update. Every sum is
-//! taken over fixed chunks of [`CHUNK`] points and the chunk sums are added in
-//! order, the same arithmetic on the sequential path, so the result is
-//! identical at any thread count. The iterations do not allocate.
+//! An iteration is two passes: the matching pass moves every source point by
+//! the previous step and searches its neighbour; the palm step sums the normal
+//! equations over the kept pairs about their centroid (summed in source order
+//! by the filter). Large sources (at least [`PARALLEL_MIN_POINTS`] points)
+//! run both passes on rayon's pool. Every parallel sum is taken over fixed
+//! chunks of [`CHUNK`] points and the chunk sums are added in order, the same
+//! arithmetic on the sequential path, so the result is identical at any
+//! thread count. The iterations do not allocate.
 
 use dexplan_geometry::PointCloud;
-use nalgebra::{Isometry3, Matrix6, Point3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, UnitQuaternion, Vector3, Vector6};
 use rayon::prelude::*;
 
 pub use super::correspond::PARALLEL_MIN_POINTS;
@@ -71,22 +74,28 @@ pub fn register(
     let mut transform = Isometry3::identity();
     let mut iterations = 0;
     let mut converged = false;
-    while iterations < settings.max_iterations {
-        iterations += 1;
-        matcher.matches(&moved);
-        if matcher.kept.len() < 3 {
-            break;
-        }
-        let pairs = Pairs { moved: &moved, kept: &matcher.kept, targets, normals };
-        let m = palm_step(&pairs, parallel, &mut scratch);
-        let shift = move_points(&mut moved, &m, parallel, &mut scratch.shift);
-        transform = m * transform;
-        if (shift / moved.len() as f64).sqrt() < settings.tolerance {
+    // Each step is applied by the next matching pass, which moves the points
+    // as it searches their neighbours.
+    let mut step: Option<(Matrix3<f64>, Vector3<f64>)> = None;
+    loop {
+        let shift = matcher.matches(&mut moved, step.as_ref().map(|(r, t)| (r, t)));
+        if step.is_some() && (shift / moved.len() as f64).sqrt() < settings.tolerance {
             converged = true;
             break;
         }
+        if iterations == settings.max_iterations {
+            break;
+        }
+        iterations += 1;
+        if matcher.kept.len() < 3 {
+            break;
+        }
+        let c = matcher.kept_sum / matcher.kept.len() as f64;
+        let pairs = Pairs { moved: &moved, kept: &matcher.kept, targets, normals };
+        let m = palm_step(&pairs, &c, parallel, &mut scratch);
+        step = Some((m.rotation.to_rotation_matrix().into_inner(), m.translation.vector));
+        transform = m * transform;
     }
-    matcher.matches(&moved);
     let kept = &matcher.kept;
     if kept.is_empty() {
         return Err(GraspError::invalid(format!(
@@ -142,19 +151,13 @@ impl NormalSums {
 
 /// Per-chunk partial sums, allocated once per registration.
 struct ChunkSums {
-    centroid: Vec<Vector3<f64>>,
     normal: Vec<NormalSums>,
-    shift: Vec<f64>,
 }
 
 impl ChunkSums {
     fn new(points: usize) -> Self {
         let chunks = points.div_ceil(CHUNK).max(1);
-        Self {
-            centroid: vec![Vector3::zeros(); chunks],
-            normal: vec![NormalSums::ZERO; chunks],
-            shift: vec![0.0; chunks],
-        }
+        Self { normal: vec![NormalSums::ZERO; chunks] }
     }
 }
 
@@ -168,42 +171,17 @@ fn per_chunk<T: Sync, O: Send>(items: &[T], out: &mut [O], parallel: bool, f: im
     }
 }
 
-/// Applies `m` to every point; returns the summed squared displacement.
-fn move_points(points: &mut [Point3<f64>], m: &Isometry3<f64>, parallel: bool, shift: &mut [f64]) -> f64 {
-    // A rotation matrix applies in 9 multiplications (a quaternion in ~30).
-    let (r, t) = (m.rotation.to_rotation_matrix().into_inner(), m.translation.vector);
-    let apply = |chunk: &mut [Point3<f64>]| {
-        let mut s = 0.0;
-        for p in chunk {
-            let np = Point3::from(r * p.coords + t);
-            s += (np - *p).norm_squared();
-            *p = np;
-        }
-        s
-    };
-    let shift = &mut shift[..points.len().div_ceil(CHUNK)];
-    if parallel {
-        shift.par_iter_mut().zip(points.par_chunks_mut(CHUNK)).for_each(|(s, c)| *s = apply(c));
-    } else {
-        shift.iter_mut().zip(points.chunks_mut(CHUNK)).for_each(|(s, c)| *s = apply(c));
-    }
-    shift.iter().sum()
-}
-
 /// One IPFO palm step (eq. 2.10) without finger DOF or normal term (`alpha = 0`),
 /// exactly what [`super::Ipfo::solve`] does for one iteration on these pairs, in
 /// one pass over the matches (no per-pair records): rows
 /// `a_i = [((x_i - c) x n_i)^T, n_i^T]`, `b_i = (q_i - x_i)^T n_i` about the
-/// centroid `c` of the matched points, a negligible damping against degenerate
+/// centroid `c` of the matched points (given), a negligible damping against degenerate
 /// input, the rotation composed as `exp(r)`.
-fn palm_step(pairs: &Pairs, parallel: bool, scratch: &mut ChunkSums) -> Isometry3<f64> {
+fn palm_step(pairs: &Pairs, c: &Vector3<f64>, parallel: bool, scratch: &mut ChunkSums) -> Isometry3<f64> {
     let Pairs { moved, kept, targets, normals } = *pairs;
     let n = kept.len() as f64;
-    per_chunk(kept, &mut scratch.centroid, parallel, |chunk| {
-        chunk.iter().fold(Vector3::zeros(), |acc, &(s, _)| acc + moved[s].coords)
-    });
+    let c = *c;
     let chunks = kept.len().div_ceil(CHUNK);
-    let c = scratch.centroid[..chunks].iter().sum::<Vector3<f64>>() / n;
     per_chunk(kept, &mut scratch.normal, parallel, |chunk| {
         let mut sums = NormalSums::ZERO;
         for &(s, t) in chunk {
@@ -267,8 +245,9 @@ mod tests {
         }
         let kept: Vec<(usize, usize)> = (0..200).map(|i| (i, i)).collect();
         let pairs = Pairs { moved: &moved, kept: &kept, targets: &targets, normals: &normals };
-        let fast = palm_step(&pairs, false, &mut ChunkSums::new(moved.len()));
-        let par = palm_step(&pairs, true, &mut ChunkSums::new(moved.len()));
+        let c = moved.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / moved.len() as f64;
+        let fast = palm_step(&pairs, &c, false, &mut ChunkSums::new(moved.len()));
+        let par = palm_step(&pairs, &c, true, &mut ChunkSums::new(moved.len()));
         assert_eq!(fast, par, "identical arithmetic on both paths");
         let pairs: Vec<FitPair> = kept
             .iter()
