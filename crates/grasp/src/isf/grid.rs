@@ -270,60 +270,62 @@ impl<'p> NearestGrid<'p> {
     /// distance found so far.
     #[inline(never)]
     fn scan_shell(&self, q: &Point3<f64>, u: &[f64; 3], c: [usize; 3], ring: usize, best: &mut Best) {
-        let [nx, ny, _] = self.dims;
+        let [nx, ny, nz] = self.dims;
         let r = ring as isize;
-        let lim = |k: usize| (self.dims[k] - 1) as isize;
-        let at = |k: usize, d: isize| c[k] as isize + d;
-        // Squared distance (grid units) from `u[k]` to the slab of cell `c[k] + d`.
+        // Offsets of the query inside its cell (outside [0, 1) only for a
+        // query outside the grid).
+        let f = [0, 1, 2].map(|k| u[k] - c[k] as f64);
+        let scale = self.inv_h * self.inv_h * (1.0 + GUARD);
+        // The offsets in `-r..=r` along axis `k` that stay in the grid and
+        // whose slabs lie within `w` cells of the query (a wider range when
+        // `w` is infinite or the query is outside the grid).
+        let span = |k: usize, w: f64, n: usize| {
+            // Truncation: the floor for >= 0, else a wider range.
+            let lo = (-r).max(-((w + 1.0 - f[k]) as isize)).max(-(c[k] as isize));
+            let hi = r.min((f[k] + w) as isize).min((n - 1 - c[k]) as isize);
+            (lo, hi)
+        };
+        // Squared distance (cells) from the query to the slab at offset `d`.
         let gap2 = |k: usize, d: isize| {
-            let f = u[k] - c[k] as f64;
-            let g = match d.signum() {
-                1 => d as f64 - f,
-                -1 => f - (d + 1) as f64,
-                // `f` lies outside [0, 1) only for a query outside the grid.
-                _ => (-f).max(f - 1.0),
+            let g = if d > 0 {
+                d as f64 - f[k]
+            } else if d < 0 {
+                f[k] - (d + 1) as f64
+            } else {
+                (-f[k]).max(f[k] - 1.0)
             };
             if g > 0.0 { g * g } else { 0.0 }
         };
-        let x_lo = at(0, -r).max(0);
-        let x_hi = at(0, r).min(lim(0));
-        let scale = self.inv_h * self.inv_h * (1.0 + GUARD);
-        for dz in -r..=r {
-            let z = at(2, dz);
-            if z < 0 || z > lim(2) {
+        // Points farther than the second-best distance cannot change the
+        // answer or the margin; that distance only shrinks during the scan.
+        let (z_lo, z_hi) = span(2, (best.second_d2 * scale).sqrt(), nz);
+        for dz in z_lo..=z_hi {
+            let gz = gap2(2, dz);
+            let limit = best.second_d2 * scale;
+            if gz > limit {
                 continue;
             }
-            let gz = gap2(2, dz);
-            for dy in -r..=r {
-                let y = at(1, dy);
-                if y < 0 || y > lim(1) {
-                    continue;
-                }
-                // The second-best distance only shrinks during the scan.
-                let limit = best.second_d2 * scale;
+            let (y_lo, y_hi) = span(1, (limit - gz).sqrt(), ny);
+            let z = (c[2] as isize + dz) as usize;
+            for dy in y_lo..=y_hi {
                 let gyz = gz + gap2(1, dy);
+                let limit = best.second_d2 * scale;
                 if gyz > limit {
                     continue;
                 }
-                let row = (z as usize * ny + y as usize) * nx;
+                let row = (z * ny + (c[1] as isize + dy) as usize) * nx;
+                let x0 = c[0] as isize;
                 if dy.abs() == r || dz.abs() == r {
-                    // A whole row of the shell: contiguous cells along x,
-                    // clipped to the ball of the second-best distance.
-                    let (mut a, mut b) = (x_lo, x_hi);
-                    if limit.is_finite() {
-                        let w = (limit - gyz).sqrt();
-                        // Truncation: the floor for >= 0, else a wider range.
-                        a = a.max((u[0] - w) as isize);
-                        b = b.min((u[0] + w) as isize);
-                    }
+                    // A whole row of the shell: contiguous cells along x.
+                    let (a, b) = span(0, (limit - gyz).sqrt(), nx);
                     if a <= b {
-                        self.scan_cells(q, row + a as usize, row + b as usize + 1, best);
+                        self.scan_cells(q, row + (x0 + a) as usize, row + (x0 + b) as usize + 1, best);
                     }
                 } else {
                     // Inside rows: only the two end cells belong to the shell.
                     for d in [-r, r] {
-                        let x = at(0, d);
-                        if (0..=lim(0)).contains(&x) && gyz + gap2(0, d) <= limit {
+                        let x = x0 + d;
+                        if (0..nx as isize).contains(&x) && gyz + gap2(0, d) <= limit {
                             self.scan_cells(q, row + x as usize, row + x as usize + 1, best);
                         }
                     }
