@@ -178,3 +178,80 @@ impl<'t> Matcher<'t> {
         moved
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dexplan_geometry::random::rng_for_item;
+    use rand::RngExt;
+
+    /// The filter of Alg. 2 line 9 by brute force: exact nearest target,
+    /// pairs within `max_d`, one per target (the closest, lowest source on ties).
+    fn brute_force(sources: &[Point3<f64>], targets: &[Point3<f64>], max_d: f64) -> Vec<(usize, usize)> {
+        let tree = KdTree::new(targets).unwrap();
+        let nearest: Vec<_> = sources.iter().map(|p| tree.nearest_squared(p)).collect();
+        let mut kept = Vec::new();
+        for (s, &(t, d2)) in nearest.iter().enumerate() {
+            let beaten = nearest
+                .iter()
+                .enumerate()
+                .any(|(o, &(ot, od2))| ot == t && (od2 < d2 || (od2 == d2 && o < s)));
+            if d2 <= max_d * max_d && !beaten {
+                kept.push((s, t));
+            }
+        }
+        kept
+    }
+
+    #[test]
+    fn matching_equals_the_brute_force_filter_while_the_points_move() {
+        // A noisy sphere as the target; the source: another sample of it, a
+        // few points far inside (outliers), moved a little every round.
+        let mut rng = rng_for_item(21, 0);
+        let mut unit = || {
+            nalgebra::Vector3::new(
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+                rng.random::<f64>() - 0.5,
+            )
+            .normalize()
+        };
+        let targets: Vec<_> = (0..PARALLEL_MIN_POINTS + 700).map(|_| Point3::from(unit() * 0.05)).collect();
+        let mut moved: Vec<_> = (0..PARALLEL_MIN_POINTS + 300)
+            .map(|i| {
+                Point3::from(unit() * if i % 50 == 0 { 0.01 } else { 0.05 + 0.004 * (i % 7) as f64 / 7.0 })
+            })
+            .collect();
+        let max_d = 0.003;
+        let step = nalgebra::Isometry3::new(
+            nalgebra::Vector3::new(0.0004, -0.0002, 0.0001),
+            nalgebra::Vector3::new(0.004, 0.002, -0.003),
+        );
+        let (r, t) = (step.rotation.to_rotation_matrix().into_inner(), step.translation.vector);
+        let mut matcher = Matcher::new(&targets, max_d, moved.len()).unwrap();
+        assert!(matcher.parallel());
+        let mut expected_points = moved.clone();
+        for round in 0..6 {
+            let motion = (round > 0).then_some((&r, &t));
+            let shift = matcher.matches(&mut moved, motion);
+            if round > 0 {
+                let mut s = 0.0;
+                for p in &mut expected_points {
+                    let np = Point3::from(r * p.coords + t);
+                    s += (np - *p).norm_squared();
+                    *p = np;
+                }
+                assert!((shift - s).abs() <= 1e-12 * s, "round {round}: shift {shift} vs {s}");
+            }
+            assert_eq!(moved, expected_points);
+            let expected = brute_force(&moved, &targets, max_d);
+            assert!(expected.len() > 500 && expected.len() < moved.len() - 40, "{}", expected.len());
+            assert_eq!(matcher.kept, expected, "round {round}");
+            let sum = expected.iter().fold(nalgebra::Vector3::zeros(), |a, &(s, _)| a + moved[s].coords);
+            assert_eq!(matcher.kept_sum, sum);
+        }
+        // Every answer came from the grid: the outliers were proven beyond max_d.
+        let Search::Grid(g) = &matcher.search else { panic!("no grid") };
+        assert!(!g.used_tree());
+    }
+}
