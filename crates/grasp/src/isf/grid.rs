@@ -220,7 +220,7 @@ impl<'p> NearestGrid<'p> {
         let mut best = Best { index: u32::MAX, d2: f64::INFINITY, second_d2: f64::INFINITY };
         for ring in 1..=MAX_RING {
             if ring == 1 {
-                self.scan_block(q, c, &mut best);
+                self.scan_block(q, &u, c, &mut best);
             } else {
                 self.scan_shell(q, &u, c, ring, &mut best);
             }
@@ -253,14 +253,29 @@ impl<'p> NearestGrid<'p> {
     }
 
     /// Scans the 3 x 3 x 3 block around cell `c` (ring 1; `c` is an interior
-    /// cell, so the block lies in the grid).
+    /// cell, so the block lies in the grid): the query's own row first, then
+    /// the other eight rows unless their slab is farther from the query
+    /// (grid coordinates `u`) than the second-best distance so far.
     #[inline(always)]
-    fn scan_block(&self, q: &Point3<f64>, c: [usize; 3], best: &mut Best) {
+    fn scan_block(&self, q: &Point3<f64>, u: &[f64; 3], c: [usize; 3], best: &mut Best) {
         let [nx, ny, _] = self.dims;
-        for z in c[2] - 1..=c[2] + 1 {
-            for y in c[1] - 1..=c[1] + 1 {
-                let row = (z * ny + y) * nx;
-                self.scan_cells(q, row + c[0] - 1, row + c[0] + 2, best);
+        let row = |z: usize, y: usize| (z * ny + y) * nx + c[0] - 1;
+        self.scan_cells(q, row(c[2], c[1]), row(c[2], c[1]) + 3, best);
+        // Squared gaps (cells) to the slabs at offsets -1, 0, +1 (0 is a
+        // lower bound for a query outside the grid).
+        let gaps = |k: usize| {
+            let f = u[k] - c[k] as f64;
+            [f.max(0.0), 0.0, (1.0 - f).max(0.0)].map(|g| g * g)
+        };
+        let (gy, gz) = (gaps(1), gaps(2));
+        let scale = self.inv_h * self.inv_h * (1.0 + GUARD);
+        for dz in 0..3 {
+            for dy in 0..3 {
+                if (dz == 1 && dy == 1) || gz[dz] + gy[dy] > best.second_d2 * scale {
+                    continue;
+                }
+                let at = row(c[2] + dz - 1, c[1] + dy - 1);
+                self.scan_cells(q, at, at + 3, best);
             }
         }
     }
