@@ -20,11 +20,11 @@
 //! box than `max_distance` is answered without a scan. Only a query unsettled
 //! after [`MAX_RING`] rings asks a k-d tree, built on first use; a registration
 //! whose clouds overlap never builds it. Ties go to the lowest target index,
-//! as in the k-d tree. Cell side: `(volume / (2 n))^(1/3)` of the padded
-//! bounding box, a few points per occupied cell on a surface cloud (of 1, 1.4,
-//! 2, 4 and 8 n cells, 2 n ran the 10,000-point ICP benchmark in the fewest
-//! instructions: 141.6, 137.5, 135.1, 140.1, 156.5 M). Queries do not
-//! allocate.
+//! as in the k-d tree. Cell side: `(volume / (1.4 n))^(1/3)` of the padded
+//! bounding box, a few points per occupied cell on a surface cloud (the
+//! 10,000-point ICP benchmark ran in the fewest instructions with 1-1.4 n
+//! cells: 124.2 M whole run, against 126.0 M with 2 n and 131.2 M with 3 n).
+//! Queries do not allocate.
 //!
 //! Every answer carries a *reuse margin*: a query point that moves by less
 //! than it keeps its answer. For a nearest neighbour it is half the gap
@@ -110,7 +110,7 @@ impl<'p> NearestGrid<'p> {
         }
         // Pad thin extents so a planar cloud still has a volume.
         let pad = ext.map(|e| e.max(diag * 0.02));
-        let h = (pad.x * pad.y * pad.z / (2.0 * n as f64)).cbrt();
+        let h = (pad.x * pad.y * pad.z / (1.4 * n as f64)).cbrt();
         if !(h.is_finite() && h > 0.0) {
             return None;
         }
