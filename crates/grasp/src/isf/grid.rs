@@ -269,9 +269,9 @@ impl<'p> NearestGrid<'p> {
         };
         let (gy, gz) = (gaps(1), gaps(2));
         let scale = self.inv_h * self.inv_h * (1.0 + GUARD);
-        for dz in 0..3 {
-            for dy in 0..3 {
-                if (dz == 1 && dy == 1) || gz[dz] + gy[dy] > best.second_d2 * scale {
+        for (dz, &gap_z) in gz.iter().enumerate() {
+            for (dy, &gap_y) in gy.iter().enumerate() {
+                if (dz == 1 && dy == 1) || gap_z + gap_y > best.second_d2 * scale {
                     continue;
                 }
                 let at = row(c[2] + dz - 1, c[1] + dy - 1);
