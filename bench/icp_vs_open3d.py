@@ -9,10 +9,11 @@ of iterations (convergence tests disabled: `--tolerance 0` for dexplan,
 relative_fitness = relative_rmse = 0 for Open3D) with the same correspondence
 distance. The converged alignments are compared on one metric: Open3D's
 evaluate_registration (inlier RMSE of the final transform) applied to both
-transforms. Time per iteration = wall time of the whole registration (KD-tree
-build included on both sides) / iterations; dexplan reports its own in-process
-time (`--json`), so process start-up and file loading are excluded, and
-Open3D's is timed around registration_icp. Median of --repeats runs.
+transforms. Time per iteration = wall time of the whole registration (the
+search structure is built inside it on both sides: dexplan's voxel grid,
+Open3D's KD-tree) / iterations; dexplan reports its own in-process time
+(`--json`), so process start-up and file loading are excluded, and Open3D's
+is timed around registration_icp. Median of --repeats runs.
 
 Usage: bench/icp_vs_open3d.py [--dexplan target/release/dexplan] [--points 10000]
        [--iterations 30] [--repeats 5] [--seed 1] [--json]

@@ -6,7 +6,8 @@
 //! The nearest neighbours come from an exact voxel-grid search
 //! ([`super::grid::NearestGrid`]) bounded by `max_distance`: a source point
 //! with no target within it is an outlier without a full search. A k-d tree
-//! answers only for a degenerate target (no grid). A source point that moved
+//! answers only for a degenerate target (no grid) or, built on first use, for
+//! a query the grid's rings do not settle. A source point that moved
 //! less than its reuse margin since its last search keeps its answer (exact:
 //! see the grid module), so converging iterations skip most searches. The
 //! searches run on rayon's pool for sources of at least [`PARALLEL_MIN_POINTS`]
