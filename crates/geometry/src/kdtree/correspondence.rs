@@ -171,7 +171,7 @@ impl KdTree {
         out: &mut Correspondences,
     ) -> Result<()> {
         filter.validate()?;
-        self.fill_nearest(source, out, false);
+        self.fill_nearest(source, filter.max_distance, out, false);
         self.filter_pairs(None, filter, out);
         Ok(())
     }
@@ -185,7 +185,7 @@ impl KdTree {
         out: &mut Correspondences,
     ) -> Result<()> {
         filter.validate()?;
-        self.fill_nearest(source, out, true);
+        self.fill_nearest(source, filter.max_distance, out, true);
         self.filter_pairs(None, filter, out);
         Ok(())
     }
@@ -202,7 +202,7 @@ impl KdTree {
         out: &mut Correspondences,
     ) -> Result<()> {
         self.check_oriented(source, source_normals, filter)?;
-        self.fill_nearest(source, out, false);
+        self.fill_nearest(source, filter.max_distance, out, false);
         self.filter_pairs(Some(source_normals), filter, out);
         Ok(())
     }
@@ -216,7 +216,7 @@ impl KdTree {
         out: &mut Correspondences,
     ) -> Result<()> {
         self.check_oriented(source, source_normals, filter)?;
-        self.fill_nearest(source, out, true);
+        self.fill_nearest(source, filter.max_distance, out, true);
         self.filter_pairs(Some(source_normals), filter, out);
         Ok(())
     }
@@ -244,13 +244,21 @@ impl KdTree {
         Ok(())
     }
 
-    fn fill_nearest(&self, source: &[Point3<f64>], out: &mut Correspondences, parallel: bool) {
+    /// Nearest target of every source point, searched only within `max_distance`: a source
+    /// with no target that close gets `(u32::MAX, bound)`, an outlier for the filter (the
+    /// bound is the next float above `max_distance^2`), and every other answer is the
+    /// unbounded search's. Far sources are then cheap.
+    fn fill_nearest(
+        &self,
+        source: &[Point3<f64>],
+        max_distance: f64,
+        out: &mut Correspondences,
+        parallel: bool,
+    ) {
         out.nearest.clear();
         out.nearest.resize(source.len(), (0, 0.0));
-        let query = |p: &Point3<f64>| {
-            let (i, d2) = self.nearest_squared(p);
-            (i as u32, d2)
-        };
+        let bound = (max_distance * max_distance).next_up();
+        let query = |p: &Point3<f64>| self.tree.nearest_below(&[p.x, p.y, p.z], bound);
         if parallel {
             out.nearest.par_chunks_mut(PAR_CHUNK).zip(source.par_chunks(PAR_CHUNK)).for_each(|(dst, src)| {
                 for (d, p) in dst.iter_mut().zip(src) {
@@ -287,7 +295,8 @@ impl KdTree {
         };
         // First pass: distance and normal filters; candidates go to `pairs`.
         for (s, &(t, d2)) in out.nearest.iter().enumerate() {
-            if d2 > max_d2 {
+            // No target found (beyond the bound, or a NaN query) is an outlier too.
+            if d2 > max_d2 || t == u32::MAX {
                 out.outliers += 1;
                 continue;
             }

@@ -56,6 +56,15 @@ impl Tree {
         search.best
     }
 
+    /// The nearest point strictly closer than `bound_d2` (squared), or `(u32::MAX, bound_d2)` when
+    /// there is none. The same traversal as [`Tree::nearest`], pruned by the bound from the start,
+    /// so the answer is the same whenever it is below the bound.
+    pub(super) fn nearest_below(&self, q: &[f64; 3], bound_d2: f64) -> (u32, f64) {
+        let mut search = Nearest { best: (u32::MAX, bound_d2) };
+        self.search(0, 0, self.items.len(), q, [0.0; 3], 0.0, &mut search);
+        search.best
+    }
+
     /// The `k` nearest points as `(item, squared distance)`, sorted by distance then item, into `out`.
     /// `k` must be at least 1 and at most the number of points.
     pub(super) fn k_nearest(&self, q: &[f64; 3], k: usize, out: &mut Vec<(u32, f64)>) {
