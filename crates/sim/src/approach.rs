@@ -123,16 +123,16 @@ impl ApproachQuery<'_> {
         q
     }
 
-    /// Overlap of the hand at `palm` backed off by `back` with DOFs `q`.
+    /// Overlap of the hand at the grasp backed off by `back`, with `config`'s DOFs (its palm is overwritten).
     fn penetration_at(
         &self,
         back: f64,
-        q: &nalgebra::DVector<f64>,
+        config: &mut HandConfig,
         poses: &mut [Isometry3<f64>],
     ) -> Result<f64> {
-        let mut palm = self.grasp.palm;
-        palm.translation.vector -= self.axis * back;
-        self.hand.link_poses(&HandConfig { palm, q: q.clone() }, poses)?;
+        config.palm = self.grasp.palm;
+        config.palm.translation.vector -= self.axis * back;
+        self.hand.link_poses(config, poses)?;
         self.colliders.penetration(poses, self.object, self.object_pose, self.table)
     }
 
@@ -145,11 +145,11 @@ impl ApproachQuery<'_> {
         limit: f64,
         poses: &mut [Isometry3<f64>],
     ) -> Result<bool> {
-        let q = self.opened(fraction);
+        let mut config = HandConfig { palm: self.grasp.palm, q: self.opened(fraction) };
         let steps = (distance / SWEEP_STEP).ceil() as usize;
         for k in 0..=steps {
             let back = if steps == 0 { 0.0 } else { distance * (1.0 - k as f64 / steps as f64) };
-            if self.penetration_at(back, &q, poses)? > limit {
+            if self.penetration_at(back, &mut config, poses)? > limit {
                 return Ok(false);
             }
         }
@@ -168,7 +168,7 @@ pub(crate) fn choose_approach(
     max_opening: f64,
 ) -> Result<Approach> {
     let mut poses = vec![Isometry3::identity(); query.hand.robot().num_links()];
-    let grasp_penetration = query.penetration_at(0.0, &query.grasp.q, &mut poses)?;
+    let grasp_penetration = query.penetration_at(0.0, &mut query.grasp.clone(), &mut poses)?;
     let limit = grasp_penetration + PENETRATION_TOLERANCE;
     for d in DISTANCE_LADDER {
         for o in OPENING_LADDER {
