@@ -59,7 +59,7 @@ def test_quality_input_errors():
 
 
 def test_exact_cones_soft_pair_threshold_and_linearised_implies_exact():
-    # Normals lean by alpha from the line joining the contacts: soft fingers (elliptic cone) are in
+    # Normals lean by alpha from the line joining the contacts: soft fingers (exact cones) are in
     # force closure iff mu > tan(alpha); point contacts never resist the torque about that line.
     alpha = 0.3
     pts = [[-0.05, 0, 0], [0.05, 0, 0]]

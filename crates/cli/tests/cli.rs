@@ -221,7 +221,7 @@ fn plan_then_quality_reports_force_closure_grasps() {
     }
     assert!(d.join("q.json").exists());
     assert!(rows.iter().all(|r| r["force_closure_exact"].is_boolean()), "exact-cone verdict missing");
-    // Soft fingers squeezing the cylinder: elliptic cones close some grasps too.
+    // Soft fingers squeezing the cylinder: exact soft-finger cones close some grasps too.
     assert!(
         rows.iter().any(|r| r["force_closure_exact"] == true && r["exact_cone_margin"].as_f64() > Some(0.0))
     );

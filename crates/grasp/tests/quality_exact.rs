@@ -109,18 +109,22 @@ fn margin_grows_with_friction_and_is_rigid_motion_invariant() {
     assert!((a.margin - b.margin).abs() < 1e-6 && (a.rank_ratio - b.rank_ratio).abs() < 1e-9, "{a:?} {b:?}");
 }
 
-/// Random 3- and 4-contact PCWF grasps on a sphere-like object. The m-edge pyramid is inscribed
-/// in the Coulomb cone and the pyramids for m = 4, 8, ..., 64 are nested, so
-/// LP(m) => LP(2m) => exact, and the number of grasps on which they disagree shrinks with m.
-#[test]
-fn linearised_force_closure_implies_exact_and_converges() {
-    let mut rng = rng_from_seed(11);
+/// Random 2- to 4-contact grasps on a sphere-like object. The m-edge pyramid is inscribed in
+/// the Coulomb cone (soft fingers: pyramid x torsion interval inside Coulomb cone x torsion
+/// bound) and the pyramids for m = 4, 8, ..., 64 are nested, so LP(m) => LP(2m) => exact, and
+/// the number of grasps on which they disagree shrinks with m.
+fn check_linearised_implies_exact(
+    seed: u64,
+    contacts_of: impl Fn(usize) -> usize,
+    model: impl Fn(f64) -> ContactModel,
+) -> usize {
+    let mut rng = rng_from_seed(seed);
     let edges = [4usize, 8, 16, 32, 64];
     let mut disagree = [0usize; 5];
     let mut exact_count = 0;
     for g in 0..120 {
-        let k = 3 + g % 2;
-        let mu = rng.random_range(0.15..0.9);
+        let k = contacts_of(g);
+        let m = model(rng.random_range(0.15..0.9));
         let contacts: Vec<Contact> = (0..k)
             .map(|_| {
                 let u = Vector3::new(
@@ -131,7 +135,7 @@ fn linearised_force_closure_implies_exact_and_converges() {
                 .normalize();
                 let tilt = Vector3::new(rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2), 0.0);
                 let t = Vector3::new(rng.random_range(-1.0..1.0), 1.0, rng.random_range(-1.0..1.0));
-                Contact::with_friction(Point3::from(u), -(u + tilt), mu).unwrap().with_tangent(t)
+                Contact::new(Point3::from(u), -(u + tilt), m).unwrap().with_tangent(t)
             })
             .collect();
         let ex = exact(&contacts, &WrenchSettings::default());
@@ -149,4 +153,18 @@ fn linearised_force_closure_implies_exact_and_converges() {
     assert!(disagree.windows(2).all(|w| w[1] <= w[0]), "{disagree:?}");
     assert!(disagree[0] > disagree[4], "{disagree:?}");
     assert!(disagree[4] <= 2, "{disagree:?}");
+    exact_count
+}
+
+#[test]
+fn linearised_force_closure_implies_exact_and_converges() {
+    check_linearised_implies_exact(11, |g| 3 + g % 2, |mu| ContactModel::PointWithFriction { mu });
+}
+
+#[test]
+fn linearised_soft_fingers_imply_exact_and_converge() {
+    // Two soft fingers can close a grasp (torsion about their axis); 2-3 contacts.
+    let soft = |mu| ContactModel::SoftFinger { mu, torsional_mu: 0.1 };
+    let closed = check_linearised_implies_exact(12, |g| 2 + g % 2, soft);
+    eprintln!("soft exact force closures: {closed} of 120");
 }

@@ -1,6 +1,8 @@
 //! Grasp-quality metrics over contacts given as numpy arrays.
 
 use dexplan_grasp::GraspError;
+use dexplan_grasp::quality::exact_cone::DEFAULT_SOCP_DELTA;
+use dexplan_grasp::quality::force_closure::DEFAULT_LP_DELTA;
 use dexplan_grasp::quality::{
     Contact, ContactModel, GraspMap, WrenchSettings, WrenchSpace, characteristic_length, contact_centroid,
     contact_polygon_quality, ferrari_canny_epsilon_inf, force_closure_exact, force_closure_lp, gsp_quality,
@@ -11,12 +13,6 @@ use pyo3::types::PyDict;
 
 use crate::arrays::{points_from_py, vectors_from_py};
 use crate::errors::{InternalError, guard, invalid};
-
-/// Margin of the LP force-closure cross-check (minimum weight of each primitive wrench).
-const LP_DELTA: f64 = 1e-6;
-
-/// Margin of the exact-cone (SOCP) force-closure test (normal forces summing to one).
-const SOCP_DELTA: f64 = 1e-6;
 
 /// Converts a grasp error to the matching Python exception (same message as the CLI).
 pub(crate) fn grasp_err(err: GraspError) -> PyErr {
@@ -48,8 +44,8 @@ fn contact_model(model: &str, mu: f64, torsional_mu: f64) -> PyResult<ContactMod
 /// friction cones start at `tangents` (N, 3) when given, so that they move with the grasp. Returns a dict:
 /// epsilon (Ferrari-Canny, L1), epsilon_inf (L-infinity; None when its hull fails on a grasp too large
 /// for the explicit fallback), volume, force_closure (hull), force_closure_lp (clarabel cross-check),
-/// force_closure_exact / exact_cone_margin (exact Coulomb or elliptic soft-finger cones, clarabel SOCP;
-/// the margin is None when no balancing force exists),
+/// force_closure_exact / exact_cone_margin (exact Coulomb cones, soft fingers with the torsion bound
+/// |tau| <= gamma f_n; clarabel SOCP; the margin is None when no balancing force exists),
 /// q_vol = sqrt(det G G^T), isotropy = sigma_min / sigma_max, q_o (contact polygon area),
 /// q_gsp / q_cond / q_in (thesis eq. 6.13).
 #[pyfunction]
@@ -99,8 +95,8 @@ pub(crate) fn grasp_quality<'py>(
         let (space, lp, exact, map, gsp, epsilon_inf) = py
             .detach(|| -> Result<_, GraspError> {
                 let space = WrenchSpace::new(&contacts, &settings)?;
-                let lp = force_closure_lp(space.wrenches(), LP_DELTA)?;
-                let exact = force_closure_exact(&contacts, &settings, SOCP_DELTA)?;
+                let lp = force_closure_lp(space.wrenches(), DEFAULT_LP_DELTA)?;
+                let exact = force_closure_exact(&contacts, &settings, DEFAULT_SOCP_DELTA)?;
                 let map = GraspMap::new(&contacts, &settings)?;
                 let gsp = gsp_quality(&contacts, &settings)?;
                 let epsilon_inf = ferrari_canny_epsilon_inf(&contacts, &settings).ok();

@@ -10,6 +10,8 @@ use anyhow::Context;
 use clap::{Args, ValueEnum};
 use dexplan_geometry::process::{NormalOrientation, estimate_normals};
 use dexplan_geometry::robot::{HandSurface, SurfaceOptions};
+use dexplan_grasp::quality::exact_cone::DEFAULT_SOCP_DELTA;
+use dexplan_grasp::quality::force_closure::DEFAULT_LP_DELTA;
 use dexplan_grasp::quality::{
     ContactExtractor, ContactModel, ExtractionSettings, GraspMap, WrenchSettings, WrenchSpace,
     characteristic_length, contact_polygon_quality, ferrari_canny_epsilon_inf, force_closure_exact,
@@ -22,12 +24,6 @@ use super::hand::HandSpec;
 use crate::failure::input_error;
 use crate::output::{check_writable, print_json};
 use crate::progress::Progress;
-
-/// Margin of the LP force-closure cross-check.
-const LP_DELTA: f64 = 1e-6;
-
-/// Margin of the exact-cone (SOCP) force-closure test.
-const SOCP_DELTA: f64 = 1e-6;
 
 /// Grasp-quality metrics (epsilon, wrench volume, force closure with linearised and exact friction
 /// cones, Q_vol, isotropy, Q_o, Q_gsp) per grasp.
@@ -133,9 +129,9 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
         let contacts = extractor.extract(&posed.points, &posed.normals, surface.links(), &extraction)?;
         let space = WrenchSpace::new(&contacts, &wrench)?;
         // The LP is a cross-check: when the solver gives no verdict, say so instead of failing.
-        let lp = force_closure_lp(space.wrenches(), LP_DELTA).ok().map(|lp| lp.force_closure);
-        // Exact cones (Coulomb / elliptic soft finger); likewise no verdict is reported as null.
-        let exact = force_closure_exact(&contacts, &wrench, SOCP_DELTA).ok();
+        let lp = force_closure_lp(space.wrenches(), DEFAULT_LP_DELTA).ok().map(|lp| lp.force_closure);
+        // Exact cones (Coulomb, soft fingers with the torsion bound); likewise no verdict is reported as null.
+        let exact = force_closure_exact(&contacts, &wrench, DEFAULT_SOCP_DELTA).ok();
         let map = GraspMap::new(&contacts, &wrench)?;
         let gsp = gsp_quality(&contacts, &wrench)?;
         // L-infinity epsilon; null when its hull fails and the grasp is too large for the fallback.

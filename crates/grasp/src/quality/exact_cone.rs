@@ -8,15 +8,16 @@
 //!
 //! - frictionless: `f_n >= 0`;
 //! - point contact with friction (PCWF): the Coulomb cone `||f_t|| <= mu f_n`;
-//! - soft finger: the elliptic cone `sqrt(||f_t||^2 / mu^2 + tau_n^2 / gamma^2) <= f_n`
-//!   (Howe & Cutkosky's limit surface approximation; MuJoCo's elliptic cone for
-//!   `condim = 4`, the contacts of the thesis's simulations, ch. 8).
+//! - soft finger: the Coulomb cone plus the torsion bound `|tau_n| <= gamma f_n`
+//!   (the soft-finger contact of ref. [69], Murray, Li & Sastry Sec. 5.2, the model
+//!   the thesis names for `Q_gsp` in ch. 6).
 //!
 //! Each contact's force is written in scaled coordinates `u_i = (f_n, a, b)` with
 //! `f_t = mu a`, `tau_n = gamma b`, so every cone is the unit second-order cone
-//! `||(a, b)|| <= f_n` and a zero coefficient needs no division. The SOCP (clarabel)
+//! `||a|| <= f_n` (soft fingers also `|b| <= f_n`) and a zero coefficient needs no
+//! division. The SOCP (clarabel)
 //!
-//! `max s  s.t.  G_s u = 0,  sum_i f_n,i = 1,  ||(a_i, b_i)|| <= f_n,i - s  (frictionless: f_n,i >= s)`
+//! `max s  s.t.  G_s u = 0,  sum_i f_n,i = 1,  ||a_i|| <= f_n,i - s,  |b_i| <= f_n,i - s  (frictionless: f_n,i >= s)`
 //!
 //! has an optimum `s* > 0` iff a balancing force strictly inside the (scaled) cones
 //! exists; `G_s` is `G` with the tangential columns times `mu` and the torsion
@@ -24,12 +25,13 @@
 //! span. The grasp is in force closure iff `s* > delta` and `sigma_min(G_s) >
 //! RANK_TOL sigma_max(G_s)`.
 //!
-//! Relation to the linearised cones of [`super::contact`]: the m-edge PCWF pyramid
-//! is inscribed in the Coulomb cone, so linearised force closure implies exact force
-//! closure, and the pyramids for `m, 2m, 4m, ...` are nested and converge to it. The
-//! soft-finger linearisation is the product "pyramid x torsion interval", which is
-//! neither inside nor around the elliptic cone (it converges to the circumscribing
-//! cylinder), so for soft fingers the two verdicts may differ either way.
+//! Relation to the linearised cones of [`super::contact`]: the m-edge pyramid is
+//! inscribed in the Coulomb cone and the soft-finger linearisation is that pyramid
+//! times the torsion interval, inscribed in the soft-finger cone above; so
+//! linearised force closure implies exact force closure, and the linearisations for
+//! `m, 2m, 4m, ...` are nested and converge to the exact cones.
+//! (MuJoCo's `condim = 4` contacts use the elliptic cone
+//! `||f_t||^2 / mu^2 + tau_n^2 / gamma^2 <= f_n^2` instead, which is inside this one.)
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -166,22 +168,33 @@ fn socp_margin(contacts: &[Contact], g: &DMatrix<f64>) -> Result<f64> {
         rows.push(6);
         cols.push(normal);
         vals.push(1.0);
-        // Cone slack: (f_n - s, a1, a2[, b]) = b - A x with b = 0.
+        // Cone slack (f_n - s, a1, a2) = b - A x with b = 0 (frictionless: f_n - s).
         rows.extend([row, row]);
         cols.extend([normal, s_col]);
         vals.extend([-1.0, 1.0]);
         if dim == 1 {
             cones.push(NonnegativeConeT(1));
+            row += 1;
         } else {
-            let tangential = [col, col + 1].into_iter().chain((dim == 4).then_some(col + 3));
-            for (k, j) in tangential.enumerate() {
+            // Coulomb: ||(a1, a2)|| <= f_n - s.
+            for (k, j) in [col, col + 1].into_iter().enumerate() {
                 rows.push(row + 1 + k);
                 cols.push(j);
                 vals.push(-1.0);
             }
-            cones.push(SecondOrderConeT(dim));
+            cones.push(SecondOrderConeT(3));
+            row += 3;
+            if dim == 4 {
+                // Torsion (soft finger): f_n - s -+ b >= 0.
+                for sign in [1.0, -1.0] {
+                    rows.extend([row, row, row]);
+                    cols.extend([normal, s_col, col + 3]);
+                    vals.extend([-1.0, 1.0, sign]);
+                    row += 1;
+                }
+                cones.push(NonnegativeConeT(2));
+            }
         }
-        row += dim;
         col += dim;
     }
     let a = CscMatrix::new_from_triplets(row, nx, rows, cols, vals);

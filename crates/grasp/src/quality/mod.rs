@@ -8,7 +8,7 @@
 //!   6-D Quickhull with a Qhull fallback) and the
 //!   Ferrari-Canny epsilon (ref. [30]); [`linf`]: its L-infinity variant;
 //! - [`force_closure`]: force closure by the hull and, independently, by an LP;
-//! - [`exact_cone`]: force closure with the exact (Coulomb / elliptic soft-finger)
+//! - [`exact_cone`]: force closure with the exact (Coulomb; soft fingers add the torsion bound)
 //!   cones as a second-order cone program;
 //! - [`metrics`]: contact-polygon quality `Q_o` and joint-centre quality `Q_h`
 //!   (ch. 4 eq. 4.4, ch. 9 eq. 9.1);
