@@ -48,6 +48,12 @@ def test_closing_on_air_drops_and_results_pickle() -> None:
     )
     held = dexplan.lift_test("parallel-jaw", _palm_above(0.035), box, q=[0.015])
     assert held.held, held
+    # The approach the test chose: checked, clear, within the 4 cm / 35% ladder.
+    assert held.approach_clear and 0.0 <= held.approach_distance <= 0.04 + 1e-12
+    assert 0.0 < held.approach_open_fraction <= 0.35 + 1e-12
+    blind = dexplan.lift_test("parallel-jaw", _palm_above(0.035), box, q=[0.015], clear_approach=False)
+    assert not blind.approach_clear
+    assert (blind.approach_distance, blind.approach_open_fraction) == pytest.approx((0.04, 0.35))
     away = _palm_above(0.035)
     away[0, 3] = 0.12
     dropped = dexplan.lift_test("parallel-jaw", away, box, q=[0.015])
@@ -57,6 +63,8 @@ def test_closing_on_air_drops_and_results_pickle() -> None:
         assert isinstance(back, dexplan.LiftResult)
         assert (back.outcome, back.slip_distance, back.peak_total_force, back.steps) == (
             r.outcome, r.slip_distance, r.peak_total_force, r.steps)
+        assert (back.approach_distance, back.approach_open_fraction, back.approach_clear) == (
+            r.approach_distance, r.approach_open_fraction, r.approach_clear)
 
 
 def test_lift_test_releases_the_gil(ball_plan, assert_releases_gil) -> None:

@@ -37,7 +37,9 @@ fn outcome_name(o: LiftOutcome) -> &'static str {
 /// Result of `lift_test`: `outcome` ("held", "slipped" or "dropped"), `slip_distance` (m, object
 /// motion relative to the palm from lift start to end), `object_rise` (m), `peak_contact_force` and
 /// `peak_total_force` (N, normal forces between hand and object), `links_in_contact` at the end,
-/// `steps`, `sim_time` and `wall_time` (s).
+/// `steps`, `sim_time` and `wall_time` (s), and the pre-grasp the test chose: `approach_distance` (m
+/// back along the approach axis), `approach_open_fraction` (extra opening as a fraction of each DOF's
+/// range) and `approach_clear` (the straight approach was checked and stays out of the object).
 #[pyclass(name = "LiftResult", module = "dexplan", frozen)]
 #[derive(Clone)]
 pub(crate) struct PyLiftResult {
@@ -50,6 +52,7 @@ pub(crate) struct PyLiftResult {
     steps: u64,
     sim_time: f64,
     wall_time: f64,
+    approach: (f64, f64, bool),
 }
 
 impl From<&LiftReport> for PyLiftResult {
@@ -64,11 +67,12 @@ impl From<&LiftReport> for PyLiftResult {
             steps: r.steps,
             sim_time: r.sim_time,
             wall_time: r.wall_time,
+            approach: (r.approach.distance, r.approach.open_fraction, r.approach.clear),
         }
     }
 }
 
-type ResultState = (String, f64, f64, f64, f64, usize, u64, f64, f64);
+type ResultState = (String, f64, f64, f64, f64, usize, u64, f64, f64, (f64, f64, bool));
 
 #[pymethods]
 impl PyLiftResult {
@@ -132,6 +136,21 @@ impl PyLiftResult {
     fn wall_time(&self) -> f64 {
         self.wall_time
     }
+    /// Pre-grasp back-off along the approach axis (m).
+    #[getter]
+    fn approach_distance(&self) -> f64 {
+        self.approach.0
+    }
+    /// Pre-grasp opening beyond the plan, as a fraction of each DOF's range.
+    #[getter]
+    fn approach_open_fraction(&self) -> f64 {
+        self.approach.1
+    }
+    /// Whether the straight approach was checked and keeps the hand out of the object and table.
+    #[getter]
+    fn approach_clear(&self) -> bool {
+        self.approach.2
+    }
     fn __repr__(&self) -> String {
         format!(
             "LiftResult(outcome={:?}, slip_distance={:.5}, object_rise={:.4}, peak_total_force={:.2})",
@@ -151,6 +170,7 @@ impl PyLiftResult {
             r.steps,
             r.sim_time,
             r.wall_time,
+            r.approach,
         );
         let ctor = py.import("dexplan._dexplan")?.getattr("_lift_result_from_state")?;
         Ok((ctor, (state,).into_pyobject(py)?))
@@ -160,8 +180,18 @@ impl PyLiftResult {
 /// Rebuilds a lift result (used by pickling).
 #[pyfunction]
 pub(crate) fn _lift_result_from_state(state: ResultState) -> PyResult<PyLiftResult> {
-    let (outcome, slip_distance, object_rise, peak_contact_force, peak_total_force, links, steps, sim, wall) =
-        state;
+    let (
+        outcome,
+        slip_distance,
+        object_rise,
+        peak_contact_force,
+        peak_total_force,
+        links,
+        steps,
+        sim,
+        wall,
+        approach,
+    ) = state;
     if !["held", "slipped", "dropped"].contains(&outcome.as_str()) {
         return Err(invalid(format!("lift result: unknown outcome {outcome:?}")));
     }
@@ -175,6 +205,7 @@ pub(crate) fn _lift_result_from_state(state: ResultState) -> PyResult<PyLiftResu
         steps,
         sim_time: sim,
         wall_time: wall,
+        approach,
     })
 }
 
@@ -239,9 +270,10 @@ fn object_arg(object: &Bound<'_, PyAny>, decomposition: &str) -> PyResult<Object
 /// collision-free), approach, close (`strategy` "position": targets beyond the
 /// plan, or "torque": half the effort limits), lift 10 cm, hold 2 s (with `shake`: 5 mm at 3 Hz for
 /// 1 s). `support` "floating" holds the object still until the lift; "table" puts a table under it.
+/// `clear_approach=False` skips the approach check and always starts 4 cm back, 35% open.
 /// Deterministic; releases the GIL.
 #[pyfunction]
-#[pyo3(signature = (hand, grasp, object, q=None, mass=0.1, friction=0.8, strategy="position", support="floating", shake=false, decomposition="auto"))]
+#[pyo3(signature = (hand, grasp, object, q=None, mass=0.1, friction=0.8, strategy="position", support="floating", shake=false, decomposition="auto", clear_approach=true))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn lift_test(
     py: Python<'_>,
@@ -255,6 +287,7 @@ pub(crate) fn lift_test(
     support: &str,
     shake: bool,
     decomposition: &str,
+    clear_approach: bool,
 ) -> PyResult<PyLiftResult> {
     let hand = hand_arg(hand)?;
     let config = config_arg(&hand, grasp, q)?;
@@ -275,6 +308,7 @@ pub(crate) fn lift_test(
             other => return Err(invalid(format!("support must be 'floating' or 'table', got {other:?}"))),
         },
         shake: shake.then_some(Shake { amplitude: 0.005, frequency: 3.0, duration: 1.0 }),
+        clear_approach,
         ..LiftSettings::default()
     };
     settings.object_material.friction = friction;
