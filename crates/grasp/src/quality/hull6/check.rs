@@ -40,6 +40,12 @@ const MINKOWSKI_TOL: f64 = 1e-9;
 /// Smallest radial barycentric weight that counts as strictly inside a simplex.
 const INSIDE_TOL: f64 = 1e-9;
 
+/// The vertex set of a facet as a bitmask (input indices below 64).
+#[inline]
+fn vertex_mask(v: &[u32; D]) -> u64 {
+    v.iter().fold(0, |m, &i| m | 1 << i)
+}
+
 impl Hull6 {
     /// Checks (1)-(3) of the module docs on the final exact planes of a full build.
     pub(super) fn complex_is_consistent(&mut self, points: &[[f64; D]], scale: f64) -> bool {
@@ -47,6 +53,8 @@ impl Hull6 {
         let alive = self.facets.iter().filter(|f| f.alive).count();
         let Some(first) = self.facets.iter().position(|f| f.alive) else { return false };
         let (mut moment, mut total_area) = ([0.0; D], 0.0);
+        // Vertex sets as bitmasks when there are at most 64 input points.
+        let small = points.len() <= 64;
         for (fi, f) in self.facets.iter().enumerate().filter(|(_, f)| f.alive) {
             for k in 0..D {
                 let gi = f.nb[k];
@@ -59,8 +67,13 @@ impl Hull6 {
                     continue;
                 }
                 // g must contain the ridge f.v \ v[k] and not f's apex.
-                let shared = f.v.iter().enumerate().all(|(kk, v)| kk == k || g.v.contains(v));
-                if !shared || f.v.contains(&g.v[m]) {
+                let same_ridge = if small {
+                    let (mf, mg) = (vertex_mask(&f.v), vertex_mask(&g.v));
+                    (mf & !(1 << f.v[k]) & !mg) == 0 && mf & (1 << g.v[m]) == 0
+                } else {
+                    f.v.iter().enumerate().all(|(kk, v)| kk == k || g.v.contains(v)) && !f.v.contains(&g.v[m])
+                };
+                if !same_ridge {
                     return false;
                 }
             }

@@ -588,10 +588,13 @@ impl Hull6 {
     /// Largest signed distance of any point above any facet (0 or tiny for a
     /// correct hull); a verification aid for tests, O(facets x points).
     pub fn max_violation(&self, points: &[[f64; D]]) -> f64 {
+        // A plain comparison keeps the inner loop branch-free (NaN cannot occur:
+        // the points and final planes are finite).
         let mut worst = f64::NEG_INFINITY;
         for f in self.alive() {
             for p in points {
-                worst = worst.max(distance(f, p));
+                let d = distance(f, p);
+                worst = if d > worst { d } else { worst };
             }
         }
         worst
