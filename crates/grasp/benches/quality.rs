@@ -60,6 +60,13 @@ fn bench(c: &mut Criterion) {
     }
     c.bench_function("explicit_linf_depth_4x8", |b| b.iter(|| ws.build_depth_only(black_box(&sums))));
     c.bench_function("gsp_3_soft_x8", |b| b.iter(|| gsp_quality(black_box(&three_soft), &settings).unwrap()));
+    // A parallel-jaw grasp: two soft pads, slightly off-axis (the contacts ISF grasps extract to).
+    let two_soft = sphere_contacts(
+        &[[1.0, 0.05, 0.1], [-1.0, 0.02, -0.05]],
+        ContactModel::SoftFinger { mu: 0.5, torsional_mu: 0.005 },
+    );
+    assert!(gsp_quality(&two_soft, &settings).unwrap().q_in, "the two-pad bench grasp is in force closure");
+    c.bench_function("gsp_2_soft_x8", |b| b.iter(|| gsp_quality(black_box(&two_soft), &settings).unwrap()));
     let s4 = WrenchSettings { cone_edges: 4, ..settings };
     c.bench_function("gsp_3_soft_x4", |b| b.iter(|| gsp_quality(black_box(&three_soft), &s4).unwrap()));
     c.bench_function("force_closure_hull_4x8", |b| {
