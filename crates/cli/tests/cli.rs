@@ -221,9 +221,48 @@ fn plan_then_quality_reports_force_closure_grasps() {
     }
     assert!(d.join("q.json").exists());
     assert!(rows.iter().all(|r| r["force_closure_exact"].is_boolean()), "exact-cone verdict missing");
-    // Soft fingers squeezing the cylinder: exact soft-finger cones close some grasps too.
+    // Soft fingers squeezing the cylinder: exact soft-finger cones close some grasps too, and every
+    // linearised force closure is an exact one (the linearisation is inscribed in the exact cone).
     assert!(
         rows.iter().any(|r| r["force_closure_exact"] == true && r["exact_cone_margin"].as_f64() > Some(0.0))
+    );
+    for r in rows.iter().filter(|r| r["force_closure"] == true) {
+        assert_eq!(r["force_closure_exact"], true, "linearised but not exact soft force closure: {r}");
+    }
+    // Grasps are evaluated in parallel; one thread gives the same report.
+    let one = dexplan(
+        &[
+            "quality",
+            "--hand",
+            "parallel-curved",
+            "--cloud",
+            "c.ply",
+            "--grasps",
+            "g.json",
+            "--json",
+            "--threads",
+            "1",
+        ],
+        d,
+    );
+    assert_ok(&one);
+    assert_eq!(serde_json::from_slice::<serde_json::Value>(&one.stdout).unwrap(), json);
+    assert_input_error(
+        &dexplan(
+            &[
+                "quality",
+                "--hand",
+                "parallel-curved",
+                "--cloud",
+                "c.ply",
+                "--grasps",
+                "g.json",
+                "--threads",
+                "0",
+            ],
+            d,
+        ),
+        "--threads",
     );
     // Point contacts: the 8-edge pyramid is inscribed in the Coulomb cone, so every linearised
     // force closure is an exact one; two point contacts are never in force closure.

@@ -4,8 +4,9 @@ use dexplan_grasp::GraspError;
 use dexplan_grasp::quality::exact_cone::DEFAULT_SOCP_DELTA;
 use dexplan_grasp::quality::force_closure::DEFAULT_LP_DELTA;
 use dexplan_grasp::quality::{
-    Contact, ContactModel, GraspMap, WrenchSettings, WrenchSpace, characteristic_length, contact_centroid,
-    contact_polygon_quality, ferrari_canny_epsilon_inf, force_closure_exact, force_closure_lp, gsp_quality,
+    Contact, ContactModel, GraspMap, GspQuality, WrenchSettings, WrenchSpace, characteristic_length,
+    contact_centroid, contact_polygon_quality, ferrari_canny_epsilon_inf, force_closure_exact,
+    force_closure_lp,
 };
 use nalgebra::Point3;
 use pyo3::prelude::*;
@@ -98,7 +99,7 @@ pub(crate) fn grasp_quality<'py>(
                 let lp = force_closure_lp(space.wrenches(), DEFAULT_LP_DELTA)?;
                 let exact = force_closure_exact(&contacts, &settings, DEFAULT_SOCP_DELTA)?;
                 let map = GraspMap::new(&contacts, &settings)?;
-                let gsp = gsp_quality(&contacts, &settings)?;
+                let gsp = GspQuality::of_space(&space, contacts.len());
                 let epsilon_inf = ferrari_canny_epsilon_inf(&contacts, &settings).ok();
                 Ok((space, lp, exact, map, gsp, epsilon_inf))
             })

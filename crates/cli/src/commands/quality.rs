@@ -13,10 +13,11 @@ use dexplan_geometry::robot::{HandSurface, SurfaceOptions};
 use dexplan_grasp::quality::exact_cone::DEFAULT_SOCP_DELTA;
 use dexplan_grasp::quality::force_closure::DEFAULT_LP_DELTA;
 use dexplan_grasp::quality::{
-    ContactExtractor, ContactModel, ExtractionSettings, GraspMap, WrenchSettings, WrenchSpace,
-    characteristic_length, contact_polygon_quality, ferrari_canny_epsilon_inf, force_closure_exact,
-    force_closure_lp, gsp_quality,
+    Contact, ContactExtractor, ContactModel, ExtractionSettings, GraspMap, GspQuality, WrenchSettings,
+    WrenchSpace, characteristic_length, contact_polygon_quality, ferrari_canny_epsilon_inf,
+    force_closure_exact, force_closure_lp,
 };
+use rayon::prelude::*;
 use serde_json::{Value, json};
 
 use super::common::InputCloud;
@@ -62,6 +63,9 @@ pub(crate) struct QualityArgs {
     /// Print JSON to stdout instead of a table.
     #[arg(long)]
     json: bool,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -74,7 +78,47 @@ enum ModelArg {
     Soft,
 }
 
+/// Every metric of one grasp's extracted contacts, as a JSON row.
+fn grasp_metrics(
+    i: usize,
+    grasp: &dexplan_grasp::Grasp,
+    contacts: &[Contact],
+    wrench: &WrenchSettings,
+) -> anyhow::Result<Value> {
+    let space = WrenchSpace::new(contacts, wrench)?;
+    // The LP is a cross-check: when the solver gives no verdict, say so instead of failing.
+    let lp = force_closure_lp(space.wrenches(), DEFAULT_LP_DELTA).ok().map(|lp| lp.force_closure);
+    // Exact cones (Coulomb, soft fingers with the torsion bound); likewise no verdict is reported as null.
+    let exact = force_closure_exact(contacts, wrench, DEFAULT_SOCP_DELTA).ok();
+    let map = GraspMap::new(contacts, wrench)?;
+    let gsp = GspQuality::of_space(&space, contacts.len());
+    // L-infinity epsilon; null when its hull fails and the grasp is too large for the fallback.
+    let epsilon_inf = ferrari_canny_epsilon_inf(contacts, wrench).ok();
+    let positions: Vec<_> = contacts.iter().map(|c| c.position).collect();
+    Ok(json!({
+        "grasp": i,
+        "contacts": contacts.len(),
+        "collision": grasp.collision,
+        "fitting_error": grasp.fitting_error,
+        "epsilon": space.epsilon(),
+        "epsilon_inf": epsilon_inf,
+        "volume": space.volume(),
+        "force_closure": space.epsilon() > 0.0,
+        "force_closure_lp": lp,
+        "force_closure_exact": exact.map(|e| e.force_closure),
+        "exact_cone_margin": exact.map(|e| e.margin).filter(|m| m.is_finite()),
+        "q_vol": map.q_vol(),
+        "isotropy": map.isotropy(),
+        "q_o": contact_polygon_quality(&positions),
+        "q_gsp": gsp.q_gsp,
+        "q_cond": if gsp.q_cond.is_finite() { json!(gsp.q_cond) } else { Value::Null },
+    }))
+}
+
 pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
+    if a.threads == Some(0) {
+        return Err(input_error("--threads must be at least 1"));
+    }
     if let Some(out) = &a.out {
         check_writable(out, a.force, &[&a.cloud, &a.grasps])?;
     }
@@ -120,42 +164,25 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     let extraction =
         ExtractionSettings { max_distance: a.contact_distance, model, ..ExtractionSettings::default() };
     let surface = HandSurface::sample(&hand, &SurfaceOptions::default())?;
-    let mut posed = surface.posed_buffers(&hand);
-    let mut rows = Vec::with_capacity(file.grasps.len());
     let progress = Progress::new(file.grasps.len() as u64, "quality");
-    for (i, grasp) in file.grasps.iter().enumerate() {
-        progress.inc(1);
-        surface.transform_into(&hand, &grasp.config, &mut posed)?;
-        let contacts = extractor.extract(&posed.points, &posed.normals, surface.links(), &extraction)?;
-        let space = WrenchSpace::new(&contacts, &wrench)?;
-        // The LP is a cross-check: when the solver gives no verdict, say so instead of failing.
-        let lp = force_closure_lp(space.wrenches(), DEFAULT_LP_DELTA).ok().map(|lp| lp.force_closure);
-        // Exact cones (Coulomb, soft fingers with the torsion bound); likewise no verdict is reported as null.
-        let exact = force_closure_exact(&contacts, &wrench, DEFAULT_SOCP_DELTA).ok();
-        let map = GraspMap::new(&contacts, &wrench)?;
-        let gsp = gsp_quality(&contacts, &wrench)?;
-        // L-infinity epsilon; null when its hull fails and the grasp is too large for the fallback.
-        let epsilon_inf = ferrari_canny_epsilon_inf(&contacts, &wrench).ok();
-        let positions: Vec<_> = contacts.iter().map(|c| c.position).collect();
-        rows.push(json!({
-            "grasp": i,
-            "contacts": contacts.len(),
-            "collision": grasp.collision,
-            "fitting_error": grasp.fitting_error,
-            "epsilon": space.epsilon(),
-            "epsilon_inf": epsilon_inf,
-            "volume": space.volume(),
-            "force_closure": space.epsilon() > 0.0,
-            "force_closure_lp": lp,
-            "force_closure_exact": exact.map(|e| e.force_closure),
-            "exact_cone_margin": exact.map(|e| e.margin).filter(|m| m.is_finite()),
-            "q_vol": map.q_vol(),
-            "isotropy": map.isotropy(),
-            "q_o": contact_polygon_quality(&positions),
-            "q_gsp": gsp.q_gsp,
-            "q_cond": if gsp.q_cond.is_finite() { json!(gsp.q_cond) } else { Value::Null },
-        }));
-    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
+    // Grasps are independent: evaluated in parallel, collected in file order.
+    let rows = pool.install(|| {
+        file.grasps
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || surface.posed_buffers(&hand),
+                |posed, (i, grasp)| {
+                    progress.inc(1);
+                    surface.transform_into(&hand, &grasp.config, posed)?;
+                    let contacts =
+                        extractor.extract(&posed.points, &posed.normals, surface.links(), &extraction)?;
+                    grasp_metrics(i, grasp, &contacts, &wrench)
+                },
+            )
+            .collect::<anyhow::Result<Vec<Value>>>()
+    })?;
     progress.finish();
     let report = json!({
         "schema": "dexplan.quality/1",

@@ -14,7 +14,7 @@
 use nalgebra::{Matrix6, Point3, SymmetricEigen, Vector3, Vector6};
 
 use super::contact::{Contact, WrenchSettings, primitive_wrenches};
-use super::epsilon::QualityScratch;
+use super::epsilon::{QualityScratch, WrenchSpace};
 use super::extraction::{ContactExtractor, ExtractionSettings};
 use super::force_closure::DEFAULT_HULL_TOL;
 use super::hull::summarize;
@@ -82,21 +82,52 @@ pub fn gsp_quality_with(
     let Some(hull) = summarize(wrenches, &mut scratch.hull) else {
         return Ok(GspQuality::flat(contacts.len()));
     };
-    let q_in = hull.max_offset() < -DEFAULT_HULL_TOL;
-    let q_vol = hull.volume();
-    let mut wwt = Matrix6::zeros();
-    for (i, w) in wrenches.iter().enumerate() {
-        if hull.is_vertex(i) {
+    let vertices = (0..wrenches.len()).filter(|&i| hull.is_vertex(i));
+    Ok(GspQuality::combine(hull.max_offset(), hull.volume(), vertices.map(|i| &wrenches[i]), contacts.len()))
+}
+
+impl GspQuality {
+    /// `Q_gsp` of a wrench space that is already built (e.g. for epsilon and volume
+    /// too): the same value as [`gsp_quality`] on the contacts it was built from,
+    /// without a second hull.
+    ///
+    /// ```
+    /// use dexplan_grasp::quality::{Contact, ContactModel, GspQuality, WrenchSettings, WrenchSpace, gsp_quality};
+    /// use nalgebra::{Point3, Vector3};
+    /// let soft = ContactModel::SoftFinger { mu: 0.5, torsional_mu: 0.01 };
+    /// let c = [Contact::new(Point3::new(0.05, 0.0, 0.0), -Vector3::x(), soft).unwrap(),
+    ///          Contact::new(Point3::new(-0.05, 0.0, 0.0), Vector3::x(), soft).unwrap()];
+    /// let s = WrenchSettings { torque_scale: 0.05, ..Default::default() };
+    /// let space = WrenchSpace::new(&c, &s).unwrap();
+    /// let q = GspQuality::of_space(&space, c.len());
+    /// assert!((q.q_gsp - gsp_quality(&c, &s).unwrap().q_gsp).abs() < 1e-12);
+    /// ```
+    pub fn of_space(space: &WrenchSpace, contacts: usize) -> GspQuality {
+        let Some(hull) = space.hull() else { return GspQuality::flat(contacts) };
+        let vertices = hull.vertices().iter().map(|&i| &space.wrenches()[i]);
+        GspQuality::combine(hull.max_offset(), hull.volume(), vertices, contacts)
+    }
+
+    /// Eq. 6.13 from the hull's largest facet offset, volume and vertices.
+    fn combine<'w>(
+        max_offset: f64,
+        q_vol: f64,
+        vertices: impl Iterator<Item = &'w [f64; 6]>,
+        contacts: usize,
+    ) -> GspQuality {
+        let q_in = max_offset < -DEFAULT_HULL_TOL;
+        let mut wwt = Matrix6::zeros();
+        for w in vertices {
             let w = Vector6::from_column_slice(w);
             wwt.syger(1.0, &w, &w, 1.0);
         }
+        let eig = SymmetricEigen::new(wwt).eigenvalues;
+        let (lo, hi) = eig.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        let inv_cond = if hi > 0.0 && lo > 0.0 { lo / hi } else { 0.0 };
+        let q_cond = if inv_cond > 0.0 { 1.0 / inv_cond } else { f64::INFINITY };
+        let q_gsp = q_vol + W_COND * inv_cond + if q_in { W_IN } else { 0.0 };
+        GspQuality { q_in, q_vol, q_cond, q_gsp, contacts }
     }
-    let eig = SymmetricEigen::new(wwt).eigenvalues;
-    let (lo, hi) = eig.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-    let inv_cond = if hi > 0.0 && lo > 0.0 { lo / hi } else { 0.0 };
-    let q_cond = if inv_cond > 0.0 { 1.0 / inv_cond } else { f64::INFINITY };
-    let q_gsp = q_vol + W_COND * inv_cond + if q_in { W_IN } else { 0.0 };
-    Ok(GspQuality { q_in, q_vol, q_cond, q_gsp, contacts: contacts.len() })
 }
 
 impl GspSettings {
@@ -144,5 +175,27 @@ mod tests {
         assert!(soft.q_cond >= 1.0 && soft.q_vol > 0.0);
         let expect = soft.q_vol + 3.0 / soft.q_cond + 11.0;
         assert!((soft.q_gsp - expect).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_built_wrench_space_gives_the_same_quality() {
+        let s = WrenchSettings { torque_scale: 0.05, ..Default::default() };
+        let soft = ContactModel::SoftFinger { mu: 0.5, torsional_mu: 0.005 };
+        let contacts: Vec<Contact> = [[1.0, 0.0, 0.1], [-0.5, 0.87, -0.1], [-0.5, -0.87, 0.05]]
+            .iter()
+            .map(|d| {
+                let p = Vector3::new(d[0], d[1], d[2]).normalize() * 0.05;
+                Contact::new(Point3::from(p), -p, soft).unwrap()
+            })
+            .collect();
+        for k in [1, 2, 3] {
+            let direct = gsp_quality(&contacts[..k], &s).unwrap();
+            let space = WrenchSpace::new(&contacts[..k], &s).unwrap();
+            let reused = GspQuality::of_space(&space, k);
+            assert_eq!(direct.q_in, reused.q_in, "{k} contacts");
+            assert!((direct.q_vol - reused.q_vol).abs() <= 1e-12 * direct.q_vol.max(1e-300), "{k} contacts");
+            assert!((direct.q_gsp - reused.q_gsp).abs() < 1e-9, "{direct:?} {reused:?}");
+        }
+        assert!(GspQuality::of_space(&WrenchSpace::new(&contacts, &s).unwrap(), 3).q_in);
     }
 }
