@@ -13,7 +13,9 @@ transforms. Time per iteration = wall time of the whole registration (the
 search structure is built inside it on both sides: dexplan's voxel grid,
 Open3D's KD-tree) / iterations; dexplan reports its own in-process time
 (`--json`), so process start-up and file loading are excluded, and Open3D's
-is timed around registration_icp. Median of --repeats runs.
+is timed around registration_icp. --repeats interleaved rounds (one dexplan
+run, then one Open3D run); the speed-up is the median of the rounds' ratios,
+the times are medians.
 
 Usage: bench/icp_vs_open3d.py [--dexplan target/release/dexplan] [--points 10000]
        [--iterations 30] [--repeats 5] [--seed 1] [--json]
@@ -87,17 +89,17 @@ def main() -> int:
         o3d.io.write_point_cloud(src_path, source, write_ascii=False)
         source = o3d.io.read_point_cloud(src_path)
 
-        ours = []
+        est = o3d.pipelines.registration.TransformationEstimationPointToPlane()
+        crit = o3d.pipelines.registration.ICPConvergenceCriteria(
+            relative_fitness=0.0, relative_rmse=0.0, max_iteration=args.iterations)
+        # Interleaved rounds (dexplan, then Open3D): both sides of a round see the same machine
+        # speed, so the per-round ratio is robust to the shared machine speeding up or slowing down.
+        ours, theirs, o3d_result = [], [], None
         for _ in range(args.repeats):
             text = run([exe, "register", "--source", src_path, "--target", tgt_path, "--json",
                         "--iterations", str(args.iterations), "--tolerance", "0",
                         "--max-distance", str(args.max_distance)])
             ours.append(json.loads(text))
-        est = o3d.pipelines.registration.TransformationEstimationPointToPlane()
-        crit = o3d.pipelines.registration.ICPConvergenceCriteria(
-            relative_fitness=0.0, relative_rmse=0.0, max_iteration=args.iterations)
-        theirs, o3d_result = [], None
-        for _ in range(args.repeats):
             t0 = time.perf_counter()
             o3d_result = o3d.pipelines.registration.registration_icp(
                 source, target, args.max_distance, np.eye(4), est, crit)
@@ -107,11 +109,12 @@ def main() -> int:
     ours_iters = ours[-1]["iterations"]
     ours_per_iter = float(np.median([o["seconds_per_iteration"] for o in ours]))
     o3d_per_iter = float(np.median(theirs)) / args.iterations
+    round_ratios = [t / args.iterations / o["seconds_per_iteration"] for o, t in zip(ours, theirs)]
     ev = o3d.pipelines.registration.evaluate_registration
     rmse_ours = ev(source, target, args.max_distance, ours_T).inlier_rmse
     rmse_o3d = ev(source, target, args.max_distance, o3d_result.transformation).inlier_rmse
     rel = abs(rmse_ours - rmse_o3d) / max(rmse_o3d, 1e-300)
-    ratio = o3d_per_iter / ours_per_iter
+    ratio = float(np.median(round_ratios))
 
     def pose_error(m):
         d = m @ np.linalg.inv(truth)
@@ -129,6 +132,7 @@ def main() -> int:
                    "inlier_rmse": rmse_o3d, "pose_error_m_deg": pose_error(o3d_result.transformation)},
         "rmse_relative_difference": rel,
         "speedup_per_iteration": ratio,
+        "speedup_per_round": round_ratios,
         "targets": {"rmse_within": RMSE_TOLERANCE, "speedup_at_least": SPEED_TARGET},
         "pass": bool(rel <= RMSE_TOLERANCE and ratio >= SPEED_TARGET),
     }
@@ -143,7 +147,8 @@ def main() -> int:
               f"pose error {pose_error(o3d_result.transformation)[0] * 1e3:.3f} mm / "
               f"{pose_error(o3d_result.transformation)[1]:.3f} deg")
         print(f"  RMSE relative difference {rel * 100:.3f} % (target <= {RMSE_TOLERANCE * 100:.0f} %), "
-              f"speed-up per iteration {ratio:.2f}x (target >= {SPEED_TARGET:.0f}x): "
+              f"speed-up per iteration {ratio:.2f}x (median of the rounds' ratios, "
+              f"{min(round_ratios):.2f}-{max(round_ratios):.2f}x; target >= {SPEED_TARGET:.0f}x): "
               f"{'PASS' if result['pass'] else 'MISS'}")
     return 0 if result["pass"] else 1
 
