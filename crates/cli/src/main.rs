@@ -1,7 +1,8 @@
 //! `dexplan`: the command-line front end of the dexplan planner.
 //!
 //! Exit codes: 0 success, 2 bad input (a one-line message naming the file and
-//! the problem), 1 internal error.
+//! the problem), 1 internal error; 141 (as if killed by SIGPIPE) when stdout is
+//! closed early, e.g. `dexplan quality ... | head`.
 
 mod commands;
 mod failure;
@@ -22,7 +23,25 @@ struct Cli {
     command: Command,
 }
 
+/// Exit status of a process whose stdout reader went away (128 + SIGPIPE).
+const BROKEN_PIPE_EXIT: i32 = 141;
+
+/// Rust ignores SIGPIPE, so printing to a closed pipe makes `println!` panic.
+/// Exit quietly instead, as Unix tools do (`unsafe_code` is forbidden, so the
+/// signal disposition cannot be reset).
+fn exit_quietly_on_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let message = info.payload_as_str().unwrap_or("");
+        if message.starts_with("failed printing to stdout") && message.contains("Broken pipe") {
+            std::process::exit(BROKEN_PIPE_EXIT);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    exit_quietly_on_broken_pipe();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(err) => {

@@ -144,6 +144,22 @@ fn demo_runs_with_no_arguments_and_writes_outputs_on_request() {
 }
 
 #[test]
+fn a_closed_stdout_ends_quietly() {
+    // `dexplan hand list | head -0`: the reader is gone before the first line is printed.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_dexplan"))
+        .args(["hand", "list"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = stderr(&out);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(matches!(out.status.code(), Some(0 | 141)), "{:?} {err}", out.status);
+}
+
+#[test]
 fn hand_list_info_fk_sample() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
@@ -264,6 +280,46 @@ fn plan_then_quality_reports_force_closure_grasps() {
         ),
         "--threads",
     );
+    // Robust quality (ch. 6): means over perturbed configurations, deterministic for a seed and
+    // thread count; a different seed perturbs differently.
+    let robust = |seed: &str, threads: &str| {
+        let out = dexplan(
+            &[
+                "quality",
+                "--hand",
+                "parallel-curved",
+                "--cloud",
+                "c.ply",
+                "--grasps",
+                "g.json",
+                "--json",
+                "--robust",
+                "5",
+                "--robust-seed",
+                seed,
+                "--threads",
+                threads,
+            ],
+            d,
+        );
+        assert_ok(&out);
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let r1 = robust("3", "2");
+    assert_eq!(r1["robust"]["samples"], 5);
+    assert_eq!(r1, robust("3", "1"));
+    assert!(json["robust"].is_null() && rows.iter().all(|r| r.get("robust_epsilon").is_none()));
+    let robust_rows = r1["grasps"].as_array().unwrap();
+    for r in robust_rows {
+        let (e, g) = (r["robust_epsilon"].as_f64().unwrap(), r["robust_q_gsp"].as_f64().unwrap());
+        assert!(e >= 0.0 && e.is_finite() && g >= 0.0 && g.is_finite(), "{r}");
+    }
+    // The nominal metrics are unchanged by --robust, and some grasp keeps force closure on average.
+    assert!(
+        robust_rows.iter().zip(rows).all(|(a, b)| a["epsilon"] == b["epsilon"] && a["q_gsp"] == b["q_gsp"])
+    );
+    assert!(robust_rows.iter().any(|r| r["robust_epsilon"].as_f64().unwrap() > 0.0));
+    assert_ne!(r1["grasps"], robust("4", "2")["grasps"]);
     // Point contacts: the 8-edge pyramid is inscribed in the Coulomb cone, so every linearised
     // force closure is an exact one; two point contacts are never in force closure.
     let pcwf = dexplan(

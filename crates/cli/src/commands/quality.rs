@@ -9,13 +9,14 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use dexplan_geometry::process::{NormalOrientation, estimate_normals};
+use dexplan_geometry::robot::HandConfig;
 use dexplan_geometry::robot::{HandSurface, SurfaceOptions};
 use dexplan_grasp::quality::exact_cone::DEFAULT_SOCP_DELTA;
 use dexplan_grasp::quality::force_closure::DEFAULT_LP_DELTA;
 use dexplan_grasp::quality::{
-    Contact, ContactExtractor, ContactModel, ExtractionSettings, GraspMap, GspQuality, WrenchSettings,
-    WrenchSpace, characteristic_length, contact_polygon_quality, ferrari_canny_epsilon_inf,
-    force_closure_exact, force_closure_lp,
+    Contact, ContactExtractor, ContactModel, ExtractionSettings, GraspMap, GspQuality, RobustSettings,
+    WrenchSettings, WrenchSpace, characteristic_length, contact_polygon_quality, ferrari_canny_epsilon_inf,
+    force_closure_exact, force_closure_lp, robust_quality_per_dof,
 };
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -66,6 +67,13 @@ pub(crate) struct QualityArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// Robust quality (thesis ch. 6): also average epsilon and Q_gsp over this many configurations
+    /// perturbed around each grasp (thesis N_t = 9; 0 = off).
+    #[arg(long, default_value_t = 0, value_name = "N_T")]
+    robust: usize,
+    /// Seed of the robust-quality perturbations.
+    #[arg(long, default_value_t = 0)]
+    robust_seed: u64,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -164,6 +172,12 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     let extraction =
         ExtractionSettings { max_distance: a.contact_distance, model, ..ExtractionSettings::default() };
     let surface = HandSurface::sample(&hand, &SurfaceOptions::default())?;
+    let robust = (a.robust > 0).then(|| RobustSettings {
+        samples: a.robust,
+        seed: a.robust_seed,
+        ..Default::default()
+    });
+    let variances = RobustSettings::default().dof_variances(&hand);
     let progress = Progress::new(file.grasps.len() as u64, "quality");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     // Grasps are independent: evaluated in parallel, collected in file order.
@@ -178,7 +192,41 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
                     surface.transform_into(&hand, &grasp.config, posed)?;
                     let contacts =
                         extractor.extract(&posed.points, &posed.normals, surface.links(), &extraction)?;
-                    grasp_metrics(i, grasp, &contacts, &wrench)
+                    let mut row = grasp_metrics(i, grasp, &contacts, &wrench)?;
+                    if let Some(robust) = &robust {
+                        // Mean epsilon and Q_gsp over the same perturbed configurations.
+                        let mut gsp_sum = 0.0;
+                        let epsilon = robust_quality_per_dof(
+                            &grasp.config.palm,
+                            &grasp.config.q,
+                            &variances,
+                            robust,
+                            |palm, q| {
+                                let config = HandConfig { palm: *palm, q: q.clone() };
+                                let space = surface
+                                    .transform_into(&hand, &config, posed)
+                                    .map_err(anyhow::Error::from)
+                                    .and_then(|()| {
+                                        let c = extractor.extract(
+                                            &posed.points,
+                                            &posed.normals,
+                                            surface.links(),
+                                            &extraction,
+                                        )?;
+                                        Ok((WrenchSpace::new(&c, &wrench)?, c.len()))
+                                    });
+                                // Cannot fail for a grasp whose nominal evaluation succeeded;
+                                // a failure would count as quality 0.
+                                let Ok((space, n)) = space else { return f64::NAN };
+                                let gsp = GspQuality::of_space(&space, n).q_gsp;
+                                gsp_sum += if gsp.is_finite() { gsp } else { 0.0 };
+                                space.epsilon()
+                            },
+                        )?;
+                        row["robust_epsilon"] = json!(epsilon);
+                        row["robust_q_gsp"] = json!(gsp_sum / robust.samples as f64);
+                    }
+                    Ok(row)
                 },
             )
             .collect::<anyhow::Result<Vec<Value>>>()
@@ -190,6 +238,7 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
         "cloud": a.cloud.display().to_string(),
         "grasps_file": a.grasps.display().to_string(),
         "torque_scale": wrench.torque_scale,
+        "robust": robust.map(|r| json!({"samples": r.samples, "seed": r.seed})),
         "grasps": rows,
     });
     if let Some(out) = &a.out {
@@ -199,13 +248,19 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     if a.json {
         return print_json(&report);
     }
+    let robust_header =
+        if robust.is_some() { format!(" {:>10} {:>8}", "rob_eps", "rob_Q_gsp") } else { String::new() };
     println!(
-        "{:>5} {:>8} {:>9} {:>10} {:>10} {:>5} {:>8} {:>9} {:>9} {:>8}",
+        "{:>5} {:>8} {:>9} {:>10} {:>10} {:>5} {:>8} {:>9} {:>9} {:>8}{robust_header}",
         "grasp", "contacts", "collision", "epsilon", "volume", "FC", "FC_exact", "Q_vol", "isotropy", "Q_gsp"
     );
     for r in &rows {
+        let robust_cells = match (r["robust_epsilon"].as_f64(), r["robust_q_gsp"].as_f64()) {
+            (Some(e), Some(g)) => format!(" {e:>10.3e} {g:>8.3}"),
+            _ => String::new(),
+        };
         println!(
-            "{:>5} {:>8} {:>9} {:>10.3e} {:>10.3e} {:>5} {:>8} {:>9.3e} {:>9.3e} {:>8.3}",
+            "{:>5} {:>8} {:>9} {:>10.3e} {:>10.3e} {:>5} {:>8} {:>9.3e} {:>9.3e} {:>8.3}{robust_cells}",
             r["grasp"].as_u64().unwrap_or(0),
             r["contacts"].as_u64().unwrap_or(0),
             r["collision"].as_bool().unwrap_or(false),

@@ -48,7 +48,7 @@ pub use hull::WrenchHull;
 pub use hull6::{Hull6, Hull6Status};
 pub use linf::{ferrari_canny_epsilon_inf, ferrari_canny_epsilon_inf_with};
 pub use metrics::{contact_polygon_quality, joint_centre_quality};
-pub use robust::{RobustSettings, robust_quality};
+pub use robust::{RobustSettings, robust_quality, robust_quality_per_dof};
 
 /// `+-scale e_k` for the first `axes` of the six wrench axes: the cross-polytope (all six) and its flat
 /// slices, the analytic cases of the hull and force-closure tests.
