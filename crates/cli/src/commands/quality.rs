@@ -9,14 +9,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use dexplan_geometry::process::{NormalOrientation, estimate_normals};
-use dexplan_geometry::robot::HandConfig;
-use dexplan_geometry::robot::{HandSurface, SurfaceOptions};
-use dexplan_grasp::quality::exact_cone::DEFAULT_SOCP_DELTA;
-use dexplan_grasp::quality::force_closure::DEFAULT_LP_DELTA;
 use dexplan_grasp::quality::{
-    Contact, ContactExtractor, ContactModel, ExtractionSettings, GraspMap, GspQuality, RobustSettings,
-    WrenchSettings, WrenchSpace, characteristic_length, contact_polygon_quality, ferrari_canny_epsilon_inf,
-    force_closure_exact, force_closure_lp, robust_quality_per_dof,
+    ContactModel, EvaluatorSettings, GraspEvaluator, GraspMetrics, RobustMetrics, RobustSettings,
 };
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -86,41 +80,36 @@ enum ModelArg {
     Soft,
 }
 
-/// Every metric of one grasp's extracted contacts, as a JSON row.
-fn grasp_metrics(
+/// One grasp's metrics as a JSON row (`dexplan.quality/1`).
+fn metrics_json(
     i: usize,
     grasp: &dexplan_grasp::Grasp,
-    contacts: &[Contact],
-    wrench: &WrenchSettings,
-) -> anyhow::Result<Value> {
-    let space = WrenchSpace::new(contacts, wrench)?;
-    // The LP is a cross-check: when the solver gives no verdict, say so instead of failing.
-    let lp = force_closure_lp(space.wrenches(), DEFAULT_LP_DELTA).ok().map(|lp| lp.force_closure);
-    // Exact cones (Coulomb, soft fingers with the torsion bound); likewise no verdict is reported as null.
-    let exact = force_closure_exact(contacts, wrench, DEFAULT_SOCP_DELTA).ok();
-    let map = GraspMap::new(contacts, wrench)?;
-    let gsp = GspQuality::of_space(&space, contacts.len());
-    // L-infinity epsilon; null when its hull fails and the grasp is too large for the fallback.
-    let epsilon_inf = ferrari_canny_epsilon_inf(contacts, wrench).ok();
-    let positions: Vec<_> = contacts.iter().map(|c| c.position).collect();
-    Ok(json!({
+    m: &GraspMetrics,
+    robust: Option<RobustMetrics>,
+) -> Value {
+    let mut row = json!({
         "grasp": i,
-        "contacts": contacts.len(),
+        "contacts": m.contacts,
         "collision": grasp.collision,
         "fitting_error": grasp.fitting_error,
-        "epsilon": space.epsilon(),
-        "epsilon_inf": epsilon_inf,
-        "volume": space.volume(),
-        "force_closure": space.epsilon() > 0.0,
-        "force_closure_lp": lp,
-        "force_closure_exact": exact.map(|e| e.force_closure),
-        "exact_cone_margin": exact.map(|e| e.margin).filter(|m| m.is_finite()),
-        "q_vol": map.q_vol(),
-        "isotropy": map.isotropy(),
-        "q_o": contact_polygon_quality(&positions),
-        "q_gsp": gsp.q_gsp,
-        "q_cond": if gsp.q_cond.is_finite() { json!(gsp.q_cond) } else { Value::Null },
-    }))
+        "epsilon": m.epsilon,
+        "epsilon_inf": m.epsilon_inf,
+        "volume": m.volume,
+        "force_closure": m.force_closure,
+        "force_closure_lp": m.force_closure_lp,
+        "force_closure_exact": m.force_closure_exact,
+        "exact_cone_margin": m.exact_cone_margin,
+        "q_vol": m.q_vol,
+        "isotropy": m.isotropy,
+        "q_o": m.q_o,
+        "q_gsp": m.gsp.q_gsp,
+        "q_cond": if m.gsp.q_cond.is_finite() { json!(m.gsp.q_cond) } else { Value::Null },
+    });
+    if let Some(r) = robust {
+        row["robust_epsilon"] = json!(r.epsilon);
+        row["robust_q_gsp"] = json!(r.q_gsp);
+    }
+    row
 }
 
 pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
@@ -161,23 +150,14 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     };
     model.validate()?;
     let normals = cloud.normals().context("cloud has normals")?;
-    let extractor = ContactExtractor::new(cloud.points(), normals)?;
-    let center = cloud.centroid().context("cloud is not empty")?;
-    let wrench = WrenchSettings {
-        cone_edges: a.cone_edges,
-        torque_scale: characteristic_length(cloud.points(), &center).max(1e-6),
-        center,
-    };
-    wrench.validate()?;
-    let extraction =
-        ExtractionSettings { max_distance: a.contact_distance, model, ..ExtractionSettings::default() };
-    let surface = HandSurface::sample(&hand, &SurfaceOptions::default())?;
+    let settings =
+        EvaluatorSettings { model, cone_edges: a.cone_edges, contact_distance: a.contact_distance };
+    let evaluator = GraspEvaluator::new(&hand, cloud.points(), normals, &settings)?;
     let robust = (a.robust > 0).then(|| RobustSettings {
         samples: a.robust,
         seed: a.robust_seed,
         ..Default::default()
     });
-    let variances = RobustSettings::default().dof_variances(&hand);
     let progress = Progress::new(file.grasps.len() as u64, "quality");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     // Grasps are independent: evaluated in parallel, collected in file order.
@@ -186,47 +166,13 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
             .par_iter()
             .enumerate()
             .map_init(
-                || surface.posed_buffers(&hand),
+                || evaluator.posed_buffers(),
                 |posed, (i, grasp)| {
                     progress.inc(1);
-                    surface.transform_into(&hand, &grasp.config, posed)?;
-                    let contacts =
-                        extractor.extract(&posed.points, &posed.normals, surface.links(), &extraction)?;
-                    let mut row = grasp_metrics(i, grasp, &contacts, &wrench)?;
-                    if let Some(robust) = &robust {
-                        // Mean epsilon and Q_gsp over the same perturbed configurations.
-                        let mut gsp_sum = 0.0;
-                        let epsilon = robust_quality_per_dof(
-                            &grasp.config.palm,
-                            &grasp.config.q,
-                            &variances,
-                            robust,
-                            |palm, q| {
-                                let config = HandConfig { palm: *palm, q: q.clone() };
-                                let space = surface
-                                    .transform_into(&hand, &config, posed)
-                                    .map_err(anyhow::Error::from)
-                                    .and_then(|()| {
-                                        let c = extractor.extract(
-                                            &posed.points,
-                                            &posed.normals,
-                                            surface.links(),
-                                            &extraction,
-                                        )?;
-                                        Ok((WrenchSpace::new(&c, &wrench)?, c.len()))
-                                    });
-                                // Cannot fail for a grasp whose nominal evaluation succeeded;
-                                // a failure would count as quality 0.
-                                let Ok((space, n)) = space else { return f64::NAN };
-                                let gsp = GspQuality::of_space(&space, n).q_gsp;
-                                gsp_sum += if gsp.is_finite() { gsp } else { 0.0 };
-                                space.epsilon()
-                            },
-                        )?;
-                        row["robust_epsilon"] = json!(epsilon);
-                        row["robust_q_gsp"] = json!(gsp_sum / robust.samples as f64);
-                    }
-                    Ok(row)
+                    let metrics = evaluator.evaluate(&grasp.config, posed)?;
+                    let robust =
+                        robust.as_ref().map(|r| evaluator.robust(&grasp.config, r, posed)).transpose()?;
+                    Ok(metrics_json(i, grasp, &metrics, robust))
                 },
             )
             .collect::<anyhow::Result<Vec<Value>>>()
@@ -237,7 +183,7 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
         "hand": hand.name(),
         "cloud": a.cloud.display().to_string(),
         "grasps_file": a.grasps.display().to_string(),
-        "torque_scale": wrench.torque_scale,
+        "torque_scale": evaluator.wrench().torque_scale,
         "robust": robust.map(|r| json!({"samples": r.samples, "seed": r.seed})),
         "grasps": rows,
     });

@@ -16,7 +16,9 @@
 //!   `Q_gsp = Q_vol + 3/Q_cond + 11 Q_in` (ch. 6 eq. 6.13) and its contact
 //!   extraction from a posed hand surface (k-means from
 //!   [`dexplan_geometry::cluster`]);
-//! - [`robust`]: robust quality averaged over perturbed configurations (ch. 6).
+//! - [`robust`]: robust quality averaged over perturbed configurations (ch. 6);
+//! - [`report`]: every metric of one grasp, from contacts or from a hand
+//!   configuration on an object cloud (extraction + robust quality).
 //!
 //! Degenerate grasps never fail: a wrench set without 6-D interior has
 //! epsilon 0, volume 0 and is not in force closure.
@@ -33,6 +35,7 @@ pub mod hull;
 pub mod hull6;
 pub mod linf;
 pub mod metrics;
+pub mod report;
 pub mod robust;
 
 pub use contact::{Contact, ContactModel, WrenchSettings, characteristic_length, primitive_wrenches};
@@ -48,6 +51,7 @@ pub use hull::WrenchHull;
 pub use hull6::{Hull6, Hull6Status};
 pub use linf::{ferrari_canny_epsilon_inf, ferrari_canny_epsilon_inf_with};
 pub use metrics::{contact_polygon_quality, joint_centre_quality};
+pub use report::{EvaluatorSettings, GraspEvaluator, GraspMetrics, RobustMetrics};
 pub use robust::{RobustSettings, robust_quality, robust_quality_per_dof};
 
 /// `+-scale e_k` for the first `axes` of the six wrench axes: the cross-polytope (all six) and its flat
