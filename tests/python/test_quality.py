@@ -79,3 +79,39 @@ def test_exact_cones_soft_pair_threshold_and_linearised_implies_exact():
     # No balancing force exists (infeasible: None) or none with a positive margin.
     assert not one["force_closure_exact"]
     assert one["exact_cone_margin"] is None or one["exact_cone_margin"] <= 0
+
+
+@pytest.fixture(scope="module")
+def cylinder_plan():
+    cloud = dexplan.make_object("cylinder", radius=0.01, height=0.06).sample(1500, seed=1)
+    return cloud, dexplan.plan(cloud, "parallel-curved", samples=12, seed=1)
+
+
+def test_evaluate_grasps_extracts_contacts_like_the_cli(cylinder_plan):
+    cloud, result = cylinder_plan
+    rows = dexplan.evaluate_grasps("parallel-curved", result, cloud)
+    assert len(rows) == len(result.grasps)
+    closed = [r for r in rows if r["force_closure"]]
+    assert closed, rows
+    for r in closed:
+        # Soft fingers: the linearised wrench set is inside the exact cones.
+        assert r["contacts"] >= 2 and r["epsilon"] > 0 and r["q_in"] and r["force_closure_exact"]
+    # A sequence of Grasps gives the same rows; the robust means come from the same seed every time.
+    again = dexplan.evaluate_grasps(dexplan.Hand("parallel-curved"), list(result.grasps), cloud, robust=4, robust_seed=2)
+    assert [r["epsilon"] for r in again] == [r["epsilon"] for r in rows]
+    assert "robust_epsilon" not in rows[0]
+    third = dexplan.evaluate_grasps("parallel-curved", result, cloud, robust=4, robust_seed=2)
+    assert [r["robust_q_gsp"] for r in third] == [r["robust_q_gsp"] for r in again]
+    assert all(r["robust_epsilon"] >= 0 and np.isfinite(r["robust_q_gsp"]) for r in again)
+
+
+def test_evaluate_grasps_input_errors(cylinder_plan):
+    cloud, result = cylinder_plan
+    with pytest.raises(dexplan.InvalidInputError, match="cloud"):
+        dexplan.evaluate_grasps("parallel-curved", result, cloud.points)
+    with pytest.raises(dexplan.InvalidInputError, match="model"):
+        dexplan.evaluate_grasps("parallel-curved", result, cloud, model="sticky")
+    with pytest.raises(dexplan.InvalidInputError, match="contact distance"):
+        dexplan.evaluate_grasps("parallel-curved", result, cloud, contact_distance=-1.0)
+    with pytest.raises(dexplan.InvalidInputError, match="DOFs"):
+        dexplan.evaluate_grasps("barrett-bh8-282", result, cloud)

@@ -25,6 +25,7 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<hand::PyHand>()?;
     m.add_function(wrap_pyfunction!(hand::hand_names, m)?)?;
     m.add_function(wrap_pyfunction!(quality::grasp_quality, m)?)?;
+    m.add_function(wrap_pyfunction!(quality::evaluate_grasps, m)?)?;
     m.add_class::<plan::PyGrasp>()?;
     m.add_class::<plan::PyPlanResult>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;

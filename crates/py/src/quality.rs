@@ -1,19 +1,111 @@
 //! Grasp-quality metrics over contacts given as numpy arrays.
 
+use dexplan_geometry::process::{NormalOrientation, estimate_normals};
 use dexplan_grasp::GraspError;
-use dexplan_grasp::quality::exact_cone::DEFAULT_SOCP_DELTA;
-use dexplan_grasp::quality::force_closure::DEFAULT_LP_DELTA;
 use dexplan_grasp::quality::{
-    Contact, ContactModel, GraspMap, GspQuality, WrenchSettings, WrenchSpace, characteristic_length,
-    contact_centroid, contact_polygon_quality, ferrari_canny_epsilon_inf, force_closure_exact,
-    force_closure_lp,
+    Contact, ContactModel, EvaluatorSettings, GraspEvaluator, GraspMetrics, RobustMetrics, RobustSettings,
+    WrenchSettings, characteristic_length, contact_centroid,
 };
 use nalgebra::Point3;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 
 use crate::arrays::{points_from_py, vectors_from_py};
+use crate::cloud::PyPointCloud;
 use crate::errors::{InternalError, guard, invalid};
+
+/// The metrics of one grasp as the dict `grasp_quality` and `evaluate_grasps` return.
+fn metrics_dict<'py>(
+    py: Python<'py>,
+    m: &GraspMetrics,
+    robust: Option<RobustMetrics>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("contacts", m.contacts)?;
+    d.set_item("epsilon", m.epsilon)?;
+    d.set_item("epsilon_inf", m.epsilon_inf)?;
+    d.set_item("volume", m.volume)?;
+    d.set_item("force_closure", m.force_closure)?;
+    d.set_item("force_closure_lp", m.force_closure_lp)?;
+    d.set_item("force_closure_exact", m.force_closure_exact)?;
+    d.set_item("exact_cone_margin", m.exact_cone_margin)?;
+    d.set_item("q_vol", m.q_vol)?;
+    d.set_item("isotropy", m.isotropy)?;
+    d.set_item("q_o", m.q_o)?;
+    d.set_item("q_gsp", m.gsp.q_gsp)?;
+    d.set_item("q_cond", m.gsp.q_cond)?;
+    d.set_item("q_in", m.gsp.q_in)?;
+    if let Some(r) = robust {
+        d.set_item("robust_epsilon", r.epsilon)?;
+        d.set_item("robust_q_gsp", r.q_gsp)?;
+    }
+    Ok(d)
+}
+
+/// Every quality metric of planned grasps of `hand` on the object `cloud` (a `PointCloud`; normals
+/// are estimated, outward, when it has none), as `dexplan quality` computes them: contacts are
+/// extracted as in thesis ch. 6 (hand-surface points within `contact_distance` of the object, normal
+/// alignment filter, one k-means contact per touching link) with `model` ("soft" by default, "pcwf",
+/// "frictionless"); torques about the cloud centroid, scaled by its characteristic length.
+/// `grasps` is a `PlanResult` or a sequence of `Grasp`s (anything with `palm` and `q`). Returns one
+/// dict per grasp with the keys of `grasp_quality` plus `contacts`; with `robust` = N_t > 0 also
+/// `robust_epsilon` and `robust_q_gsp`, means over N_t configurations perturbed as in ch. 6
+/// (seeded by `robust_seed`). Releases the GIL.
+#[pyfunction]
+#[pyo3(signature = (hand, grasps, cloud, model="soft", mu=0.5, torsional_mu=0.005, cone_edges=8, contact_distance=0.005, robust=0, robust_seed=0))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn evaluate_grasps<'py>(
+    py: Python<'py>,
+    hand: &Bound<'py, PyAny>,
+    grasps: &Bound<'py, PyAny>,
+    cloud: &Bound<'py, PyAny>,
+    model: &str,
+    mu: f64,
+    torsional_mu: f64,
+    cone_edges: usize,
+    contact_distance: f64,
+    robust: usize,
+    robust_seed: u64,
+) -> PyResult<Bound<'py, PyList>> {
+    let hand = crate::sim::hand_arg(hand)?;
+    let grasps = if grasps.hasattr("grasps")? { grasps.getattr("grasps")? } else { grasps.clone() };
+    let configs = grasps
+        .try_iter()
+        .map_err(|_| invalid("grasps: a PlanResult or a sequence of Grasp objects"))?
+        .map(|g| crate::sim::config_arg(&hand, &g?, None))
+        .collect::<PyResult<Vec<_>>>()?;
+    let cloud = cloud.cast::<PyPointCloud>().map_err(|_| invalid("cloud: a PointCloud"))?.get().inner.clone();
+    let settings =
+        EvaluatorSettings { model: contact_model(model, mu, torsional_mu)?, cone_edges, contact_distance };
+    let robust =
+        (robust > 0).then(|| RobustSettings { samples: robust, seed: robust_seed, ..Default::default() });
+    let rows = guard(|| {
+        py.detach(|| -> Result<Vec<_>, GraspError> {
+            let cloud = if cloud.has_normals() {
+                cloud
+            } else {
+                estimate_normals(&cloud, 15, NormalOrientation::Outward)?
+            };
+            let normals = cloud.normals().unwrap_or_default();
+            let evaluator = GraspEvaluator::new(&hand, cloud.points(), normals, &settings)?;
+            let mut posed = evaluator.posed_buffers();
+            configs
+                .iter()
+                .map(|c| {
+                    let m = evaluator.evaluate(c, &mut posed)?;
+                    let r = robust.as_ref().map(|r| evaluator.robust(c, r, &mut posed)).transpose()?;
+                    Ok((m, r))
+                })
+                .collect()
+        })
+        .map_err(grasp_err)
+    })?;
+    let list = PyList::empty(py);
+    for (m, r) in &rows {
+        list.append(metrics_dict(py, m, *r)?)?;
+    }
+    Ok(list)
+}
 
 /// Converts a grasp error to the matching Python exception (same message as the CLI).
 pub(crate) fn grasp_err(err: GraspError) -> PyErr {
@@ -91,34 +183,8 @@ pub(crate) fn grasp_quality<'py>(
     let scale = torque_scale.unwrap_or_else(|| characteristic_length(&positions, &center));
     let scale = if scale > 0.0 { scale } else { 1.0 };
     let settings = WrenchSettings { cone_edges, torque_scale: scale, center };
-    let d = PyDict::new(py);
-    guard(|| {
-        let (space, lp, exact, map, gsp, epsilon_inf) = py
-            .detach(|| -> Result<_, GraspError> {
-                let space = WrenchSpace::new(&contacts, &settings)?;
-                let lp = force_closure_lp(space.wrenches(), DEFAULT_LP_DELTA)?;
-                let exact = force_closure_exact(&contacts, &settings, DEFAULT_SOCP_DELTA)?;
-                let map = GraspMap::new(&contacts, &settings)?;
-                let gsp = GspQuality::of_space(&space, contacts.len());
-                let epsilon_inf = ferrari_canny_epsilon_inf(&contacts, &settings).ok();
-                Ok((space, lp, exact, map, gsp, epsilon_inf))
-            })
-            .map_err(grasp_err)?;
-        d.set_item("epsilon", space.epsilon())?;
-        d.set_item("epsilon_inf", epsilon_inf)?;
-        d.set_item("volume", space.volume())?;
-        d.set_item("force_closure", space.epsilon() > 0.0)?;
-        d.set_item("force_closure_lp", lp.force_closure)?;
-        d.set_item("force_closure_exact", exact.force_closure)?;
-        d.set_item("exact_cone_margin", exact.margin.is_finite().then_some(exact.margin))?;
-        d.set_item("q_vol", map.q_vol())?;
-        d.set_item("isotropy", map.isotropy())?;
-        d.set_item("q_o", contact_polygon_quality(&positions))?;
-        d.set_item("q_gsp", gsp.q_gsp)?;
-        d.set_item("q_cond", gsp.q_cond)?;
-        d.set_item("q_in", gsp.q_in)?;
-        d.set_item("torque_scale", scale)?;
-        Ok(())
-    })?;
+    let metrics = guard(|| py.detach(|| GraspMetrics::of_contacts(&contacts, &settings)).map_err(grasp_err))?;
+    let d = metrics_dict(py, &metrics, None)?;
+    d.set_item("torque_scale", scale)?;
     Ok(d)
 }

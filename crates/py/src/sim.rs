@@ -209,7 +209,7 @@ pub(crate) fn _lift_result_from_state(state: ResultState) -> PyResult<PyLiftResu
     })
 }
 
-fn hand_arg(hand: &Bound<'_, PyAny>) -> PyResult<HandModel> {
+pub(crate) fn hand_arg(hand: &Bound<'_, PyAny>) -> PyResult<HandModel> {
     match hand.cast::<PyHand>() {
         Ok(h) => Ok(h.get().inner.clone()),
         Err(_) => {
@@ -219,7 +219,11 @@ fn hand_arg(hand: &Bound<'_, PyAny>) -> PyResult<HandModel> {
 }
 
 /// The grasp configuration: a `Grasp` (or anything with `palm` and `q`), or a 4x4 palm pose with `q`.
-fn config_arg(hand: &HandModel, grasp: &Bound<'_, PyAny>, q: Option<Vec<f64>>) -> PyResult<HandConfig> {
+pub(crate) fn config_arg(
+    hand: &HandModel,
+    grasp: &Bound<'_, PyAny>,
+    q: Option<Vec<f64>>,
+) -> PyResult<HandConfig> {
     let (palm, q) = match (grasp.hasattr("palm")?, q) {
         (true, None) => {
             (isometry_from_py(&grasp.getattr("palm")?, "grasp.palm")?, grasp.getattr("q")?.extract()?)

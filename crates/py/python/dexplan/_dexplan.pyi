@@ -194,6 +194,18 @@ def grasp_quality(
     center: Optional[Sequence[float]] = None,
     tangents: Optional[_ArrayLike] = None,
 ) -> dict[str, Any]: ...
+def evaluate_grasps(
+    hand: Union[Hand, str],
+    grasps: Union[PlanResult, Sequence[Grasp]],
+    cloud: PointCloud,
+    model: str = "soft",
+    mu: float = 0.5,
+    torsional_mu: float = 0.005,
+    cone_edges: int = 8,
+    contact_distance: float = 0.005,
+    robust: int = 0,
+    robust_seed: int = 0,
+) -> list[dict[str, Any]]: ...
 def read_cloud(path: _Path) -> PointCloud: ...
 def write_cloud(path: _Path, cloud: PointCloud) -> None: ...
 def read_mesh(path: _Path) -> Mesh: ...
