@@ -206,21 +206,12 @@ fn plan_then_quality_reports_force_closure_grasps() {
         &["plan", "--hand", "parallel-curved", "--cloud", "c.ply", "--samples", "12", "--out", "g.json"],
         d,
     ));
-    let q = dexplan(
-        &[
-            "quality",
-            "--hand",
-            "parallel-curved",
-            "--cloud",
-            "c.ply",
-            "--grasps",
-            "g.json",
-            "--json",
-            "--out",
-            "q.json",
-        ],
-        d,
-    );
+    let quality = |extra: &[&str]| {
+        let mut args = vec!["quality", "--hand", "parallel-curved", "--cloud", "c.ply", "--grasps", "g.json"];
+        args.extend_from_slice(extra);
+        dexplan(&args, d)
+    };
+    let q = quality(&["--json", "--out", "q.json"]);
     assert_ok(&q);
     let json: serde_json::Value = serde_json::from_slice(&q.stdout).unwrap();
     assert_eq!(json["schema"], "dexplan.quality/1");
@@ -246,62 +237,14 @@ fn plan_then_quality_reports_force_closure_grasps() {
         assert_eq!(r["force_closure_exact"], true, "linearised but not exact soft force closure: {r}");
     }
     // Grasps are evaluated in parallel; one thread gives the same report.
-    let one = dexplan(
-        &[
-            "quality",
-            "--hand",
-            "parallel-curved",
-            "--cloud",
-            "c.ply",
-            "--grasps",
-            "g.json",
-            "--json",
-            "--threads",
-            "1",
-        ],
-        d,
-    );
+    let one = quality(&["--json", "--threads", "1"]);
     assert_ok(&one);
     assert_eq!(serde_json::from_slice::<serde_json::Value>(&one.stdout).unwrap(), json);
-    assert_input_error(
-        &dexplan(
-            &[
-                "quality",
-                "--hand",
-                "parallel-curved",
-                "--cloud",
-                "c.ply",
-                "--grasps",
-                "g.json",
-                "--threads",
-                "0",
-            ],
-            d,
-        ),
-        "--threads",
-    );
+    assert_input_error(&quality(&["--threads", "0"]), "--threads");
     // Robust quality (ch. 6): means over perturbed configurations, deterministic for a seed and
     // thread count; a different seed perturbs differently.
     let robust = |seed: &str, threads: &str| {
-        let out = dexplan(
-            &[
-                "quality",
-                "--hand",
-                "parallel-curved",
-                "--cloud",
-                "c.ply",
-                "--grasps",
-                "g.json",
-                "--json",
-                "--robust",
-                "5",
-                "--robust-seed",
-                seed,
-                "--threads",
-                threads,
-            ],
-            d,
-        );
+        let out = quality(&["--json", "--robust", "5", "--robust-seed", seed, "--threads", threads]);
         assert_ok(&out);
         serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
     };
@@ -322,21 +265,7 @@ fn plan_then_quality_reports_force_closure_grasps() {
     assert_ne!(r1["grasps"], robust("4", "2")["grasps"]);
     // Point contacts: the 8-edge pyramid is inscribed in the Coulomb cone, so every linearised
     // force closure is an exact one; two point contacts are never in force closure.
-    let pcwf = dexplan(
-        &[
-            "quality",
-            "--hand",
-            "parallel-curved",
-            "--cloud",
-            "c.ply",
-            "--grasps",
-            "g.json",
-            "--model",
-            "pcwf",
-            "--json",
-        ],
-        d,
-    );
+    let pcwf = quality(&["--model", "pcwf", "--json"]);
     assert_ok(&pcwf);
     let pcwf: serde_json::Value = serde_json::from_slice(&pcwf.stdout).unwrap();
     for r in pcwf["grasps"].as_array().unwrap().iter().filter(|r| r["force_closure"] == true) {
