@@ -8,12 +8,17 @@
 //! updates the regret: `regret_k <- (regret_k trial_k + error) / (trial_k + 1)`,
 //! `regret_k <- (1 + gamma col) regret_k`, `trial_k += 1`.
 //!
-//! Parallel and deterministic: the samples run in rounds of `batch_size`. A
-//! round picks its arms from the current regrets (the arms sorted by
-//! `(regret, index)`, taken cyclically), evaluates the ISF samples in
-//! parallel with rayon, and applies the regret updates in sample order. Sample
-//! `i` draws its orientation from `rng_for_item(seed, i)`, so the result is the
-//! same at any thread count. `batch_size = 1` is the sequential Alg. 3.
+//! Deterministic, optionally parallel: the samples run in rounds of
+//! `batch_size`. A round picks its arms from the current regrets (the arms
+//! sorted by `(regret, index)`, taken cyclically), evaluates the ISF samples
+//! in parallel with rayon, and applies the regret updates in sample order.
+//! Sample `i` draws its orientation from `rng_for_item(seed, i)`, so the
+//! result is the same at any thread count. `batch_size = 1` (the default) is
+//! the sequential Alg. 3: every sample goes to the arm of least regret so
+//! far. A round of `b` samples takes `b` distinct arms before any feedback,
+//! so `b >= K` spreads the samples evenly and ignores the regrets (6.3 fewer
+//! valid grasps of 60 with `b = K = 6` in `dexplan bench isf`, see
+//! [`IsfSettings::batch_size`]).
 
 use std::time::Instant;
 

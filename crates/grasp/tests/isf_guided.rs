@@ -128,9 +128,14 @@ fn surface_guidance_finds_more_valid_grasps_on_a_cylinder() {
         let p = Planner::new(&hand, &cloud, None, &s).unwrap();
         pool.install(|| p.plan()).unwrap().stats.collision_free
     };
-    let base = IsfSettings { samples: 30, ..Default::default() };
+    // Rounds of K = 6 give every k-means centre the same share, so the
+    // orientations alone make the difference (the sequential Alg. 3 saturates
+    // this easy cylinder with either: 29 of 30).
+    let base = IsfSettings { samples: 30, batch_size: 6, ..Default::default() };
     let thesis = valid(IsfSettings { surface_orientation: false, ..base });
     let ours = valid(base);
     assert!(ours > thesis, "surface-guided {ours} vs uniform {thesis}");
     assert!(ours >= 20, "{ours}/30");
+    let sequential = valid(IsfSettings { batch_size: 1, ..base });
+    assert!(sequential >= ours, "sequential {sequential} vs rounds of 6 {ours}");
 }

@@ -31,12 +31,40 @@ fn plan_json(threads: usize, settings: &IsfSettings, cloud: &PointCloud) -> Stri
 #[test]
 fn same_seed_same_json_at_1_and_2_threads() {
     let cloud = cylinder(0.01, 0.05, 1500);
-    let settings = IsfSettings { samples: 12, ..Default::default() };
-    let a = plan_json(1, &settings, &cloud);
-    let b = plan_json(2, &settings, &cloud);
-    assert_eq!(a, b);
-    let other = IsfSettings { seed: 2, ..settings };
-    assert_ne!(a, plan_json(2, &other, &cloud));
+    // Sequential (the default) and parallel rounds.
+    for batch_size in [1, 4] {
+        let settings = IsfSettings { samples: 12, batch_size, ..Default::default() };
+        let a = plan_json(1, &settings, &cloud);
+        let b = plan_json(2, &settings, &cloud);
+        assert_eq!(a, b);
+        let other = IsfSettings { seed: 2, ..settings };
+        assert_ne!(a, plan_json(2, &other, &cloud));
+    }
+}
+
+#[test]
+fn sequential_samples_follow_the_regrets_and_rounds_of_k_do_not() {
+    // A 2 cm cylinder, 5 cm long: the k-means centres (on the side, near
+    // the caps) differ in how well the jaws fit, so Alg. 3 (one sample per round)
+    // samples the arms of least regret more often; rounds of K samples give
+    // every arm the same share whatever its regret.
+    let cloud = cylinder(0.01, 0.05, 1500);
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let seq = IsfSettings { samples: 30, ..Default::default() };
+    assert_eq!(seq.batch_size, 1);
+    let res = Planner::new(&hand, &cloud, None, &seq).unwrap().plan().unwrap();
+    let trials = &res.stats.trials;
+    assert_eq!(trials.iter().sum::<usize>(), 30);
+    // Every arm is tried once, then the least regret is exploited.
+    assert!(trials.iter().all(|&t| t >= 1), "{trials:?}");
+    let (lo, hi) = (trials.iter().min().unwrap(), trials.iter().max().unwrap());
+    assert!(hi - lo >= 3, "trials {trials:?}");
+    let best = (0..trials.len()).max_by_key(|&k| (trials[k], usize::MAX - k)).unwrap();
+    let regrets = &res.stats.regrets;
+    assert!(regrets.iter().filter(|&&r| r < regrets[best]).count() <= 2, "{regrets:?} {trials:?}");
+    let rounds = IsfSettings { batch_size: 6, ..seq };
+    let res = Planner::new(&hand, &cloud, None, &rounds).unwrap().plan().unwrap();
+    assert_eq!(res.stats.trials, vec![5; 6]);
 }
 
 #[test]

@@ -79,7 +79,14 @@ pub struct IsfSettings {
     /// start pose with the fewest penetrating points is kept (1: no choice).
     pub roll_candidates: usize,
     /// Samples evaluated per regret round (1 = the sequential Alg. 3 exactly;
-    /// larger batches run in parallel, see [`crate::sampling`]).
+    /// larger batches run in parallel, see [`crate::sampling`]). Default 1:
+    /// a round of `b` samples gives `b` arms one sample each before any
+    /// feedback, so with `b = K` (the former default 6) every arm got the
+    /// same share and the regrets of Alg. 3 chose nothing. Measured with
+    /// `dexplan bench isf` (10 objects, 1 thread): valid grasps of 60, seed 1
+    /// 34.7 (b = 6) -> 41.0 (b = 1), seeds 1-4 36.78 -> 43.20 (b = 2: 38.8
+    /// and b = 3: 39.5 on seed 1); see the report of issue 5 for the lift
+    /// test. A plan with `b = 1` runs on one thread.
     pub batch_size: usize,
     /// Object points deeper than this inside a collision element count as collision (m).
     pub collision_tolerance: f64,
@@ -141,7 +148,7 @@ impl Default for IsfSettings {
             gamma: 0.2,
             surface_orientation: true,
             roll_candidates: 4,
-            batch_size: 6,
+            batch_size: 1,
             collision_tolerance: 0.001,
             exact_collision: false,
             close_to_contact: true,
