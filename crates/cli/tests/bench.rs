@@ -74,6 +74,7 @@ fn bench_isf_table_and_bad_input() {
         (vec!["bench", "isf", "--samples", "0"], "--samples"),
         (vec!["bench", "isf", "--objects", "teapot"], "unknown object 'teapot'"),
         (vec!["bench", "isf", "--repair-mm", "-1"], "--repair-mm"),
+        (vec!["bench", "isf", "--batch-size", "0"], "--batch-size"),
         (vec!["bench", "lift", "--repair-mm", "nan"], "--repair-mm"),
     ] {
         let out = dexplan(&args, d);
@@ -98,6 +99,7 @@ fn bench_isf_thesis_sampling_and_exact_collisions_are_selectable_and_counted() {
     let ours = run(&[]);
     let thesis = run(&["--uniform-orientation"]);
     let exact = run(&["--exact-collision"]);
+    let rounds = run(&["--batch-size", "6"]);
     assert_eq!(
         (ours["planner"]["orientation"].as_str(), ours["planner"]["collision_model"].as_str()),
         (Some("surface"), Some("boxes"))
@@ -107,6 +109,10 @@ fn bench_isf_thesis_sampling_and_exact_collisions_are_selectable_and_counted() {
         (Some("uniform"), Some("boxes"))
     );
     assert_eq!(exact["planner"]["collision_model"].as_str(), Some("exact"));
+    assert_eq!(
+        (ours["planner"]["batch_size"].as_u64(), rounds["planner"]["batch_size"].as_u64()),
+        (Some(1), Some(6))
+    );
     let free = |r: &serde_json::Value| -> u64 {
         r["objects"].as_array().unwrap().iter().map(|o| o["collision_free"].as_u64().unwrap()).sum()
     };
@@ -123,6 +129,9 @@ fn bench_isf_thesis_sampling_and_exact_collisions_are_selectable_and_counted() {
         }
     }
     assert!(free(&ours) > free(&thesis), "ours {} vs thesis sampling {}", free(&ours), free(&thesis));
+    // Rounds of K = 6 samples give every k-means centre the same share: the
+    // sequential Alg. 3 finds more valid grasps (42 vs 31 of 48 when measured).
+    assert!(free(&ours) > free(&rounds) + 4, "sequential {} vs rounds of 6 {}", free(&ours), free(&rounds));
     // Exact shapes only remove false collisions of the bounding boxes.
     assert!(free(&exact) >= free(&ours), "exact {} vs boxes {}", free(&exact), free(&ours));
 }

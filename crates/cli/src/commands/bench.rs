@@ -1,7 +1,8 @@
 //! `dexplan bench`: reproductions of the thesis tables.
 //!
 //! `dexplan bench isf` runs the Table 2.1 protocol of thesis ch. 2 (Sec. 2.4):
-//! for each object, Alg. 3 with `K = 6` k-means centres and `K_s` samples of
+//! for each object, Alg. 3 (sequential: one sample per regret round; see
+//! `--batch-size`) with `K = 6` k-means centres and `K_s` samples of
 //! the parallel-curved gripper (width 1-3 cm, `d0 = 2 cm`); a sample counts
 //! when the fitted gripper is collision-free and touches the object with every
 //! finger. Reported per object: collision-free / total samples, total time
@@ -95,6 +96,11 @@ pub(crate) struct SuiteArgs {
     /// (more valid grasps, far fewer of which hold in the simulator).
     #[arg(long)]
     repair_fingers: bool,
+    /// Samples per regret round of Alg. 3 (1: the sequential algorithm; a
+    /// round of b samples runs in parallel but takes b distinct k-means
+    /// centres before any feedback, so b >= 6 ignores the regrets).
+    #[arg(long, default_value_t = 1)]
+    batch_size: usize,
 }
 
 impl SuiteArgs {
@@ -107,6 +113,7 @@ impl SuiteArgs {
             exact_collision: self.exact_collision,
             repair_distance: self.repair_mm * 1e-3,
             repair_fingers: self.repair_fingers,
+            batch_size: self.batch_size,
             ..Default::default()
         }
     }
@@ -118,6 +125,7 @@ impl SuiteArgs {
             "collision_model": if self.exact_collision { "exact" } else { "boxes" },
             "repair_mm": self.repair_mm,
             "repair_fingers": self.repair_fingers,
+            "batch_size": self.batch_size,
         })
     }
 
@@ -126,6 +134,9 @@ impl SuiteArgs {
     fn chosen(&self) -> anyhow::Result<Vec<&'static Entry>> {
         if self.samples == 0 {
             return Err(input_error("--samples must be at least 1"));
+        }
+        if self.batch_size == 0 {
+            return Err(input_error("--batch-size must be at least 1"));
         }
         if !(self.repair_mm.is_finite() && self.repair_mm >= 0.0) {
             return Err(input_error("--repair-mm must be a finite number >= 0"));
