@@ -8,6 +8,17 @@
 //! updates the regret: `regret_k <- (regret_k trial_k + error) / (trial_k + 1)`,
 //! `regret_k <- (1 + gamma col) regret_k`, `trial_k += 1`.
 //!
+//! Extension of the update: `error` is the ISF fitting error only when the
+//! sample gives a valid grasp (collision-free, possibly after
+//! [`crate::isf::repair`], with every finger touching); otherwise it is the
+//! outlier distance, the largest error a correspondence may have. In Alg. 3 a
+//! colliding fit with a small error kept its arm's regret low (`gamma = 0.2`
+//! only scales it), so the sequential search kept returning to centres whose
+//! fits collide. Measured with `dexplan bench isf` (10 objects, 1 thread,
+//! valid of 60): seed 1 41.0 -> 43.9 (soup_can_scan 15 -> 28), seeds 1-4
+//! 43.20 -> 45.53; `dexplan bench lift` seed 1: 382 of 410 -> 408 of 439
+//! held (93.2 % -> 92.9 %).
+//!
 //! Deterministic, optionally parallel: the samples run in rounds of
 //! `batch_size`. A round picks its arms from the current regrets (the arms
 //! sorted by `(regret, index)`, taken cyclically), evaluates the ISF samples
@@ -46,8 +57,9 @@ struct SampleOut {
     before: f64,
     /// Fitting error of the ISF result (before any repair).
     after: f64,
-    /// The regret update's inputs from the ISF result before any repair:
-    /// error (the outlier distance when a finger touches nothing) and `f_col`.
+    /// The regret update's inputs: the ISF fitting error (the outlier
+    /// distance unless the sample gives a valid grasp) and `f_col` of the ISF
+    /// result before any repair.
     feedback: (f64, bool),
     /// ISF iterations per level.
     levels: Vec<usize>,
@@ -388,6 +400,10 @@ impl Planner {
         if let Some((grasp, _, _)) = self.repair(&out.grasp, ws)? {
             out.grasp = grasp;
         }
+        if !out.grasp.is_valid() {
+            // No grasp from this sample: the largest error (module docs).
+            out.feedback.0 = self.settings.max_correspondence_distance;
+        }
         out.grasp.sample = Some(index as usize);
         Ok(out)
     }
@@ -395,9 +411,9 @@ impl Planner {
     /// The correction ([`crate::isf::repair`]) of a colliding `grasp` with its
     /// fitting error and contacts, when it is valid by the same yardstick
     /// (collision-free, every finger touching); `None` otherwise. The regret
-    /// update still sees the ISF result (its `f_col` = 1): repair never
-    /// changes which samples run, it only turns some colliding results into
-    /// valid grasps.
+    /// update still sees the ISF result's `f_col` = 1 and fitting error when
+    /// the repair succeeds (the outlier distance when it fails, see the
+    /// module docs).
     fn repair(
         &self,
         grasp: &Grasp,

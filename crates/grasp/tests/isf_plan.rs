@@ -96,6 +96,25 @@ fn plan_finds_collision_free_grasps_of_a_2cm_cylinder_ranked_first() {
 }
 
 #[test]
+fn samples_without_a_valid_grasp_feed_back_the_outlier_distance() {
+    // A 5 cm cylinder: the gripper opens to 3 cm, so no sample is valid,
+    // though many fits touch it with both fingers at a small error (the
+    // bounding boxes collide). Every arm's regret is then at least the
+    // outlier distance (its mean error, scaled up by collisions).
+    let cloud = cylinder(0.025, 0.08, 2000);
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let settings = IsfSettings { samples: 18, ..Default::default() };
+    let res = Planner::new(&hand, &cloud, None, &settings).unwrap().plan().unwrap();
+    assert_eq!(res.stats.collision_free, 0);
+    let touching = res.grasps.iter().filter(|g| g.touches_every_finger()).collect::<Vec<_>>();
+    assert!(!touching.is_empty() && touching.iter().all(|g| g.collision));
+    assert!(touching.iter().any(|g| g.fitting_error < 0.5 * settings.max_correspondence_distance));
+    for (&regret, &trials) in res.stats.regrets.iter().zip(&res.stats.trials) {
+        assert!(trials > 0 && regret >= settings.max_correspondence_distance, "{regret} after {trials}");
+    }
+}
+
+#[test]
 fn bad_inputs_are_errors() {
     let hand = HandModel::builtin("parallel-curved").unwrap();
     let no_normals = cylinder(0.01, 0.05, 300).without_normals();

@@ -26,8 +26,9 @@
 //! `IsfSettings::repair_distance`. The caller re-evaluates the corrected
 //! configuration with the unchanged yardstick (collision check and contact
 //! test of [`crate::sampling`]) and keeps it only when it is valid; the
-//! regret update of Alg. 3 still sees the uncorrected ISF result, so repair
-//! never changes which samples run. Repair allocates only the returned
+//! regret update of Alg. 3 still sees the ISF result's collision (`f_col`),
+//! and a failed repair feeds back the outlier distance as the sample's error
+//! (see [`crate::sampling`]). Repair allocates only the returned
 //! configuration (the searches use the workspace buffers).
 
 use dexplan_geometry::KdTree;
