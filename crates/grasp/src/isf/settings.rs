@@ -85,7 +85,7 @@ pub struct IsfSettings {
     /// same share and the regrets of Alg. 3 chose nothing. Measured with
     /// `dexplan bench isf` (10 objects, 1 thread): valid grasps of 60, seed 1
     /// 34.7 (b = 6) -> 41.0 (b = 1), seeds 1-4 36.78 -> 43.20 (b = 2: 38.8
-    /// and b = 3: 39.5 on seed 1); `dexplan bench lift` seed 1: 301 of 347
+    /// and b = 3: 37.5 on seed 1); `dexplan bench lift` seed 1: 301 of 347
     /// held (86.7 %) -> 382 of 410 (93.2 %). A plan with `b = 1` runs on one
     /// thread. The measurements quoted for the other fields were taken with
     /// `b = 6` unless they say otherwise.
