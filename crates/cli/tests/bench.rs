@@ -74,6 +74,7 @@ fn bench_isf_table_and_bad_input() {
         (vec!["bench", "isf", "--samples", "0"], "--samples"),
         (vec!["bench", "isf", "--objects", "teapot"], "unknown object 'teapot'"),
         (vec!["bench", "isf", "--repair-mm", "-1"], "--repair-mm"),
+        (vec!["bench", "isf", "--batch-size", "0"], "--batch-size"),
         (vec!["bench", "lift", "--repair-mm", "nan"], "--repair-mm"),
     ] {
         let out = dexplan(&args, d);
@@ -86,8 +87,10 @@ fn bench_isf_table_and_bad_input() {
 fn bench_isf_thesis_sampling_and_exact_collisions_are_selectable_and_counted() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
+    // 24 samples: with 12 the sequential Alg. 3 finds 18 valid grasps with
+    // either orientation (it exploits the best centre with both).
     let run = |extra: &[&str]| {
-        let mut args = vec!["bench", "isf", "--json", "--samples", "12", "--objects", "soup_can,star"];
+        let mut args = vec!["bench", "isf", "--json", "--samples", "24", "--objects", "soup_can,star"];
         args.extend_from_slice(extra);
         let out = dexplan(&args, d);
         assert_ok(&out);
@@ -96,6 +99,7 @@ fn bench_isf_thesis_sampling_and_exact_collisions_are_selectable_and_counted() {
     let ours = run(&[]);
     let thesis = run(&["--uniform-orientation"]);
     let exact = run(&["--exact-collision"]);
+    let rounds = run(&["--batch-size", "6"]);
     assert_eq!(
         (ours["planner"]["orientation"].as_str(), ours["planner"]["collision_model"].as_str()),
         (Some("surface"), Some("boxes"))
@@ -105,6 +109,10 @@ fn bench_isf_thesis_sampling_and_exact_collisions_are_selectable_and_counted() {
         (Some("uniform"), Some("boxes"))
     );
     assert_eq!(exact["planner"]["collision_model"].as_str(), Some("exact"));
+    assert_eq!(
+        (ours["planner"]["batch_size"].as_u64(), rounds["planner"]["batch_size"].as_u64()),
+        (Some(1), Some(6))
+    );
     let free = |r: &serde_json::Value| -> u64 {
         r["objects"].as_array().unwrap().iter().map(|o| o["collision_free"].as_u64().unwrap()).sum()
     };
@@ -116,17 +124,20 @@ fn bench_isf_thesis_sampling_and_exact_collisions_are_selectable_and_counted() {
                 o["colliding"].as_u64().unwrap(),
                 o["not_touching"].as_u64().unwrap(),
             );
-            assert!(v + c.max(t) <= 12 && v + c + t >= 12, "{o}");
+            assert!(v + c.max(t) <= 24 && v + c + t >= 24, "{o}");
             assert_eq!(o["level_iterations_per_sample"].as_array().unwrap().len(), 4);
         }
     }
     assert!(free(&ours) > free(&thesis), "ours {} vs thesis sampling {}", free(&ours), free(&thesis));
+    // Rounds of K = 6 samples give every k-means centre the same share: the
+    // sequential Alg. 3 finds more valid grasps (42 vs 31 of 48 when measured).
+    assert!(free(&ours) > free(&rounds) + 4, "sequential {} vs rounds of 6 {}", free(&ours), free(&rounds));
     // Exact shapes only remove false collisions of the bounding boxes.
     assert!(free(&exact) >= free(&ours), "exact {} vs boxes {}", free(&exact), free(&ours));
 }
 
 #[test]
-fn bench_isf_palm_repair_only_adds_valid_grasps_on_the_bottle_scan() {
+fn bench_isf_palm_repair_adds_valid_grasps_on_the_bottle_scan() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let run = |extra: &[&str]| {
@@ -140,10 +151,9 @@ fn bench_isf_palm_repair_only_adds_valid_grasps_on_the_bottle_scan() {
     assert_eq!(on["planner"]["repair_mm"].as_f64(), Some(10.0));
     assert_eq!(off["planner"]["repair_mm"].as_f64(), Some(0.0));
     let row = |r: &serde_json::Value, k: &str| r["objects"][0][k].as_u64().unwrap();
-    // Repair never changes which samples run: every grasp it adds was colliding.
-    let added = row(&on, "collision_free") - row(&off, "collision_free");
-    assert!(added > 0, "no palm collision of the bottle scan was repaired");
-    assert_eq!(row(&off, "colliding") - row(&on, "colliding"), added);
-    // The Fig. 2.5 profile is that of the ISF results, unchanged by repair.
-    assert_eq!(on["objects"][0]["error_after_mm"], off["objects"][0]["error_after_mm"]);
+    // A repaired sample also feeds back its fitting error instead of the
+    // outlier distance, so later samples differ; the count still rises
+    // (28 vs 25 of 60 when measured).
+    let (with, without) = (row(&on, "collision_free"), row(&off, "collision_free"));
+    assert!(with > without, "repair {with} vs none {without}");
 }

@@ -31,12 +31,40 @@ fn plan_json(threads: usize, settings: &IsfSettings, cloud: &PointCloud) -> Stri
 #[test]
 fn same_seed_same_json_at_1_and_2_threads() {
     let cloud = cylinder(0.01, 0.05, 1500);
-    let settings = IsfSettings { samples: 12, ..Default::default() };
-    let a = plan_json(1, &settings, &cloud);
-    let b = plan_json(2, &settings, &cloud);
-    assert_eq!(a, b);
-    let other = IsfSettings { seed: 2, ..settings };
-    assert_ne!(a, plan_json(2, &other, &cloud));
+    // Sequential (the default) and parallel rounds.
+    for batch_size in [1, 4] {
+        let settings = IsfSettings { samples: 12, batch_size, ..Default::default() };
+        let a = plan_json(1, &settings, &cloud);
+        let b = plan_json(2, &settings, &cloud);
+        assert_eq!(a, b);
+        let other = IsfSettings { seed: 2, ..settings };
+        assert_ne!(a, plan_json(2, &other, &cloud));
+    }
+}
+
+#[test]
+fn sequential_samples_follow_the_regrets_and_rounds_of_k_do_not() {
+    // A 2 cm cylinder, 5 cm long: the k-means centres (on the side, near
+    // the caps) differ in how well the jaws fit, so Alg. 3 (one sample per round)
+    // samples the arms of least regret more often; rounds of K samples give
+    // every arm the same share whatever its regret.
+    let cloud = cylinder(0.01, 0.05, 1500);
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let seq = IsfSettings { samples: 30, ..Default::default() };
+    assert_eq!(seq.batch_size, 1);
+    let res = Planner::new(&hand, &cloud, None, &seq).unwrap().plan().unwrap();
+    let trials = &res.stats.trials;
+    assert_eq!(trials.iter().sum::<usize>(), 30);
+    // Every arm is tried once, then the least regret is exploited.
+    assert!(trials.iter().all(|&t| t >= 1), "{trials:?}");
+    let (lo, hi) = (trials.iter().min().unwrap(), trials.iter().max().unwrap());
+    assert!(hi - lo >= 3, "trials {trials:?}");
+    let best = (0..trials.len()).max_by_key(|&k| (trials[k], usize::MAX - k)).unwrap();
+    let regrets = &res.stats.regrets;
+    assert!(regrets.iter().filter(|&&r| r < regrets[best]).count() <= 2, "{regrets:?} {trials:?}");
+    let rounds = IsfSettings { batch_size: 6, ..seq };
+    let res = Planner::new(&hand, &cloud, None, &rounds).unwrap().plan().unwrap();
+    assert_eq!(res.stats.trials, vec![5; 6]);
 }
 
 #[test]
@@ -64,6 +92,25 @@ fn plan_finds_collision_free_grasps_of_a_2cm_cylinder_ranked_first() {
     assert!(res.stats.mean_error_after < res.stats.mean_error_before);
     for g in &res.grasps {
         assert!((0.01 - 1e-9..=0.03 + 1e-9).contains(&g.width));
+    }
+}
+
+#[test]
+fn samples_without_a_valid_grasp_feed_back_the_outlier_distance() {
+    // A 5 cm cylinder: the gripper opens to 3 cm, so no sample is valid,
+    // though many fits touch it with both fingers at a small error (the
+    // bounding boxes collide). Every arm's regret is then at least the
+    // outlier distance (its mean error, scaled up by collisions).
+    let cloud = cylinder(0.025, 0.08, 2000);
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let settings = IsfSettings { samples: 18, ..Default::default() };
+    let res = Planner::new(&hand, &cloud, None, &settings).unwrap().plan().unwrap();
+    assert_eq!(res.stats.collision_free, 0);
+    let touching = res.grasps.iter().filter(|g| g.touches_every_finger()).collect::<Vec<_>>();
+    assert!(!touching.is_empty() && touching.iter().all(|g| g.collision));
+    assert!(touching.iter().any(|g| g.fitting_error < 0.5 * settings.max_correspondence_distance));
+    for (&regret, &trials) in res.stats.regrets.iter().zip(&res.stats.trials) {
+        assert!(trials > 0 && regret >= settings.max_correspondence_distance, "{regret} after {trials}");
     }
 }
 
