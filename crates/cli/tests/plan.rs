@@ -46,6 +46,50 @@ fn plan_a_2cm_cylinder_end_to_end() {
 }
 
 #[test]
+fn plan_reads_isf_settings_from_toml_and_flags_override() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let make =
+        ["object", "gen", "cylinder", "--param", "radius=0.01", "--param", "height=0.05", "--out", "cyl.stl"];
+    assert_ok(&dexplan(&make, d));
+    assert_ok(&dexplan(&["cloud", "sample", "cyl.stl", "-n", "800", "--out", "cyl.ply"], d));
+    std::fs::write(d.join("isf.toml"), "samples = 9\ngamma = 0.3\nbatch_size = 3\nlevels = 3\n").unwrap();
+    let plan = |extra: &[&str], out: &str| {
+        let mut args = vec!["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--out", out];
+        args.extend_from_slice(extra);
+        dexplan(&args, d)
+    };
+    assert_ok(&plan(&["--config", "isf.toml"], "a.json"));
+    let a: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("a.json")).unwrap()).unwrap();
+    let s = &a["settings"];
+    assert_eq!(
+        (s["samples"].as_u64(), s["batch_size"].as_u64(), s["levels"].as_u64()),
+        (Some(9), Some(3), Some(3))
+    );
+    assert_eq!(
+        (s["gamma"].as_f64(), s["seed"].as_u64()),
+        (Some(0.3), Some(1)),
+        "unset seed keeps the CLI default"
+    );
+    assert_eq!(a["grasps"].as_array().unwrap().len(), 9);
+    // Flags override the file.
+    assert_ok(&plan(&["--config", "isf.toml", "--samples", "4", "--seed", "7"], "b.json"));
+    let b: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("b.json")).unwrap()).unwrap();
+    assert_eq!((b["settings"]["samples"].as_u64(), b["settings"]["seed"].as_u64()), (Some(4), Some(7)));
+    assert_eq!(b["settings"]["gamma"].as_f64(), Some(0.3));
+    // Typos, malformed files and impossible values are bad input naming the file.
+    std::fs::write(d.join("typo.toml"), "gamam = 0.3\n").unwrap();
+    assert_input_error(&plan(&["--config", "typo.toml"], "c.json"), "typo.toml: unknown setting \"gamam\"");
+    std::fs::write(d.join("bad.toml"), "samples = 9\nalpha = [\n").unwrap();
+    assert_input_error(&plan(&["--config", "bad.toml"], "c.json"), "bad.toml: line");
+    std::fs::write(d.join("zero.toml"), "levels = 0\n").unwrap();
+    assert_input_error(&plan(&["--config", "zero.toml"], "c.json"), "zero.toml");
+    assert_input_error(&plan(&["--config", "missing.toml"], "c.json"), "missing.toml: cannot read");
+}
+
+#[test]
 fn plan_errors_are_clear() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();

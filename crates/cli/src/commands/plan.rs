@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use anyhow::Context;
 use clap::{Args, ValueEnum};
 use dexplan_geometry::PointCloud;
 use dexplan_geometry::process::{NormalOrientation, RansacSettings, estimate_normals, segment_plane};
@@ -42,15 +43,20 @@ pub(crate) struct PlanArgs {
     /// Planning method.
     #[arg(long, value_enum, default_value = "isf")]
     method: Method,
-    /// Number of samples K_s.
-    #[arg(long, default_value_t = 60)]
-    samples: usize,
-    /// k-means centres K.
-    #[arg(long, default_value_t = 6)]
-    clusters: usize,
-    /// Random seed.
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
+    /// ISF settings file (TOML): any of the `IsfSettings` fields, e.g. `alpha = 0.02`,
+    /// `levels = 3`, `gamma = 0.3`, `batch_size = 2`, `q_range = [0.006, 0.014]`; the flags below
+    /// override it. Unset fields keep the thesis defaults.
+    #[arg(long, value_name = "TOML")]
+    config: Option<PathBuf>,
+    /// Number of samples K_s [default: 60].
+    #[arg(long)]
+    samples: Option<usize>,
+    /// k-means centres K [default: 6].
+    #[arg(long)]
+    clusters: Option<usize>,
+    /// Random seed [default: 1].
+    #[arg(long)]
+    seed: Option<u64>,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -142,11 +148,62 @@ fn check_outputs(a: &PlanArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
-    check_outputs(&a)?;
-    if a.samples == 0 || a.clusters == 0 {
+/// The seed `dexplan plan` uses without `--seed` or a `seed` in `--config`.
+const DEFAULT_SEED: u64 = 1;
+
+/// The ISF settings: thesis defaults, then `--config`, then the flags.
+fn settings(a: &PlanArgs) -> anyhow::Result<IsfSettings> {
+    let mut s = match &a.config {
+        Some(path) => read_settings(path)?,
+        None => IsfSettings { seed: DEFAULT_SEED, ..Default::default() },
+    };
+    if let Some(n) = a.samples {
+        s.samples = n;
+    }
+    if let Some(k) = a.clusters {
+        s.clusters = k;
+    }
+    if let Some(seed) = a.seed {
+        s.seed = seed;
+    }
+    if a.samples == Some(0) || a.clusters == Some(0) {
         return Err(input_error("--samples and --clusters must be at least 1"));
     }
+    s.validate().map_err(|e| match &a.config {
+        Some(path) => input_error(format!("{}: {e}", path.display())),
+        None => input_error(e.to_string()),
+    })?;
+    Ok(s)
+}
+
+/// Reads an `IsfSettings` TOML file; unknown keys are errors (a typo would otherwise be ignored).
+fn read_settings(path: &std::path::Path) -> anyhow::Result<IsfSettings> {
+    let named = |m: String| input_error(format!("{}: {m}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| named(format!("cannot read: {e}")))?;
+    let line_of = |e: &toml::de::Error| {
+        e.span().map_or(String::new(), |sp| {
+            format!("line {}: ", text.bytes().take(sp.start).filter(|&b| b == b'\n').count() + 1)
+        })
+    };
+    let table: toml::Table =
+        toml::from_str(&text).map_err(|e| named(format!("{}{}", line_of(&e), e.message())))?;
+    let known = serde_json::to_value(IsfSettings::default())?;
+    let known = known.as_object().context("settings serialize to an object")?;
+    if let Some(key) = table.keys().find(|k| !known.contains_key(*k)) {
+        let names: Vec<&str> = known.keys().map(String::as_str).collect();
+        return Err(named(format!("unknown setting {key:?}; known: {}", names.join(", "))));
+    }
+    let mut settings: IsfSettings =
+        toml::from_str(&text).map_err(|e| named(format!("{}{}", line_of(&e), e.message())))?;
+    if !table.contains_key("seed") {
+        settings.seed = DEFAULT_SEED;
+    }
+    Ok(settings)
+}
+
+pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
+    check_outputs(&a)?;
+    let settings = settings(&a)?;
     if a.threads == Some(0) {
         return Err(input_error("--threads must be at least 1"));
     }
@@ -170,8 +227,6 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     } else {
         cloud
     };
-    let settings =
-        IsfSettings { samples: a.samples, clusters: a.clusters, seed: a.seed, ..Default::default() };
     let Method::Isf = a.method;
     let planner = Planner::new(&hand, &cloud, scene.as_ref(), &settings).map_err(grasp_error)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
