@@ -15,6 +15,9 @@
 /// (branch-free scans of contiguous per-axis arrays are cheaper than deeper descents).
 const LEAF_SIZE: usize = 32;
 
+/// Independent minima a leaf scan keeps (see `Nearest::leaf`).
+const LANES: usize = 4;
+
 /// Split of an inner node: points of the left child have `coord[axis] <= value`, right `>= value`.
 #[derive(Debug, Clone, Copy, Default)]
 struct Split {
@@ -131,16 +134,39 @@ struct Nearest {
 impl Search for Nearest {
     #[inline]
     fn leaf(&mut self, tree: &Tree, range: std::ops::Range<usize>, q: &[f64; 3]) {
-        // Branch-free minimum over the bucket; the item lookup happens once.
-        let (mut best_d2, mut best_at) = (self.best.1, usize::MAX);
-        for j in range {
-            let d2 = tree.squared_distance(j, q);
-            let closer = d2 < best_d2;
-            best_d2 = if closer { d2 } else { best_d2 };
-            best_at = if closer { j } else { best_at };
+        // Branch-free minimum over the bucket in four independent lanes (they vectorise; the
+        // slices need no bounds checks). Each lane keeps its first minimum below the bound; the
+        // smallest (distance, position) over the lanes is then the first minimum in bucket order,
+        // exactly what a sequential strict-`<` scan finds. The item lookup happens once.
+        let start = range.start;
+        let (xs, ys, zs) = (&tree.xs[range.clone()], &tree.ys[range.clone()], &tree.zs[range]);
+        let mut lane_d2 = [self.best.1; LANES];
+        let mut lane_at = [usize::MAX; LANES];
+        let chunks = xs.chunks_exact(LANES).zip(ys.chunks_exact(LANES)).zip(zs.chunks_exact(LANES));
+        for (c, ((cx, cy), cz)) in chunks.enumerate() {
+            for l in 0..LANES {
+                let (dx, dy, dz) = (cx[l] - q[0], cy[l] - q[1], cz[l] - q[2]);
+                let d2 = dx * dx + dy * dy + dz * dz;
+                let closer = d2 < lane_d2[l];
+                lane_d2[l] = if closer { d2 } else { lane_d2[l] };
+                lane_at[l] = if closer { c * LANES + l } else { lane_at[l] };
+            }
+        }
+        for j in xs.len() / LANES * LANES..xs.len() {
+            let (dx, dy, dz) = (xs[j] - q[0], ys[j] - q[1], zs[j] - q[2]);
+            let d2 = dx * dx + dy * dy + dz * dz;
+            if d2 < lane_d2[0] {
+                (lane_d2[0], lane_at[0]) = (d2, j);
+            }
+        }
+        let (mut best_d2, mut best_at) = (lane_d2[0], lane_at[0]);
+        for l in 1..LANES {
+            if lane_d2[l] < best_d2 || (lane_d2[l] == best_d2 && lane_at[l] < best_at) {
+                (best_d2, best_at) = (lane_d2[l], lane_at[l]);
+            }
         }
         if best_at != usize::MAX {
-            self.best = (tree.items[best_at], best_d2);
+            self.best = (tree.items[start + best_at], best_d2);
         }
     }
 
@@ -237,4 +263,38 @@ fn build(points: &[[f64; 3]], order: &mut [u32], node: usize, splits: &mut [Spli
     let (left, right) = order.split_at_mut(mid);
     build(points, left, 2 * node + 1, splits);
     build(points, right, 2 * node + 2, splits);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lane-parallel leaf scan returns what a sequential strict-`<` scan returns: the first
+    /// minimum in bucket order below the bound, also among exact ties (integer grid) and for
+    /// every bucket length up to `LEAF_SIZE`.
+    #[test]
+    fn leaf_scan_matches_the_sequential_scan_with_ties() {
+        let points: Vec<[f64; 3]> =
+            (0..512).map(|i| [(i % 8) as f64, ((i / 8) % 8) as f64, (i / 64) as f64]).collect();
+        let tree = Tree::new(&points);
+        let queries = [[3.5, 3.5, 3.5], [0.0, 0.0, 0.0], [2.5, 7.0, 1.0], [9.0, -1.0, 4.5]];
+        for q in &queries {
+            for lo in (0..points.len()).step_by(7) {
+                for len in 1..=LEAF_SIZE.min(points.len() - lo) {
+                    for bound in [f64::INFINITY, 2.0, 0.25, 0.0] {
+                        let mut fast = Nearest { best: (u32::MAX, bound) };
+                        fast.leaf(&tree, lo..lo + len, q);
+                        let mut expect = (u32::MAX, bound);
+                        for j in lo..lo + len {
+                            let d2 = tree.squared_distance(j, q);
+                            if d2 < expect.1 {
+                                expect = (tree.items[j], d2);
+                            }
+                        }
+                        assert_eq!(fast.best, expect, "q {q:?} range {lo}..{} bound {bound}", lo + len);
+                    }
+                }
+            }
+        }
+    }
 }
