@@ -205,12 +205,26 @@ proptest! {
     fn q_vol_and_isotropy_match_svd(raw in grasp_strategy(), mu in 0.0..1.0f64) {
         let s = WrenchSettings { torque_scale: 0.05, ..Default::default() };
         let g = GraspMap::new(&make(&raw, mu, &Isometry3::identity()), &s).unwrap();
-        let svd = g.matrix().clone().svd(false, false);
-        let mut sv: Vec<f64> = svd.singular_values.iter().copied().collect();
+        // Fewer than six columns (the filter can leave 0-2 contacts): the missing singular
+        // values are zero, so isotropy and Q_vol are 0.
+        let mut sv: Vec<f64> = if g.matrix().ncols() == 0 {
+            Vec::new()
+        } else {
+            g.matrix().clone().svd(false, false).singular_values.iter().copied().collect()
+        };
+        sv.resize(6.max(sv.len()), 0.0);
         sv.sort_by(|a, b| b.total_cmp(a));
-        prop_assert!((g.isotropy() - sv[5] / sv[0]).abs() < 1e-9);
+        let expect = if sv[0] > 0.0 { sv[5] / sv[0] } else { 0.0 };
         let det = (g.matrix() * g.matrix().transpose()).determinant().max(0.0).sqrt();
-        prop_assert!((g.q_vol() - det).abs() <= 1e-8 * det.max(1e-12));
+        if g.q_vol() > 0.0 {
+            prop_assert!((g.isotropy() - expect).abs() < 1e-9);
+            prop_assert!((g.q_vol() - det).abs() <= 1e-8 * det);
+        } else {
+            // Rank-deficient (sigma_6 <= 1e-12 sigma_1): isotropy is 0 too.
+            prop_assert!(g.isotropy() == 0.0 && expect < 1e-9, "{expect}");
+            // det(G G^T) of a rank-deficient G is rounding of about u sigma_1^12.
+            prop_assert!(det <= 1e-6 * sv[0].powi(6) + 1e-300, "{det}");
+        }
     }
 
     #[test]

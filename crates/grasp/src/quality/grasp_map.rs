@@ -13,7 +13,7 @@
 //! Metrics of ch. 4, Fig. 4.9: wrench volume `Q_vol = sqrt(det(G G^T))`
 //! (ref. [53]) and isotropy `Q_iso = sigma_min(G) / sigma_max(G)` (ref. [42]).
 
-use nalgebra::{DMatrix, Matrix6, SymmetricEigen};
+use nalgebra::{DMatrix, Matrix6};
 
 use super::contact::{Contact, ContactModel, WrenchSettings};
 use crate::error::{GraspError, Result};
@@ -85,29 +85,39 @@ impl GraspMap {
     }
 
     /// Singular values of `G`, descending (six values; zeros when rank-deficient).
+    /// Computed by an SVD of `G` itself, not from the eigenvalues of `G G^T`: those
+    /// would put rounding of about `sqrt(u) sigma_1` (1e-8 relative) into the singular
+    /// values that should be 0, and make [`Self::isotropy`] and [`Self::q_vol`] of
+    /// rank-deficient grasps noise instead of 0.
     pub fn singular_values(&self) -> [f64; 6] {
-        let eig = SymmetricEigen::new(self.gram()).eigenvalues;
         let mut s = [0.0; 6];
-        for (o, &e) in s.iter_mut().zip(eig.iter()) {
-            *o = e.max(0.0).sqrt();
+        if self.matrix.ncols() > 0 {
+            let sv = self.matrix.clone().svd(false, false).singular_values;
+            for (o, &v) in s.iter_mut().zip(sv.iter()) {
+                *o = v.max(0.0);
+            }
         }
         s.sort_by(|a, b| b.total_cmp(a));
         s
     }
 
     /// Wrench volume `Q_vol = sqrt(det(G G^T))` = product of the singular values
-    /// (thesis Fig. 4.9(c)); 0 when `G` has rank < 6.
+    /// (thesis Fig. 4.9(c)); 0 when `G` has rank < 6 (`sigma_6 <= RANK_TOL sigma_1`).
     pub fn q_vol(&self) -> f64 {
         let s = self.singular_values();
-        if s[5] <= 1e-12 * s[0] { 0.0 } else { s.iter().product() }
+        if s[5] <= RANK_TOL * s[0] { 0.0 } else { s.iter().product() }
     }
 
-    /// Isotropy `Q_iso = sigma_min(G) / sigma_max(G)` in [0, 1] (thesis Fig. 4.9(b)).
+    /// Isotropy `Q_iso = sigma_min(G) / sigma_max(G)` in [0, 1] (thesis Fig. 4.9(b));
+    /// 0 when `G` has rank < 6, as for [`Self::q_vol`].
     pub fn isotropy(&self) -> f64 {
         let s = self.singular_values();
-        if s[0] > 0.0 { (s[5] / s[0]).clamp(0.0, 1.0) } else { 0.0 }
+        if s[0] > 0.0 && s[5] > RANK_TOL * s[0] { (s[5] / s[0]).clamp(0.0, 1.0) } else { 0.0 }
     }
 }
+
+/// Relative singular-value threshold below which `G` counts as rank-deficient.
+const RANK_TOL: f64 = 1e-12;
 
 /// Composes the hand Jacobian `J_h` (rows in the order of `G`'s columns) from
 /// per-contact point Jacobians of the finger links at the contact points.
