@@ -185,8 +185,8 @@ impl GraspEvaluator {
         self.surface.posed_buffers(&self.hand)
     }
 
-    /// The contacts the thesis's extraction finds for `config`.
-    pub fn contacts(&self, config: &HandConfig, posed: &mut PosedSurface) -> Result<Vec<Contact>> {
+    /// Errors unless `config` has one value per actuated DOF of the hand.
+    fn check_config(&self, config: &HandConfig) -> Result<()> {
         if config.q.len() != self.hand.num_dofs() {
             return Err(GraspError::invalid(format!(
                 "grasp has {} joint values but hand {} has {} DOFs",
@@ -195,6 +195,12 @@ impl GraspEvaluator {
                 self.hand.num_dofs()
             )));
         }
+        Ok(())
+    }
+
+    /// The contacts the thesis's extraction finds for `config`.
+    pub fn contacts(&self, config: &HandConfig, posed: &mut PosedSurface) -> Result<Vec<Contact>> {
+        self.check_config(config)?;
         self.surface.transform_into(&self.hand, config, posed)?;
         self.extractor.extract(&posed.points, &posed.normals, self.surface.links(), &self.extraction)
     }
@@ -213,12 +219,13 @@ impl GraspEvaluator {
         settings: &RobustSettings,
         posed: &mut PosedSurface,
     ) -> Result<RobustMetrics> {
-        self.contacts(config, posed)?; // Checks the configuration once, with its error.
+        self.check_config(config)?;
         let variances = settings.dof_variances(&self.hand);
         let mut gsp_sum = 0.0;
         let epsilon = robust_quality_per_dof(&config.palm, &config.q, &variances, settings, |palm, q| {
             let perturbed = HandConfig { palm: *palm, q: q.clone() };
-            // Cannot fail for a configuration that was just checked; a failure would count as 0.
+            // Cannot fail for a checked configuration (perturbing keeps its length); a failure would
+            // count as 0.
             let Ok((q_gsp, epsilon)) = self.contacts(&perturbed, posed).and_then(|c| {
                 let space = WrenchSpace::new(&c, &self.wrench)?;
                 Ok((GspQuality::of_space(&space, c.len()).q_gsp, space.epsilon()))
