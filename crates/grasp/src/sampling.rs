@@ -19,17 +19,18 @@
 //! 43.20 -> 45.53; `dexplan bench lift` seed 1: 382 of 410 -> 408 of 439
 //! held (93.2 % -> 92.9 %).
 //!
-//! Deterministic, optionally parallel: the samples run in rounds of
-//! `batch_size`. A round picks its arms from the current regrets (the arms
-//! sorted by `(regret, index)`, taken cyclically), evaluates the ISF samples
-//! in parallel with rayon, and applies the regret updates in sample order.
-//! Sample `i` draws its orientation from `rng_for_item(seed, i)`, so the
-//! result is the same at any thread count. `batch_size = 1` (the default) is
-//! the sequential Alg. 3: every sample goes to the arm of least regret so
-//! far. A round of `b` samples takes `b` distinct arms before any feedback,
-//! so `b >= K` spreads the samples evenly and ignores the regrets (6.3 fewer
-//! valid grasps of 60 with `b = K = 6` in `dexplan bench isf`, see
-//! [`IsfSettings::batch_size`]).
+//! Deterministic and parallel ([`bandit`]): with `batch_size = 1` (the
+//! default) the samples follow the sequential Alg. 3 exactly, every sample
+//! going to the arm of least regret so far, and a pool of `P > 1` threads
+//! evaluates chains of `P` speculated samples at once, keeping the ones
+//! Alg. 3 would have drawn. Sample `i` draws its orientation from
+//! `rng_for_item(seed, i)`, so the result is the same at any thread count.
+//! `batch_size = b > 1` runs rounds of `b` samples on distinct arms before
+//! any feedback, which is not Alg. 3: `b >= K` spreads the samples evenly
+//! and ignores the regrets (6.3 fewer valid grasps of 60 with `b = K = 6` in
+//! `dexplan bench isf`, see [`IsfSettings::batch_size`]).
+
+mod bandit;
 
 use std::time::Instant;
 
@@ -39,7 +40,8 @@ use dexplan_geometry::robot::HandModel;
 use dexplan_geometry::{KdTree, PointCloud};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 use rand::RngExt;
-use rayon::prelude::*;
+
+use bandit::{Bandit, Schedule};
 
 use crate::error::{GraspError, Result};
 use crate::grasp::{ContactPatch, Grasp};
@@ -65,24 +67,6 @@ struct SampleOut {
     levels: Vec<usize>,
     /// IPFO iterations summed and the most of one call.
     ipfo: (usize, usize),
-}
-
-/// The state of the bandit of Alg. 3 after some rounds.
-struct Bandit {
-    regret: Vec<f64>,
-    trial: Vec<usize>,
-    results: Vec<SampleOut>,
-}
-
-impl Bandit {
-    /// `(sample index, arm)` of the `n` samples of the round starting at `next`:
-    /// the arms sorted by `(regret, index)`, taken cyclically.
-    fn arms(&self, next: usize, n: usize) -> Vec<(usize, usize)> {
-        let k = self.regret.len();
-        let mut order: Vec<usize> = (0..k).collect();
-        order.sort_by(|&a, &b| self.regret[a].total_cmp(&self.regret[b]).then(a.cmp(&b)));
-        (0..n).map(|j| (next + j, order[j % k])).collect()
-    }
 }
 
 /// Statistics of a plan (Table 2.1, Fig. 2.5).
@@ -274,41 +258,19 @@ impl Planner {
         Ok(trace)
     }
 
-    /// Runs the regret rounds of Alg. 3 until `limit` samples are done
-    /// (`limit` must be a multiple of `batch_size` or `samples`).
-    fn run_rounds(&self, limit: usize, progress: &mut dyn FnMut(usize, usize)) -> Result<Bandit> {
+    /// Runs the bandit of Alg. 3 until `limit` samples are done (`limit`
+    /// must be a multiple of `batch_size` or `samples`).
+    fn run_rounds(&self, limit: usize, progress: &mut dyn FnMut(usize, usize)) -> Result<Bandit<SampleOut>> {
         let s = &self.settings;
-        let k = self.centres.len();
         let mut ws0 = IsfWorkspace::new(&self.hand);
         let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws0)?;
-        let mut bandit =
-            Bandit { regret: vec![0.0; k], trial: vec![0; k], results: Vec::with_capacity(limit) };
-        let mut next = 0usize;
-        while next < limit {
-            let n = s.batch_size.min(limit - next);
-            let arms = bandit.arms(next, n);
-            let batch: Vec<Result<SampleOut>> = arms
-                .par_iter()
-                .map_init(
-                    || IsfWorkspace::new(&self.hand),
-                    |ws, &(i, arm)| self.sample(i as u64, arm, &centre, ws),
-                )
-                .collect();
-            for ((_, arm), r) in arms.iter().zip(batch) {
-                let r = r?;
-                let (error, collision) = r.feedback;
-                let col = if collision { 1.0 } else { 0.0 };
-                let (regret, trial) = (&mut bandit.regret, &mut bandit.trial);
-                let t = trial[*arm] as f64;
-                regret[*arm] = (regret[*arm] * t + error) / (t + 1.0);
-                regret[*arm] *= 1.0 + s.gamma * col;
-                trial[*arm] += 1;
-                bandit.results.push(r);
-            }
-            next += n;
-            progress(next, s.samples);
-        }
-        Ok(bandit)
+        Bandit::new(self.centres.len(), s.gamma).run(
+            &Schedule { limit, batch_size: s.batch_size },
+            || IsfWorkspace::new(&self.hand),
+            |ws, i, arm| self.sample(i as u64, arm, &centre, ws),
+            |r| r.feedback,
+            &mut |done| progress(done, s.samples),
+        )
     }
 
     /// Initial palm pose of sample `index` at centre `arm` (Alg. 3 line 4):

@@ -1,8 +1,8 @@
 //! `dexplan bench`: reproductions of the thesis tables.
 //!
 //! `dexplan bench isf` runs the Table 2.1 protocol of thesis ch. 2 (Sec. 2.4):
-//! for each object, Alg. 3 (sequential: one sample per regret round; see
-//! `--batch-size`) with `K = 6` k-means centres and `K_s` samples of
+//! for each object, Alg. 3 (one sample per regret round, speculated in
+//! parallel with `--threads` > 1 and the same result; see `--batch-size`) with `K = 6` k-means centres and `K_s` samples of
 //! the parallel-curved gripper (width 1-3 cm, `d0 = 2 cm`); a sample counts
 //! when the fitted gripper is collision-free and touches the object with every
 //! finger. Reported per object: collision-free / total samples, total time
@@ -96,9 +96,10 @@ pub(crate) struct SuiteArgs {
     /// (more valid grasps, far fewer of which hold in the simulator).
     #[arg(long)]
     repair_fingers: bool,
-    /// Samples per regret round of Alg. 3 (1: the sequential algorithm; a
-    /// round of b samples runs in parallel but takes b distinct k-means
-    /// centres before any feedback, so b >= 6 ignores the regrets).
+    /// Samples per regret round of Alg. 3 (1: the sequential algorithm,
+    /// whose samples threads speculate with the same result; a round of b
+    /// samples takes b distinct k-means centres before any feedback, so
+    /// b >= 6 ignores the regrets).
     #[arg(long, default_value_t = 1)]
     batch_size: usize,
 }

@@ -86,9 +86,10 @@ pub struct IsfSettings {
     /// `dexplan bench isf` (10 objects, 1 thread): valid grasps of 60, seed 1
     /// 34.7 (b = 6) -> 41.0 (b = 1), seeds 1-4 36.78 -> 43.20 (b = 2: 38.8
     /// and b = 3: 37.5 on seed 1); `dexplan bench lift` seed 1: 301 of 347
-    /// held (86.7 %) -> 382 of 410 (93.2 %). A plan with `b = 1` runs on one
-    /// thread. The measurements quoted for the other fields were taken with
-    /// `b = 6` unless they say otherwise.
+    /// held (86.7 %) -> 382 of 410 (93.2 %). With `b = 1` and more than one
+    /// thread the samples are speculated in parallel chains with exactly the
+    /// sequential result (see [`crate::sampling`]). The measurements quoted
+    /// for the other fields were taken with `b = 6` unless they say otherwise.
     pub batch_size: usize,
     /// Object points deeper than this inside a collision element count as collision (m).
     pub collision_tolerance: f64,

@@ -1,0 +1,256 @@
+//! The regret bandit of Alg. 3 (thesis ch. 2) and how its samples are
+//! scheduled on rayon's pool.
+//!
+//! Arms are the k-means centres. Sample `i` goes to the arm of least average
+//! regret (ties to the lowest index), and its feedback `(error, f_col)`
+//! updates that arm: `regret <- (regret trial + error) / (trial + 1)`,
+//! `regret <- (1 + gamma f_col) regret`, `trial += 1`.
+//!
+//! Two schedules, both deterministic:
+//! - **Rounds** (`batch_size > 1`): a round of `b` samples takes the arms in
+//!   `(regret, index)` order, cyclically, evaluates them in parallel and
+//!   applies the updates in sample order. This is not Alg. 3: the round's
+//!   samples see no feedback from each other.
+//! - **Speculative** (`batch_size = 1`, the sequential Alg. 3 exactly): with
+//!   `P > 1` threads each step evaluates a chain of `P` samples in parallel,
+//!   the first at the arm Alg. 3 picks, the next ones at the arms it would pick
+//!   if every arm's feedback repeated its last one. The updates are then
+//!   applied in order, and the chain is accepted as long as each sample's arm
+//!   is still the one Alg. 3 picks after the updates before it; the first
+//!   mismatch and everything after it are discarded. A sample depends only on
+//!   its index and arm, so the accepted results are exactly those of the
+//!   one-sample-at-a-time loop, at any thread count; only the wall time and
+//!   the discarded work depend on `P`.
+
+use rayon::prelude::*;
+
+use crate::error::Result;
+
+/// The regret update's inputs of one sample: its error and `f_col`.
+pub(crate) type Feedback = (f64, bool);
+
+/// The most samples a speculative chain evaluates at once.
+const MAX_CHAIN: usize = 8;
+
+/// Regrets, trials and the results so far.
+pub(crate) struct Bandit<T> {
+    pub(crate) regret: Vec<f64>,
+    pub(crate) trial: Vec<usize>,
+    pub(crate) results: Vec<T>,
+    /// The last feedback of each arm (the speculation's guess).
+    last: Vec<Option<Feedback>>,
+    /// The most recent feedback of any arm (the guess for an untried arm).
+    latest: Option<Feedback>,
+    gamma: f64,
+}
+
+/// How a [`Bandit`] evaluates its samples.
+pub(crate) struct Schedule {
+    /// Samples to run.
+    pub(crate) limit: usize,
+    /// Samples per regret round (1: Alg. 3, speculative when the pool has
+    /// more than one thread).
+    pub(crate) batch_size: usize,
+}
+
+impl<T: Send> Bandit<T> {
+    /// A bandit over `arms` arms with collision penalty `gamma`.
+    pub(crate) fn new(arms: usize, gamma: f64) -> Self {
+        Self {
+            regret: vec![0.0; arms],
+            trial: vec![0; arms],
+            results: Vec::new(),
+            last: vec![None; arms],
+            latest: None,
+            gamma,
+        }
+    }
+
+    /// Runs `schedule.limit` samples. `sample(workspace, index, arm)` evaluates
+    /// one (with a per-task workspace from `init`), `feedback` reads its
+    /// regret inputs; `progress(done)` is called on the calling thread after
+    /// every step. An error of an accepted sample ends the run.
+    pub(crate) fn run<W>(
+        mut self,
+        schedule: &Schedule,
+        init: impl Fn() -> W + Sync + Send,
+        sample: impl Fn(&mut W, usize, usize) -> Result<T> + Sync + Send,
+        feedback: impl Fn(&T) -> Feedback,
+        progress: &mut dyn FnMut(usize),
+    ) -> Result<Self> {
+        let threads = rayon::current_num_threads();
+        self.results.reserve(schedule.limit);
+        while self.results.len() < schedule.limit {
+            let next = self.results.len();
+            let left = schedule.limit - next;
+            let (tasks, speculative) = if schedule.batch_size == 1 {
+                (self.predicted(next, threads.clamp(1, MAX_CHAIN).min(left)), true)
+            } else {
+                (self.arms(next, schedule.batch_size.min(left)), false)
+            };
+            let outs: Vec<Result<T>> =
+                tasks.par_iter().map_init(&init, |ws, &(i, arm)| sample(ws, i, arm)).collect();
+            for (&(_, arm), out) in tasks.iter().zip(outs) {
+                if speculative && self.best_arm() != arm {
+                    break;
+                }
+                let out = out?;
+                let fb = feedback(&out);
+                self.record(arm, fb);
+                self.results.push(out);
+            }
+            progress(self.results.len());
+        }
+        Ok(self)
+    }
+
+    /// `(sample index, arm)` of the `n` samples of the round starting at `next`:
+    /// the arms sorted by `(regret, index)`, taken cyclically.
+    pub(crate) fn arms(&self, next: usize, n: usize) -> Vec<(usize, usize)> {
+        let k = self.regret.len();
+        let mut order: Vec<usize> = (0..k).collect();
+        order.sort_by(|&a, &b| self.regret[a].total_cmp(&self.regret[b]).then(a.cmp(&b)));
+        (0..n).map(|j| (next + j, order[j % k])).collect()
+    }
+
+    /// The arm Alg. 3 gives the next sample.
+    pub(crate) fn best_arm(&self) -> usize {
+        least_regret(&self.regret)
+    }
+
+    /// The regret update of one sample at `arm`.
+    fn record(&mut self, arm: usize, feedback: Feedback) {
+        update(&mut self.regret, &mut self.trial, arm, feedback, self.gamma);
+        self.last[arm] = Some(feedback);
+        self.latest = Some(feedback);
+    }
+
+    /// The speculative chain of `n` samples from `next`: the first at the arm
+    /// Alg. 3 picks now, each later one at the arm it would pick if the
+    /// samples before it repeated their arm's last feedback (an untried arm:
+    /// the latest feedback of any arm; none yet: a 1 m error, worse than any).
+    fn predicted(&self, next: usize, n: usize) -> Vec<(usize, usize)> {
+        let (mut regret, mut trial) = (self.regret.clone(), self.trial.clone());
+        let mut chain = Vec::with_capacity(n);
+        for j in 0..n {
+            let arm = least_regret(&regret);
+            chain.push((next + j, arm));
+            let guess = self.last[arm].or(self.latest).unwrap_or((1.0, false));
+            update(&mut regret, &mut trial, arm, guess, self.gamma);
+        }
+        chain
+    }
+}
+
+/// The arm of least regret, ties to the lowest index.
+fn least_regret(regret: &[f64]) -> usize {
+    (0..regret.len()).min_by(|&a, &b| regret[a].total_cmp(&regret[b]).then(a.cmp(&b))).unwrap_or(0)
+}
+
+/// Alg. 3's regret update of `arm`.
+fn update(regret: &mut [f64], trial: &mut [usize], arm: usize, (error, collision): Feedback, gamma: f64) {
+    let t = trial[arm] as f64;
+    regret[arm] = (regret[arm] * t + error) / (t + 1.0);
+    if collision {
+        regret[arm] *= 1.0 + gamma;
+    }
+    trial[arm] += 1;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A synthetic sample: its feedback depends on the index and the arm, so
+    /// the order of the arms is decided by the bandit's regrets.
+    fn feedback_of(i: usize, arm: usize) -> Feedback {
+        let e = 0.001 * (1 + (i * 7 + arm * 13) % 11) as f64 * (1.0 + arm as f64 * 0.1);
+        (e, (i + arm).is_multiple_of(5))
+    }
+
+    /// The results, regrets, trials and number of evaluated samples of a run.
+    type Run = (Vec<(usize, usize)>, Vec<f64>, Vec<usize>, usize);
+
+    fn run(threads: usize, batch_size: usize, limit: usize) -> Run {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let evaluated = std::sync::atomic::AtomicUsize::new(0);
+        let mut steps = 0;
+        let bandit = pool
+            .install(|| {
+                Bandit::new(5, 0.2).run(
+                    &Schedule { limit, batch_size },
+                    || (),
+                    |_, i, arm| {
+                        evaluated.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        Ok((i, arm))
+                    },
+                    |&(i, arm)| feedback_of(i, arm),
+                    &mut |_| steps += 1,
+                )
+            })
+            .unwrap();
+        assert!(steps <= limit);
+        if threads > 1 && batch_size == 1 {
+            // Some speculated samples were kept: fewer steps than samples.
+            assert!(steps < limit, "{threads} threads: {steps} steps for {limit} samples");
+        }
+        (bandit.results, bandit.regret, bandit.trial, evaluated.into_inner())
+    }
+
+    #[test]
+    fn speculation_gives_exactly_the_sequential_alg3() {
+        // The reference: Alg. 3 one sample at a time, written out.
+        let (k, limit) = (5, 40);
+        let (mut regret, mut trial) = (vec![0.0; k], vec![0; k]);
+        let mut expected = Vec::new();
+        for i in 0..limit {
+            let arm = least_regret(&regret);
+            expected.push((i, arm));
+            update(&mut regret, &mut trial, arm, feedback_of(i, arm), 0.2);
+        }
+        for threads in [1, 2, 3, 8] {
+            let (results, r, t, evaluated) = run(threads, 1, limit);
+            assert_eq!(results, expected, "{threads} threads");
+            assert_eq!((r, t), (regret.clone(), trial.clone()));
+            if threads == 1 {
+                assert_eq!(evaluated, limit);
+            } else {
+                // Some guesses miss (the work is discarded), some hit.
+                assert!(evaluated > limit, "{threads} threads: no speculation");
+            }
+        }
+        // The arms are not all the same: the regrets decided.
+        assert!(trial.iter().filter(|&&t| t > 0).count() >= 3, "{trial:?}");
+    }
+
+    #[test]
+    fn rounds_take_the_arms_in_regret_order_and_ignore_threads() {
+        let a = run(1, 4, 22);
+        let b = run(3, 4, 22);
+        assert_eq!((&a.0, &a.1, &a.2), (&b.0, &b.1, &b.2));
+        assert_eq!(a.3, 22);
+        // The first round: four distinct arms in index order (all regrets 0).
+        assert_eq!(&a.0[..4], &[(0, 0), (1, 1), (2, 2), (3, 3)]);
+    }
+
+    #[test]
+    fn an_error_of_an_accepted_sample_ends_the_run() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let res = pool.install(|| {
+            Bandit::<(usize, usize)>::new(3, 0.2).run(
+                &Schedule { limit: 10, batch_size: 1 },
+                || (),
+                |_, i, arm| {
+                    if i == 4 {
+                        Err(crate::error::GraspError::invalid("sample 4 failed"))
+                    } else {
+                        Ok((i, arm))
+                    }
+                },
+                |&(i, arm)| feedback_of(i, arm),
+                &mut |_| {},
+            )
+        });
+        assert!(res.is_err());
+    }
+}
