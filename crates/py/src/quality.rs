@@ -9,6 +9,7 @@ use dexplan_grasp::quality::{
 use nalgebra::Point3;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
 
 use crate::arrays::{points_from_py, vectors_from_py};
 use crate::cloud::PyPointCloud;
@@ -88,14 +89,17 @@ pub(crate) fn evaluate_grasps<'py>(
             };
             let normals = cloud.normals().unwrap_or_default();
             let evaluator = GraspEvaluator::new(&hand, cloud.points(), normals, &settings)?;
-            let mut posed = evaluator.posed_buffers();
+            // Grasps are independent: evaluated in parallel, collected in order.
             configs
-                .iter()
-                .map(|c| {
-                    let m = evaluator.evaluate(c, &mut posed)?;
-                    let r = robust.as_ref().map(|r| evaluator.robust(c, r, &mut posed)).transpose()?;
-                    Ok((m, r))
-                })
+                .par_iter()
+                .map_init(
+                    || evaluator.posed_buffers(),
+                    |posed, c| {
+                        let m = evaluator.evaluate(c, posed)?;
+                        let r = robust.as_ref().map(|r| evaluator.robust(c, r, posed)).transpose()?;
+                        Ok((m, r))
+                    },
+                )
                 .collect()
         })
         .map_err(grasp_err)

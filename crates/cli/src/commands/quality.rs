@@ -148,7 +148,6 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
         ModelArg::Pcwf => ContactModel::PointWithFriction { mu: a.mu },
         ModelArg::Soft => ContactModel::SoftFinger { mu: a.mu, torsional_mu: a.torsional_mu },
     };
-    model.validate()?;
     let normals = cloud.normals().context("cloud has normals")?;
     let settings =
         EvaluatorSettings { model, cone_edges: a.cone_edges, contact_distance: a.contact_distance };
