@@ -14,14 +14,19 @@ fn assert_input_error(out: &Output, needle: &str) {
     );
 }
 
+/// Writes `cyl.ply` in `d`: `points` samples of a 2 cm cylinder, 5 cm long.
+fn cylinder_cloud(d: &std::path::Path, points: &str) {
+    let make =
+        ["object", "gen", "cylinder", "--param", "radius=0.01", "--param", "height=0.05", "--out", "cyl.stl"];
+    assert_ok(&dexplan(&make, d));
+    assert_ok(&dexplan(&["cloud", "sample", "cyl.stl", "-n", points, "--out", "cyl.ply"], d));
+}
+
 #[test]
 fn plan_a_2cm_cylinder_end_to_end() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let make =
-        ["object", "gen", "cylinder", "--param", "radius=0.01", "--param", "height=0.05", "--out", "cyl.stl"];
-    assert_ok(&dexplan(&make, d));
-    assert_ok(&dexplan(&["cloud", "sample", "cyl.stl", "-n", "1500", "--out", "cyl.ply"], d));
+    cylinder_cloud(d, "1500");
     let args =
         ["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--method", "isf", "--samples", "12"];
     let mut one = args.to_vec();
@@ -46,13 +51,56 @@ fn plan_a_2cm_cylinder_end_to_end() {
 }
 
 #[test]
+fn plan_quality_stores_the_metrics_dexplan_quality_reports() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    cylinder_cloud(d, "1200");
+    let plan = ["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--samples", "8", "--quality"];
+    let out = dexplan(&[&plan[..], &["--out", "g.json"]].concat(), d);
+    assert_ok(&out);
+    assert!(stderr(&out).contains("best grasp quality:"), "{}", stderr(&out));
+    let planned: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("g.json")).unwrap()).unwrap();
+    let args = ["quality", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--grasps", "g.json", "--json"];
+    let report = dexplan(&args, d);
+    assert_ok(&report);
+    let report: serde_json::Value = serde_json::from_slice(&report.stdout).unwrap();
+    let (grasps, rows) = (planned["grasps"].as_array().unwrap(), report["grasps"].as_array().unwrap());
+    let mut evaluated = 0;
+    for (g, row) in grasps.iter().zip(rows) {
+        let valid = g["collision"] == false
+            && g["contacts"].as_array().unwrap().iter().all(|c| c["points"].as_array().unwrap().len() >= 3);
+        let Some(q) = g.get("quality") else {
+            assert!(!valid, "a valid grasp without quality: {g}");
+            continue;
+        };
+        assert!(valid, "quality on an invalid grasp: {g}");
+        evaluated += 1;
+        for key in [
+            "contacts",
+            "epsilon",
+            "volume",
+            "force_closure",
+            "force_closure_exact",
+            "q_vol",
+            "isotropy",
+            "q_gsp",
+        ] {
+            assert_eq!(q[key], row[key], "{key}");
+        }
+    }
+    // A 2-pad grasp of a thin cylinder holds in force closure.
+    assert!(evaluated >= 4 && grasps[0]["quality"]["force_closure"] == true, "{evaluated} {}", grasps[0]);
+    // Without --quality the file has no quality.
+    assert_ok(&dexplan(&[&plan[..7], &["--out", "plain.json"]].concat(), d));
+    assert!(!std::fs::read_to_string(d.join("plain.json")).unwrap().contains("quality"));
+}
+
+#[test]
 fn plan_reads_isf_settings_from_toml_and_flags_override() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let make =
-        ["object", "gen", "cylinder", "--param", "radius=0.01", "--param", "height=0.05", "--out", "cyl.stl"];
-    assert_ok(&dexplan(&make, d));
-    assert_ok(&dexplan(&["cloud", "sample", "cyl.stl", "-n", "800", "--out", "cyl.ply"], d));
+    cylinder_cloud(d, "800");
     std::fs::write(d.join("isf.toml"), "samples = 9\ngamma = 0.3\nbatch_size = 3\nlevels = 3\n").unwrap();
     let plan = |extra: &[&str], out: &str| {
         let mut args = vec!["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--out", out];

@@ -6,10 +6,14 @@
 //!  "grasps": [{"palm": {"translation": [x, y, z], "quaternion": [x, y, z, w]},
 //!              "q": [..], "width": m, "fitting_error": m, "collision": false,
 //!              "width_feasible": true, "iterations": n,
-//!              "contacts": [{"finger": 0, "points": [[x,y,z],..], "normals": [[x,y,z],..]}]}]}
+//!              "contacts": [{"finger": 0, "points": [[x,y,z],..], "normals": [[x,y,z],..]}],
+//!              "quality": {"contacts": 4, "epsilon": e, "volume": v, "force_closure": true,
+//!                          "force_closure_exact": true, "q_vol": q, "isotropy": i, "q_gsp": g}}]}
 //! ```
 //!
 //! Units are metres; `palm` is `world_from_palm`, `q` the actuated DOFs.
+//! `quality` (thesis ch. 6, [`QualitySummary`]) is optional: present when the
+//! planner was asked to evaluate the grasp (`dexplan plan --quality`).
 
 use dexplan_geometry::robot::HandConfig;
 use nalgebra::{DVector, Isometry3, Quaternion, Translation3, UnitQuaternion};
@@ -17,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{GraspError, Result};
 use crate::isf::IsfSettings;
+use crate::quality::GraspMetrics;
 
 /// Schema tag of grasp files.
 pub const GRASPS_SCHEMA: &str = "dexplan.grasps/1";
@@ -52,6 +57,45 @@ pub struct Grasp {
     /// Index of the planner sample that produced the grasp (for `Planner::trace_sample`); `None` for
     /// grasps evaluated without sampling or read from files that do not record it.
     pub sample: Option<usize>,
+    /// Its ch. 6 quality on the object cloud, when it was evaluated.
+    pub quality: Option<QualitySummary>,
+}
+
+/// The headline ch. 6 metrics of a planned grasp (from [`GraspMetrics`],
+/// the contacts extracted by [`crate::quality::GraspEvaluator`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct QualitySummary {
+    /// Number of extracted contacts.
+    pub contacts: usize,
+    /// Ferrari-Canny epsilon of the L1 wrench space (0 without force closure).
+    pub epsilon: f64,
+    /// 6-D volume of the L1 wrench space.
+    pub volume: f64,
+    /// Force closure by the linearised cones' hull.
+    pub force_closure: bool,
+    /// Force closure with the exact cones; `None` when the solver gave no verdict.
+    pub force_closure_exact: Option<bool>,
+    /// `Q_vol = sqrt(det G G^T)`.
+    pub q_vol: f64,
+    /// Isotropy `sigma_min(G) / sigma_max(G)`.
+    pub isotropy: f64,
+    /// `Q_gsp` of eq. 6.13.
+    pub q_gsp: f64,
+}
+
+impl From<&GraspMetrics> for QualitySummary {
+    fn from(m: &GraspMetrics) -> Self {
+        QualitySummary {
+            contacts: m.contacts,
+            epsilon: m.epsilon,
+            volume: m.volume,
+            force_closure: m.force_closure,
+            force_closure_exact: m.force_closure_exact,
+            q_vol: m.q_vol,
+            isotropy: m.isotropy,
+            q_gsp: m.gsp.q_gsp,
+        }
+    }
 }
 
 /// Fewest contact points on a finger for it to count as touching the object
@@ -90,6 +134,8 @@ struct GraspRecord {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     sample: Option<usize>,
     contacts: Vec<ContactPatch>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    quality: Option<QualitySummary>,
 }
 
 impl From<&Grasp> for GraspRecord {
@@ -106,6 +152,7 @@ impl From<&Grasp> for GraspRecord {
             sample: g.sample,
             iterations: g.iterations,
             contacts: g.contacts.clone(),
+            quality: g.quality,
         }
     }
 }
@@ -141,6 +188,7 @@ impl GraspRecord {
             contacts: self.contacts,
             iterations: self.iterations,
             sample: self.sample,
+            quality: self.quality,
         })
     }
 }
@@ -220,6 +268,16 @@ mod tests {
             }],
             iterations: 17,
             sample: Some(3),
+            quality: Some(QualitySummary {
+                contacts: 4,
+                epsilon: 0.05,
+                volume: 1e-3,
+                force_closure: true,
+                force_closure_exact: None,
+                q_vol: 2.0,
+                isotropy: 0.1,
+                q_gsp: 11.0,
+            }),
         };
         let f = GraspFile {
             hand: "parallel-curved".into(),
@@ -236,6 +294,12 @@ mod tests {
         assert_eq!(back.grasps[0].config.q, f.grasps[0].config.q);
         assert!((back.grasps[0].config.palm.rotation.angle_to(&f.grasps[0].config.palm.rotation)) < 1e-12);
         assert_eq!(back.grasps[0].contacts, f.grasps[0].contacts);
+        assert_eq!(back.grasps[0].quality, f.grasps[0].quality);
+        // Files without quality read as `None`, and `None` writes no key.
+        let plain = GraspFile { grasps: vec![Grasp { quality: None, ..f.grasps[0].clone() }], ..f.clone() };
+        let plain_text = plain.to_json();
+        assert!(!plain_text.contains("quality") && text.contains("\"q_gsp\": 11.0"));
+        assert_eq!(GraspFile::from_json(&plain_text, "p.json").unwrap().grasps[0].quality, None);
         assert_eq!(back.settings, f.settings);
         let again = back.to_json();
         assert_eq!(GraspFile::from_json(&again, "y.json").unwrap().to_json(), again);

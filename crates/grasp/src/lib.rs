@@ -16,5 +16,5 @@ pub mod quality;
 pub mod sampling;
 
 pub use error::{GraspError, Result};
-pub use grasp::{ContactPatch, Grasp, GraspFile};
+pub use grasp::{ContactPatch, Grasp, GraspFile, QualitySummary};
 pub use sampling::{PlanResult, PlanStats, Planner};

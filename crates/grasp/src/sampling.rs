@@ -478,6 +478,7 @@ impl Planner {
             contacts: patches,
             iterations,
             sample: None,
+            quality: None,
         })
     }
 }

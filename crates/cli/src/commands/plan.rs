@@ -8,7 +8,9 @@ use dexplan_geometry::PointCloud;
 use dexplan_geometry::process::{NormalOrientation, RansacSettings, estimate_normals, segment_plane};
 use dexplan_geometry::robot::HandModel;
 use dexplan_grasp::isf::IsfSettings;
-use dexplan_grasp::{GraspError, GraspFile, Planner};
+use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
+use dexplan_grasp::{GraspError, GraspFile, Planner, QualitySummary};
+use rayon::prelude::*;
 
 use super::common::InputCloud;
 use crate::failure::input_error;
@@ -69,6 +71,11 @@ pub(crate) struct PlanArgs {
     /// Also log the ISF iterations of the best samples to this MCAP file (Foxglove schemas).
     #[arg(long, value_name = "MCAP")]
     mcap: Option<PathBuf>,
+    /// Evaluate every valid grasp's ch. 6 quality on the object cloud (soft-finger contacts,
+    /// as `dexplan quality` by default: epsilon, wrench-space volume, force closure, Q_vol,
+    /// isotropy, Q_gsp) and store it in the grasp file. The ranking stays by fitting error.
+    #[arg(long)]
+    quality: bool,
     /// How many of the best grasps --render and --mcap show.
     #[arg(long, default_value_t = 4)]
     top: usize,
@@ -259,7 +266,11 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
             stats.samples
         )));
     }
-    let top: Vec<&dexplan_grasp::Grasp> = result.grasps.iter().filter(|g| g.is_valid()).take(a.top).collect();
+    let mut grasps = result.grasps;
+    if a.quality {
+        pool.install(|| attach_quality(&hand, &cloud, &mut grasps))?;
+    }
+    let top: Vec<&dexplan_grasp::Grasp> = grasps.iter().filter(|g| g.is_valid()).take(a.top).collect();
     if let Some(png) = &a.render {
         pool.install(|| super::plan_output::render(png, &hand, &cloud, scene.as_ref(), &top))?;
         eprintln!("rendered the best {} grasps to {}", top.len(), png.display());
@@ -268,15 +279,20 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
         pool.install(|| super::plan_output::mcap(mcap, &planner, &hand, &cloud, scene.as_ref(), &top))?;
         eprintln!("logged the ISF iterations of the best {} samples to {}", top.len(), mcap.display());
     }
-    let file = GraspFile {
-        hand: hand.name().to_string(),
-        object: a.cloud.display().to_string(),
-        settings,
-        grasps: result.grasps,
-    };
+    let file =
+        GraspFile { hand: hand.name().to_string(), object: a.cloud.display().to_string(), settings, grasps };
     std::fs::write(&a.out, file.to_json() + "\n")
         .map_err(|e| input_error(format!("{}: cannot write: {e}", a.out.display())))?;
     let best = &file.grasps[0];
+    if let Some(q) = &best.quality {
+        eprintln!(
+            "best grasp quality: {} contacts, epsilon {:.3e}, force closure {}, Q_gsp {:.3}",
+            q.contacts,
+            q.epsilon,
+            if q.force_closure { "yes" } else { "no" },
+            q.q_gsp
+        );
+    }
     eprintln!(
         "{} of {} samples valid (collision-free, every finger touching) in {:.0} ms; best: width {:.2} cm, fitting error {:.2} mm; \
          mean error {:.2} -> {:.2} mm; wrote {}",
@@ -290,4 +306,23 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
         a.out.display()
     );
     Ok(())
+}
+
+/// Evaluates the ch. 6 quality of every valid grasp (in parallel, same values at any thread count).
+fn attach_quality(
+    hand: &HandModel,
+    cloud: &PointCloud,
+    grasps: &mut [dexplan_grasp::Grasp],
+) -> anyhow::Result<()> {
+    let normals = cloud.normals().context("the planned cloud has normals")?;
+    let evaluator = GraspEvaluator::new(hand, cloud.points(), normals, &EvaluatorSettings::default())
+        .map_err(grasp_error)?;
+    grasps.par_iter_mut().filter(|g| g.is_valid()).try_for_each_init(
+        || evaluator.posed_buffers(),
+        |posed, g| -> anyhow::Result<()> {
+            let metrics = evaluator.evaluate(&g.config, posed).map_err(grasp_error)?;
+            g.quality = Some(QualitySummary::from(&metrics));
+            Ok(())
+        },
+    )
 }
