@@ -3,22 +3,23 @@
 //! the IPFO palm step (eq. 2.10) with no finger DOF and no normal term, in one
 //! pass over the matches, until the transform stops changing.
 //!
-//! An iteration is one matching pass: it moves every source point by the
-//! previous step, refreshes its neighbour and, in its sequential filter loop,
-//! sums the palm-step normal equations over the kept pairs (in source order).
-//! The rows are summed about a reference point (the last centroid, moved by
-//! the last step) and shifted exactly to the centroid of the kept points
-//! afterwards, so no second pass over the pairs is needed. Only the searches
-//! of large sources run on rayon's pool (see [`super::correspond`]); the
-//! arithmetic is the same on every path, so the result is identical at any
+//! An iteration is two passes: the matching pass moves every source point by
+//! the previous step and searches its neighbour; the palm step sums the normal
+//! equations over the kept pairs about their centroid (summed in source order
+//! by the filter). Large sources (at least [`PARALLEL_MIN_POINTS`] points)
+//! run both passes on rayon's pool. Every parallel sum is taken over fixed
+//! chunks of [`CHUNK`] points and the chunk sums are added in order, the same
+//! arithmetic on the sequential path, so the result is identical at any
 //! thread count. The iterations do not allocate.
 
-use super::correspond::Matcher;
-pub use super::correspond::PARALLEL_MIN_POINTS;
-use super::ipfo::MAX_STEP_ANGLE;
-use crate::error::{GraspError, Result};
 use dexplan_geometry::PointCloud;
 use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, UnitQuaternion, Vector3, Vector6};
+use rayon::prelude::*;
+
+pub use super::correspond::PARALLEL_MIN_POINTS;
+use super::correspond::{CHUNK, Matcher};
+use super::ipfo::MAX_STEP_ANGLE;
+use crate::error::{GraspError, Result};
 
 /// Settings of [`register`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,6 +68,8 @@ pub fn register(
     }
     let targets = target.points();
     let mut matcher = Matcher::new(targets, settings.max_distance, source.len())?;
+    let parallel = matcher.parallel();
+    let mut scratch = ChunkSums::new(source.len());
     let mut moved: Vec<Point3<f64>> = source.points().to_vec();
     let mut transform = Isometry3::identity();
     let mut iterations = 0;
@@ -74,13 +77,8 @@ pub fn register(
     // Each step is applied by the next matching pass, which moves the points
     // as it searches their neighbours.
     let mut step: Option<(Matrix3<f64>, Vector3<f64>)> = None;
-    let mut reference = moved.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / moved.len().max(1) as f64;
     loop {
-        let mut sums = NormalSums::ZERO;
-        let r = reference;
-        let shift = matcher.matches(&mut moved, step.as_ref().map(|(r, t)| (r, t)), |_, t, p| {
-            sums.add_pair(p, &targets[t], &normals[t], &r)
-        });
+        let shift = matcher.matches(&mut moved, step.as_ref().map(|(r, t)| (r, t)));
         if step.is_some() && (shift / moved.len() as f64).sqrt() < settings.tolerance {
             converged = true;
             break;
@@ -89,15 +87,14 @@ pub fn register(
             break;
         }
         iterations += 1;
-        let n = matcher.kept.len();
-        if n < 3 {
+        if matcher.kept.len() < 3 {
             break;
         }
-        let c = matcher.kept_sum / n as f64;
-        let m = palm_step(&sums, n, &r, &c);
+        let c = matcher.kept_sum / matcher.kept.len() as f64;
+        let pairs = Pairs { moved: &moved, kept: &matcher.kept, targets, normals };
+        let m = palm_step(&pairs, &c, parallel, &mut scratch);
         step = Some((m.rotation.to_rotation_matrix().into_inner(), m.translation.vector));
         transform = m * transform;
-        reference = (m * Point3::from(c)).coords;
     }
     let kept = &matcher.kept;
     if kept.is_empty() {
@@ -111,9 +108,17 @@ pub fn register(
     Ok(Registration { transform, rmse, pairs: kept.len(), iterations, converged })
 }
 
-/// Sums of the palm-step normal equations over the kept pairs, about a
-/// reference point `r`: the upper triangle of `A^T A` (row-major), `A^T b`
-/// and the squared radius `sum |x - r|^2`.
+/// The matched pairs of one iteration.
+struct Pairs<'a> {
+    moved: &'a [Point3<f64>],
+    kept: &'a [(usize, usize)],
+    targets: &'a [Point3<f64>],
+    normals: &'a [Vector3<f64>],
+}
+
+/// Sums of the palm-step normal equations over a run of pairs: the upper
+/// triangle of `A^T A` (row-major), `A^T b` and the squared radius about the
+/// centroid.
 #[derive(Debug, Clone, Copy)]
 struct NormalSums {
     ata: [f64; 21],
@@ -124,14 +129,8 @@ struct NormalSums {
 impl NormalSums {
     const ZERO: Self = Self { ata: [0.0; 21], atb: [0.0; 6], radius2: 0.0 };
 
-    /// Adds the row of source point `p` matched to target `q` with normal
-    /// `nq`: `a = [((p - r) x nq)^T, nq^T]`, `b = (q - p)^T nq`.
-    #[inline(always)]
-    fn add_pair(&mut self, p: &Point3<f64>, q: &Point3<f64>, nq: &Vector3<f64>, r: &Vector3<f64>) {
-        let x = p.coords - r;
-        let a = x.cross(nq);
-        let b = (q - p).dot(nq);
-        let row = [a.x, a.y, a.z, nq.x, nq.y, nq.z];
+    #[inline]
+    fn add_row(&mut self, row: &[f64; 6], b: f64, radius2: f64) {
         let mut k = 0;
         for i in 0..6 {
             for j in i..6 {
@@ -140,38 +139,73 @@ impl NormalSums {
             }
             self.atb[i] += row[i] * b;
         }
-        self.radius2 += x.norm_squared();
+        self.radius2 += radius2;
+    }
+
+    fn add(&mut self, o: &Self) {
+        self.ata.iter_mut().zip(&o.ata).for_each(|(a, b)| *a += b);
+        self.atb.iter_mut().zip(&o.atb).for_each(|(a, b)| *a += b);
+        self.radius2 += o.radius2;
+    }
+}
+
+/// Per-chunk partial sums, allocated once per registration.
+struct ChunkSums {
+    normal: Vec<NormalSums>,
+}
+
+impl ChunkSums {
+    fn new(points: usize) -> Self {
+        let chunks = points.div_ceil(CHUNK).max(1);
+        Self { normal: vec![NormalSums::ZERO; chunks] }
+    }
+}
+
+/// `out[k] = f(chunk k of items)`, on rayon's pool when `parallel`.
+fn per_chunk<T: Sync, O: Send>(items: &[T], out: &mut [O], parallel: bool, f: impl Fn(&[T]) -> O + Sync) {
+    let out = &mut out[..items.len().div_ceil(CHUNK)];
+    if parallel {
+        out.par_iter_mut().zip(items.par_chunks(CHUNK)).for_each(|(o, c)| *o = f(c));
+    } else {
+        out.iter_mut().zip(items.chunks(CHUNK)).for_each(|(o, c)| *o = f(c));
     }
 }
 
 /// One IPFO palm step (eq. 2.10) without finger DOF or normal term (`alpha = 0`),
-/// exactly what [`super::Ipfo::solve`] does for one iteration on the same
-/// pairs: rows `a_i = [((x_i - c) x n_i)^T, n_i^T]`, `b_i = (q_i - x_i)^T n_i`
-/// about the centroid `c` of the `n` matched points, a negligible damping
-/// against degenerate input, the rotation composed as `exp(r)`.
-///
-/// `sums` hold the rows about `r` instead; with `d = r - c`, the row about
-/// `c` is `T` times the row about `r`, `T = [[I, [d]x], [0, I]]`, so
-/// `A_c^T A_c = T A_r^T A_r T^T`, `A_c^T b = T A_r^T b` and
-/// `sum |x - c|^2 = sum |x - r|^2 - n |d|^2` (exact up to rounding).
-fn palm_step(sums: &NormalSums, n: usize, r: &Vector3<f64>, c: &Vector3<f64>) -> Isometry3<f64> {
-    let mut about_r = Matrix6::<f64>::zeros();
+/// exactly what [`super::Ipfo::solve`] does for one iteration on these pairs, in
+/// one pass over the matches (no per-pair records): rows
+/// `a_i = [((x_i - c) x n_i)^T, n_i^T]`, `b_i = (q_i - x_i)^T n_i` about the
+/// centroid `c` of the matched points (given), a negligible damping against degenerate
+/// input, the rotation composed as `exp(r)`.
+fn palm_step(pairs: &Pairs, c: &Vector3<f64>, parallel: bool, scratch: &mut ChunkSums) -> Isometry3<f64> {
+    let Pairs { moved, kept, targets, normals } = *pairs;
+    let n = kept.len() as f64;
+    let c = *c;
+    let chunks = kept.len().div_ceil(CHUNK);
+    per_chunk(kept, &mut scratch.normal, parallel, |chunk| {
+        let mut sums = NormalSums::ZERO;
+        for &(s, t) in chunk {
+            let x = moved[s].coords - c;
+            let nq = normals[t];
+            let a = x.cross(&nq);
+            let b = (targets[t].coords - moved[s].coords).dot(&nq);
+            sums.add_row(&[a.x, a.y, a.z, nq.x, nq.y, nq.z], b, x.norm_squared());
+        }
+        sums
+    });
+    let mut sums = NormalSums::ZERO;
+    scratch.normal[..chunks].iter().for_each(|p| sums.add(p));
+    let mut ata = Matrix6::<f64>::zeros();
     let mut k = 0;
     for i in 0..6 {
         for j in i..6 {
-            about_r[(i, j)] = sums.ata[k];
-            about_r[(j, i)] = sums.ata[k];
+            ata[(i, j)] = sums.ata[k];
+            ata[(j, i)] = sums.ata[k];
             k += 1;
         }
     }
-    let d = r - c;
-    let mut shift = Matrix6::<f64>::identity();
-    shift.fixed_view_mut::<3, 3>(0, 3).copy_from(&d.cross_matrix());
-    let mut ata = shift * about_r * shift.transpose();
-    let atb = shift * Vector6::from_column_slice(&sums.atb);
-    let c = *c;
-    let radius2 = (sums.radius2 - n as f64 * d.norm_squared()).max(0.0);
-    let (lt, lr) = (1e-9 * n as f64 + 1e-300, 1e-9 * radius2 + 1e-300);
+    let atb = Vector6::from_column_slice(&sums.atb);
+    let (lt, lr) = (1e-9 * n + 1e-300, 1e-9 * sums.radius2 + 1e-300);
     for k in 0..3 {
         ata[(k, k)] += lr;
         ata[(k + 3, k + 3)] += lt;
@@ -210,20 +244,11 @@ mod tests {
             normals.push(Vector3::new((f * 0.7).cos(), (f * 0.3).sin(), 0.5).normalize());
         }
         let kept: Vec<(usize, usize)> = (0..200).map(|i| (i, i)).collect();
+        let pairs = Pairs { moved: &moved, kept: &kept, targets: &targets, normals: &normals };
         let c = moved.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / moved.len() as f64;
-        // About the centroid itself and about references a few mm and 10 cm off it.
-        let steps: Vec<Isometry3<f64>> =
-            [Vector3::zeros(), Vector3::new(0.003, -0.002, 0.001), Vector3::new(0.1, 0.05, -0.07)]
-                .iter()
-                .map(|off| {
-                    let r = c + off;
-                    let mut sums = NormalSums::ZERO;
-                    for &(s, t) in &kept {
-                        sums.add_pair(&moved[s], &targets[t], &normals[t], &r);
-                    }
-                    palm_step(&sums, kept.len(), &r, &c)
-                })
-                .collect();
+        let fast = palm_step(&pairs, &c, false, &mut ChunkSums::new(moved.len()));
+        let par = palm_step(&pairs, &c, true, &mut ChunkSums::new(moved.len()));
+        assert_eq!(fast, par, "identical arithmetic on both paths");
         let pairs: Vec<FitPair> = kept
             .iter()
             .map(|&(s, t)| FitPair {
@@ -236,10 +261,8 @@ mod tests {
             .collect();
         let params = IpfoParams::single_rigid_step();
         let slow = Ipfo::new().solve(&pairs, &params).motion();
-        for fast in &steps {
-            for p in &moved {
-                assert!((fast * p - slow * p).norm() < 1e-12, "{}", (fast * p - slow * p).norm());
-            }
+        for p in &moved {
+            assert!((fast * p - slow * p).norm() < 1e-12);
         }
     }
 }
