@@ -164,16 +164,16 @@ impl<'t> Matcher<'t> {
                 *slot = (d2, s as u32);
             }
         }
-        // An outlier never claimed a slot, so it cannot be its slot's source.
+        // An outlier never claimed a slot, so it cannot be its slot's source;
+        // a target has one winner, so its slot is reset as soon as it is taken.
         self.kept_sum = Vector3::zeros();
         for (s, &(t, _)) in nearest.iter().enumerate() {
-            if self.best[t as usize].1 == s as u32 {
+            let slot = &mut self.best[t as usize];
+            if slot.1 == s as u32 {
+                *slot = (f64::INFINITY, u32::MAX);
                 self.kept.push((s, t as usize));
                 self.kept_sum += points[s].coords;
             }
-        }
-        for &(_, t) in &self.kept {
-            self.best[t] = (f64::INFINITY, u32::MAX);
         }
         self.nearest = nearest;
         moved
