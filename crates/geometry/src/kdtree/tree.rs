@@ -1,13 +1,16 @@
 //! The static 3-D k-d tree behind [`KdTree`](super::KdTree): median splits on the widest axis, small leaf
-//! buckets, an implicit (pointer-free) node layout, and exact searches that prune with the incremental
-//! cell distance of Arya & Mount ("Algorithms for fast vector quantization", 1993).
+//! buckets, an implicit (pointer-free) node layout, and exact searches that prune with the tight
+//! axis-aligned bounding box of every node's points.
 //!
 //! Layout: the points are permuted so that every node covers a contiguous range `lo..hi` of `coords`;
 //! node `i` has children `2i + 1` (range `lo..mid`) and `2i + 2` (range `mid..hi`) with
-//! `mid = lo + (hi - lo) / 2`, so only the split value and axis are stored per node. A range of at most
-//! [`LEAF_SIZE`] points is a leaf. Searches recurse with the squared distance from the query to the
-//! node's cell (`cell_d2`) and the per-axis offsets that make it up, so a far child is skipped as soon as
-//! its cell is farther than the current bound — no bounding boxes are stored.
+//! `mid = lo + (hi - lo) / 2`, so per node only the split (value and axis) and the bounding box of its
+//! points are stored. A range of at most [`LEAF_SIZE`] points is a leaf. Searches visit the near child
+//! (by the split) first and enter a child only when its box can still hold an answer. Object clouds are
+//! surfaces, so a node's points fill a thin slab of its k-d cell: the tight boxes prune many more
+//! cells than the cell distance of Arya & Mount ("Algorithms for fast vector quantization", 1993) the
+//! tree used before (`bench isf`: see the changelog), with the same answers — a box only skips points
+//! that could not have changed the result (every point of a box is at least the box distance away).
 //!
 //! Searches allocate nothing: k-NN keeps its candidates in the caller's buffer.
 
@@ -38,6 +41,39 @@ pub(super) struct Tree {
     items: Vec<u32>,
     /// Splits of the inner nodes, indexed by implicit node id (leaf slots unused).
     splits: Vec<Split>,
+    /// Bounding box of every node's points, indexed by implicit node id (unused slots empty).
+    boxes: Vec<Aabb>,
+}
+
+/// Axis-aligned bounding box of a node's points.
+#[derive(Debug, Clone, Copy)]
+struct Aabb {
+    min: [f64; 3],
+    max: [f64; 3],
+}
+
+impl Default for Aabb {
+    fn default() -> Self {
+        Self { min: [f64::INFINITY; 3], max: [f64::NEG_INFINITY; 3] }
+    }
+}
+
+impl Aabb {
+    /// Squared distance from `q` to the box (0 inside): a lower bound of the squared distance to
+    /// every point in it.
+    #[inline]
+    fn squared_distance(&self, q: &[f64; 3]) -> f64 {
+        let mut d2 = 0.0;
+        for a in 0..3 {
+            // Plain comparisons (one `maxsd` each; `f64::max` adds NaN handling): coordinates and
+            // queries are finite here, and a NaN query makes every `admits` false anyway.
+            let (below, above) = (self.min[a] - q[a], q[a] - self.max[a]);
+            let d = if below > above { below } else { above };
+            let d = if d > 0.0 { d } else { 0.0 };
+            d2 += d * d;
+        }
+        d2
+    }
 }
 
 impl Tree {
@@ -45,10 +81,12 @@ impl Tree {
     /// (checked by the caller).
     pub(super) fn new(points: &[[f64; 3]]) -> Self {
         let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        let mut splits = vec![Split::default(); node_slots(points.len())];
-        build(points, &mut order, 0, &mut splits);
+        let slots = node_slots(points.len());
+        let mut splits = vec![Split::default(); slots];
+        let mut boxes = vec![Aabb::default(); slots];
+        build(points, &mut order, 0, &mut splits, &mut boxes);
         let axis = |a: usize| order.iter().map(|&i| points[i as usize][a]).collect();
-        Self { xs: axis(0), ys: axis(1), zs: axis(2), items: order, splits }
+        Self { xs: axis(0), ys: axis(1), zs: axis(2), items: order, splits, boxes }
     }
 
     /// Index and squared distance of the nearest point (ties: the first one met in tree order).
@@ -94,7 +132,10 @@ impl Tree {
         s: &mut S,
     ) {
         if hi - lo <= LEAF_SIZE {
-            s.leaf(self, lo..hi, q);
+            // The leaf's own box is usually much tighter than its cell (surface points).
+            if s.admits(self.boxes[node].squared_distance(q)) {
+                s.leaf(self, lo..hi, q);
+            }
             return;
         }
         let Split { value, axis } = self.splits[node];
@@ -241,12 +282,10 @@ fn node_slots(n: usize) -> usize {
     max_id(0, n) + 1
 }
 
-/// Recursively splits `order` (the points of `node`) at its median on the widest axis.
-fn build(points: &[[f64; 3]], order: &mut [u32], node: usize, splits: &mut [Split]) {
+/// Recursively splits `order` (the points of `node`) at its median on the widest axis, recording
+/// every node's bounding box.
+fn build(points: &[[f64; 3]], order: &mut [u32], node: usize, splits: &mut [Split], boxes: &mut [Aabb]) {
     let n = order.len();
-    if n <= LEAF_SIZE {
-        return;
-    }
     let mut min = [f64::INFINITY; 3];
     let mut max = [f64::NEG_INFINITY; 3];
     for &i in order.iter() {
@@ -256,13 +295,17 @@ fn build(points: &[[f64; 3]], order: &mut [u32], node: usize, splits: &mut [Spli
             max[a] = max[a].max(p[a]);
         }
     }
+    boxes[node] = Aabb { min, max };
+    if n <= LEAF_SIZE {
+        return;
+    }
     let axis = (0..3).max_by(|&a, &b| (max[a] - min[a]).total_cmp(&(max[b] - min[b]))).unwrap_or(0);
     let mid = n / 2;
     order.select_nth_unstable_by(mid, |&i, &j| points[i as usize][axis].total_cmp(&points[j as usize][axis]));
     splits[node] = Split { value: points[order[mid] as usize][axis], axis };
     let (left, right) = order.split_at_mut(mid);
-    build(points, left, 2 * node + 1, splits);
-    build(points, right, 2 * node + 2, splits);
+    build(points, left, 2 * node + 1, splits, boxes);
+    build(points, right, 2 * node + 2, splits, boxes);
 }
 
 #[cfg(test)]
