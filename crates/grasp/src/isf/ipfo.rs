@@ -178,21 +178,26 @@ impl Ipfo {
             res.iterations += 1;
             // Palm step (eq. 2.10), linearised about the current estimate.
             let cp = centre + res.translation;
-            let mut ata = Matrix6::<f64>::zeros();
+            let mut up: Upper = [0.0; 21];
             let mut atb = Vector6::<f64>::zeros();
             for pr in pairs {
                 let x = rot * (pr.p + pr.u * res.dq - centre) + cp.coords;
                 let a = row((x - cp.coords).cross(&pr.nq), pr.nq);
                 let b = (pr.q - Point3::from(x)).dot(&pr.nq);
-                ata += a * a.transpose();
+                add_outer(&mut up, &a);
                 atb += a * b;
                 if alpha > 0.0 {
                     let m = rot * pr.np;
                     let an = row(m.cross(&pr.nq) * alpha, Vector3::zeros());
-                    ata += an * an.transpose();
-                    atb += an * (-alpha * (m.dot(&pr.nq) + 1.0));
+                    // The row's translation part is zero: only the rotation block changes.
+                    add_outer_rotation(&mut up, &an);
+                    let bn = -alpha * (m.dot(&pr.nq) + 1.0);
+                    for k in 0..3 {
+                        atb[k] += an[k] * bn;
+                    }
                 }
             }
+            let mut ata = full_matrix(&up);
             // Unit-consistent Levenberg damping: translations against the
             // pair count, rotations against the pair count times the squared
             // RMS radius of the points about the centre, so directions the
@@ -250,6 +255,61 @@ impl Ipfo {
         res.error = err;
         res
     }
+}
+
+/// Upper triangle of the 6 x 6 normal matrix, packed by columns: entry `(i, j)`, `i <= j`, at
+/// `j (j + 1) / 2 + i`.
+type Upper = [f64; 21];
+
+/// Adds the upper triangle of `a a^T` to `up`. With [`full_matrix`] after the sum this gives exactly
+/// (bit for bit) the full `ata += a a^T`: each entry sees the same products `a_i a_j = a_j a_i` in the
+/// same order. Half the multiply-adds of the normal equations (eq. 2.10).
+#[inline]
+fn add_outer(up: &mut Upper, a: &Vector6<f64>) {
+    up[0] += a[0] * a[0];
+    up[1] += a[0] * a[1];
+    up[2] += a[1] * a[1];
+    up[3] += a[0] * a[2];
+    up[4] += a[1] * a[2];
+    up[5] += a[2] * a[2];
+    up[6] += a[0] * a[3];
+    up[7] += a[1] * a[3];
+    up[8] += a[2] * a[3];
+    up[9] += a[3] * a[3];
+    up[10] += a[0] * a[4];
+    up[11] += a[1] * a[4];
+    up[12] += a[2] * a[4];
+    up[13] += a[3] * a[4];
+    up[14] += a[4] * a[4];
+    up[15] += a[0] * a[5];
+    up[16] += a[1] * a[5];
+    up[17] += a[2] * a[5];
+    up[18] += a[3] * a[5];
+    up[19] += a[4] * a[5];
+    up[20] += a[5] * a[5];
+}
+
+/// [`add_outer`] for a row whose translation part (entries 3..6) is zero: only the rotation block
+/// changes (the full product would add `+-0` elsewhere, which leaves the sums unchanged: they start
+/// at `+0` and never become `-0`).
+#[inline]
+fn add_outer_rotation(up: &mut Upper, a: &Vector6<f64>) {
+    up[0] += a[0] * a[0];
+    up[1] += a[0] * a[1];
+    up[2] += a[1] * a[1];
+    up[3] += a[0] * a[2];
+    up[4] += a[1] * a[2];
+    up[5] += a[2] * a[2];
+}
+
+/// The symmetric matrix of a packed upper triangle.
+#[inline]
+fn full_matrix(up: &Upper) -> Matrix6<f64> {
+    Matrix6::from_column_slice(&[
+        up[0], up[1], up[3], up[6], up[10], up[15], up[1], up[2], up[4], up[7], up[11], up[16], up[3], up[4],
+        up[5], up[8], up[12], up[17], up[6], up[7], up[8], up[9], up[13], up[18], up[10], up[11], up[12],
+        up[13], up[14], up[19], up[15], up[16], up[17], up[18], up[19], up[20],
+    ])
 }
 
 fn row(a: Vector3<f64>, b: Vector3<f64>) -> Vector6<f64> {
@@ -322,6 +382,23 @@ mod tests {
             }
         }
         out
+    }
+
+    /// The packed symmetric accumulation equals the full outer-product sums bit for bit.
+    #[test]
+    fn packed_normal_equations_match_the_full_outer_products() {
+        let mut full = Matrix6::<f64>::zeros();
+        let mut up: Upper = [0.0; 21];
+        for k in 0..40 {
+            let v = |i: usize| ((k * 7 + i * 13) as f64 * 0.37).sin() * 10f64.powi((k % 5) as i32 - 2);
+            let a = Vector6::from_fn(|i, _| v(i));
+            full += a * a.transpose();
+            add_outer(&mut up, &a);
+            let an = row(Vector3::new(v(6), v(7), v(8)), Vector3::zeros());
+            full += an * an.transpose();
+            add_outer_rotation(&mut up, &an);
+        }
+        assert_eq!(full_matrix(&up), full);
     }
 
     #[test]
