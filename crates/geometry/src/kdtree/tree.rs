@@ -1,16 +1,20 @@
 //! The static 3-D k-d tree behind [`KdTree`](super::KdTree): median splits on the widest axis, small leaf
-//! buckets, an implicit (pointer-free) node layout, and exact searches that prune with the tight
-//! axis-aligned bounding box of every node's points.
+//! buckets, an implicit (pointer-free) node layout, and exact searches that prune inner nodes with the
+//! incremental cell distance of Arya & Mount ("Algorithms for fast vector quantization", 1993) and
+//! leaves with the tight bounding box of their points.
 //!
 //! Layout: the points are permuted so that every node covers a contiguous range `lo..hi` of `coords`;
 //! node `i` has children `2i + 1` (range `lo..mid`) and `2i + 2` (range `mid..hi`) with
 //! `mid = lo + (hi - lo) / 2`, so per node only the split (value and axis) and the bounding box of its
-//! points are stored. A range of at most [`LEAF_SIZE`] points is a leaf. Searches visit the near child
-//! (by the split) first and enter a child only when its box can still hold an answer. Object clouds are
-//! surfaces, so a node's points fill a thin slab of its k-d cell: the tight boxes prune many more
-//! cells than the cell distance of Arya & Mount ("Algorithms for fast vector quantization", 1993) the
-//! tree used before (`bench isf`: see the changelog), with the same answers — a box only skips points
-//! that could not have changed the result (every point of a box is at least the box distance away).
+//! points are stored. A range of at most [`LEAF_SIZE`] points is a leaf. Searches recurse with the
+//! squared distance from the query to the node's cell (`cell_d2`) and the per-axis offsets that make it
+//! up, so a far child is skipped as soon as its cell is farther than the current bound. Object clouds
+//! are surfaces, so a leaf's points fill a thin slab of its cell: its box skips many leaf scans the
+//! cell would not (`bench isf`: 11 % fewer instructions). Pruning never changes an answer: a skipped
+//! cell or box only holds points at least the current bound away, which no search would accept.
+//! (Boxes at inner nodes as well cost more than they saved; an explicit stack instead of the
+//! recursion saved under 1 %; a two-pass leaf scan, minimum first and its position only when it
+//! beats the bound, cost 2 % more.)
 //!
 //! Searches allocate nothing: k-NN keeps its candidates in the caller's buffer.
 
