@@ -186,13 +186,31 @@ impl KdTree {
     /// ```
     pub fn within_radius(&self, query: &Point3<f64>, radius: f64, out: &mut Vec<usize>) {
         out.clear();
+        self.for_each_within(query, radius, |i| out.push(i));
+        out.sort_unstable();
+    }
+
+    /// Calls `visit(i)` for every point within distance `radius` (inclusive)
+    /// of `query`, in the tree's order (unspecified, but fixed for a tree and
+    /// query): [`KdTree::within_radius`] without the buffer and the sort, for
+    /// counts, minima and maxima. A negative or NaN radius visits nothing.
+    ///
+    /// ```
+    /// use dexplan_geometry::KdTree;
+    /// use nalgebra::Point3;
+    /// let pts: Vec<_> = (0..10).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
+    /// let tree = KdTree::new(&pts).unwrap();
+    /// let mut n = 0;
+    /// tree.for_each_within(&Point3::new(4.0, 0.0, 0.0), 1.0, |_| n += 1);
+    /// assert_eq!(n, 3);
+    /// ```
+    pub fn for_each_within(&self, query: &Point3<f64>, radius: f64, mut visit: impl FnMut(usize)) {
         if radius.is_nan() || radius < 0.0 {
             return;
         }
         let q = [query.x, query.y, query.z];
         let r2 = radius * radius;
-        self.tree.within(&q, r2, &mut |item| out.push(item as usize));
-        out.sort_unstable();
+        self.tree.within(&q, r2, &mut |item| visit(item as usize));
     }
 }
 

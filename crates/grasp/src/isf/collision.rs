@@ -86,21 +86,17 @@ impl Solid {
 }
 
 /// Number of points of `tree` inside any of the boxes shrunk by `tolerance`
-/// (`near` is a reusable buffer).
-pub fn points_inside_boxes(
-    boxes: &[OrientedBox],
-    tree: &KdTree,
-    tolerance: f64,
-    near: &mut Vec<usize>,
-) -> usize {
+/// (a point inside several boxes counts once per box).
+pub fn points_inside_boxes(boxes: &[OrientedBox], tree: &KdTree, tolerance: f64) -> usize {
     let mut count = 0;
     for b in boxes {
         let inner = b.inflated(-tolerance);
         if inner.half_extents.min() <= 0.0 {
             continue;
         }
-        tree.within_radius(&inner.center(), inner.half_extents.norm(), near);
-        count += near.iter().filter(|&&i| inner.contains(&tree.points()[i])).count();
+        tree.for_each_within(&inner.center(), inner.half_extents.norm(), |i| {
+            count += usize::from(inner.contains(&tree.points()[i]));
+        });
     }
     count
 }
@@ -118,14 +114,13 @@ pub fn gripper_collision(
     ws: &mut IsfWorkspace,
 ) -> Result<usize> {
     hand.posed_boxes(config, ws)?;
-    let mut near = std::mem::take(&mut ws.near);
     let mut count = 0;
     for (k, b) in ws.boxes.iter().enumerate() {
         let solid = hand.solids()[k].filter(|_| exact);
         let Some((link_from_element, solid)) = solid else {
             count += trees
                 .iter()
-                .map(|t| points_inside_boxes(std::slice::from_ref(b), t, tolerance, &mut near))
+                .map(|t| points_inside_boxes(std::slice::from_ref(b), t, tolerance))
                 .sum::<usize>();
             continue;
         };
@@ -135,14 +130,11 @@ pub fn gripper_collision(
         }
         let element_from_world = (ws.poses[hand.link_of_box(k)] * link_from_element).inverse();
         for t in trees {
-            t.within_radius(&inner.center(), inner.half_extents.norm(), &mut near);
-            count += near
-                .iter()
-                .filter(|&&i| solid.contains_shrunk(&(element_from_world * t.points()[i]), tolerance))
-                .count();
+            t.for_each_within(&inner.center(), inner.half_extents.norm(), |i| {
+                count += usize::from(solid.contains_shrunk(&(element_from_world * t.points()[i]), tolerance));
+            });
         }
     }
-    ws.near = near;
     Ok(count)
 }
 

@@ -233,7 +233,6 @@ pub struct IsfWorkspace {
     pairs: Vec<FitPair>,
     corr: Correspondences,
     pub(crate) boxes: Vec<OrientedBox>,
-    pub(crate) near: Vec<usize>,
     probe: HandConfig,
     ipfo: Ipfo,
 }
@@ -255,7 +254,6 @@ impl IsfWorkspace {
             pairs: Vec::with_capacity(n),
             corr: Correspondences::new(),
             boxes: Vec::with_capacity(hand.boxes.len()),
-            near: Vec::new(),
             probe: HandConfig { palm: Isometry3::identity(), q: nalgebra::DVector::zeros(1) },
             ipfo: Ipfo::new(),
         }
@@ -562,16 +560,19 @@ pub(super) fn pose_active(hand: &IsfHand, config: &HandConfig, ws: &mut IsfWorks
     ws.probe.palm = config.palm;
     ws.probe.q[0] = q + h;
     hand.hand.link_poses(&ws.probe, &mut ws.poses_h)?;
-    ws.points.clear();
-    ws.dirs.clear();
-    ws.normals.clear();
-    for &i in &ws.active {
+    // Sized once, then written in place (no per-point capacity checks).
+    let n = ws.active.len();
+    ws.points.resize(n, Point3::origin());
+    ws.dirs.resize(n, Vector3::zeros());
+    ws.normals.resize(n, Vector3::zeros());
+    let out = ws.points.iter_mut().zip(ws.dirs.iter_mut()).zip(ws.normals.iter_mut());
+    for (&i, ((point, dir), normal)) in ws.active.iter().zip(out) {
         let l = hand.links[i];
         let p = ws.poses[l] * hand.points[i];
         let ph = ws.poses_h[l] * hand.points[i];
-        ws.points.push(p);
-        ws.dirs.push((ph - p) / h);
-        ws.normals.push(ws.poses[l].rotation * hand.normals[i]);
+        *point = p;
+        *dir = (ph - p) / h;
+        *normal = ws.poses[l].rotation * hand.normals[i];
     }
     Ok(())
 }

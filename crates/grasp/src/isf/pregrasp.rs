@@ -55,7 +55,8 @@ pub fn antipodal_axes(tree: &KdTree, centre: &Point3<f64>, min_width: f64, max_w
         axes.push(Unit::new_normalize(t1 * phi.cos() + t2 * phi.sin()));
     }
     let mut near = Vec::new();
-    tree.within_radius(centre, max_width + TUBE_RADIUS, &mut near);
+    // Only extremes are taken over these points: their order does not matter, no sort needed.
+    tree.for_each_within(centre, max_width + TUBE_RADIUS, |i| near.push(i));
     let mut out = Vec::new();
     for a in axes {
         let (mut hi, mut lo) = (f64::NEG_INFINITY, f64::INFINITY);

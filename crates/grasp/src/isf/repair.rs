@@ -101,7 +101,6 @@ pub fn repair_collision(
         let mut dist = [0.0f64; MAX_FINGERS];
         let mut back = 0.0f64;
         let mut colliding = false;
-        let mut near = std::mem::take(&mut ws.near);
         for b in &hand.boxes {
             let inner = b.in_link.transformed(&ws.poses[b.link]).inflated(-tolerance);
             if inner.half_extents.min() <= 0.0 {
@@ -129,25 +128,23 @@ pub fn repair_collision(
             let rel = inner.pose.rotation.inverse() * -dir;
             let mut need = 0.0f64;
             for t in trees {
-                t.within_radius(&inner.center(), inner.half_extents.norm(), &mut near);
-                for &i in near.iter() {
+                // A maximum: the visiting order does not matter.
+                t.for_each_within(&inner.center(), inner.half_extents.norm(), |i| {
                     let p = t.points()[i];
-                    if !inner.contains(&p) {
-                        continue;
+                    if inner.contains(&p) {
+                        need = need.max(exit_distance(
+                            &inner.pose.inverse_transform_point(&p),
+                            &rel,
+                            &inner.half_extents,
+                        ));
                     }
-                    need = need.max(exit_distance(
-                        &inner.pose.inverse_transform_point(&p),
-                        &rel,
-                        &inner.half_extents,
-                    ));
-                }
+                });
             }
             if need <= 0.0 {
                 continue;
             }
             colliding = true;
             if finger.is_some() && !fingers {
-                ws.near = near;
                 return Ok(None);
             }
             match finger {
@@ -155,7 +152,6 @@ pub fn repair_collision(
                 Some(f) => dist[f] = dist[f].max(need + CLEARANCE),
             }
         }
-        ws.near = near;
         if !colliding {
             return Ok((round > 0).then_some(config));
         }
