@@ -279,6 +279,15 @@ mod tests {
             let mut expect: Vec<usize> = brute.iter().filter(|b| b.1 <= 0.1).map(|b| b.0).collect();
             expect.sort_unstable();
             assert_eq!(near, expect);
+            let mut visited = Vec::new();
+            tree.for_each_within(q, 0.1, |i| visited.push(i));
+            visited.sort_unstable();
+            assert_eq!(visited, expect);
+            // A bounded nearest search agrees with the unbounded one whenever the answer is inside.
+            let qa = [q.x, q.y, q.z];
+            let unbounded = tree.tree.nearest(&qa);
+            assert_eq!(tree.tree.nearest_below(&qa, unbounded.1.next_up()), unbounded);
+            assert_eq!(tree.tree.nearest_below(&qa, unbounded.1), (u32::MAX, unbounded.1));
         }
     }
 

@@ -68,10 +68,10 @@ impl Aabb {
     #[inline]
     fn squared_distance(&self, q: &[f64; 3]) -> f64 {
         let mut d2 = 0.0;
-        for a in 0..3 {
-            // Plain comparisons (one `maxsd` each; `f64::max` adds NaN handling): coordinates and
-            // queries are finite here, and a NaN query makes every `admits` false anyway.
-            let (below, above) = (self.min[a] - q[a], q[a] - self.max[a]);
+        for ((&lo, &hi), &x) in self.min.iter().zip(&self.max).zip(q) {
+            // Plain comparisons (one `maxsd` each; `f64::max` adds NaN handling). A NaN query
+            // coordinate gives 0 here: the leaf is scanned and, its distances all NaN, finds nothing.
+            let (below, above) = (lo - x, x - hi);
             let d = if below > above { below } else { above };
             let d = if d > 0.0 { d } else { 0.0 };
             d2 += d * d;
