@@ -19,7 +19,8 @@
 //! Searches allocate nothing: k-NN keeps its candidates in the caller's buffer.
 
 /// Largest number of points in a leaf bucket: 32 measured best for nearest queries on 10k points here
-/// (branch-free scans of contiguous per-axis arrays are cheaper than deeper descents).
+/// (branch-free scans of contiguous per-axis arrays are cheaper than deeper descents), and still with
+/// the leaf boxes (`bench isf`: 16 and 64 cost 2 % and 9 % more instructions).
 const LEAF_SIZE: usize = 32;
 
 /// Independent minima a leaf scan keeps (see `Nearest::leaf`).
