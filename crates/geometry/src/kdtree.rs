@@ -2,8 +2,8 @@
 //! fixed set of 3-D points, and the filtered correspondences of surface fitting.
 //!
 //! The tree is our own static k-d tree (submodule `tree`: median splits on the
-//! widest axis, 12-point leaf buckets, implicit node layout, incremental cell
-//! distances). It replaced a wrapper over kiddo's `ImmutableKdTree`: the same
+//! widest axis, 32-point leaf buckets, implicit node layout, pruning by each
+//! node's tight bounding box). It replaced a wrapper over kiddo's `ImmutableKdTree`: the same
 //! exact answers, about 2x faster nearest queries and allocation-free k-NN.
 //! Queries return point indices into the slice the tree was built from, and
 //! plain (not squared) Euclidean distances.
@@ -186,13 +186,31 @@ impl KdTree {
     /// ```
     pub fn within_radius(&self, query: &Point3<f64>, radius: f64, out: &mut Vec<usize>) {
         out.clear();
+        self.for_each_within(query, radius, |i| out.push(i));
+        out.sort_unstable();
+    }
+
+    /// Calls `visit(i)` for every point within distance `radius` (inclusive)
+    /// of `query`, in the tree's order (unspecified, but fixed for a tree and
+    /// query): [`KdTree::within_radius`] without the buffer and the sort, for
+    /// counts, minima and maxima. A negative or NaN radius visits nothing.
+    ///
+    /// ```
+    /// use dexplan_geometry::KdTree;
+    /// use nalgebra::Point3;
+    /// let pts: Vec<_> = (0..10).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
+    /// let tree = KdTree::new(&pts).unwrap();
+    /// let mut n = 0;
+    /// tree.for_each_within(&Point3::new(4.0, 0.0, 0.0), 1.0, |_| n += 1);
+    /// assert_eq!(n, 3);
+    /// ```
+    pub fn for_each_within(&self, query: &Point3<f64>, radius: f64, mut visit: impl FnMut(usize)) {
         if radius.is_nan() || radius < 0.0 {
             return;
         }
         let q = [query.x, query.y, query.z];
         let r2 = radius * radius;
-        self.tree.within(&q, r2, &mut |item| out.push(item as usize));
-        out.sort_unstable();
+        self.tree.within(&q, r2, &mut |item| visit(item as usize));
     }
 }
 
@@ -261,6 +279,15 @@ mod tests {
             let mut expect: Vec<usize> = brute.iter().filter(|b| b.1 <= 0.1).map(|b| b.0).collect();
             expect.sort_unstable();
             assert_eq!(near, expect);
+            let mut visited = Vec::new();
+            tree.for_each_within(q, 0.1, |i| visited.push(i));
+            visited.sort_unstable();
+            assert_eq!(visited, expect);
+            // A bounded nearest search agrees with the unbounded one whenever the answer is inside.
+            let qa = [q.x, q.y, q.z];
+            let unbounded = tree.tree.nearest(&qa);
+            assert_eq!(tree.tree.nearest_below(&qa, unbounded.1.next_up()), unbounded);
+            assert_eq!(tree.tree.nearest_below(&qa, unbounded.1), (u32::MAX, unbounded.1));
         }
     }
 
