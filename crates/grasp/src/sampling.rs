@@ -180,7 +180,8 @@ impl Planner {
     }
 
     /// [`Self::plan`] calling `progress(done, total)` after every round of
-    /// `batch_size` samples (for progress bars; called on the calling thread).
+    /// `batch_size` samples, or with `batch_size = 1` after every speculative
+    /// step (one or more samples; for progress bars; called on the calling thread).
     pub fn plan_with_progress(&self, progress: &mut dyn FnMut(usize, usize)) -> Result<PlanResult> {
         let t0 = Instant::now();
         let s = &self.settings;
