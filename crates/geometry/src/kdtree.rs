@@ -2,8 +2,8 @@
 //! fixed set of 3-D points, and the filtered correspondences of surface fitting.
 //!
 //! The tree is our own static k-d tree (submodule `tree`: median splits on the
-//! widest axis, 32-point leaf buckets, implicit node layout, pruning by each
-//! node's tight bounding box). It replaced a wrapper over kiddo's `ImmutableKdTree`: the same
+//! widest axis, 32-point leaf buckets, implicit node layout, incremental cell
+//! distances at inner nodes, each leaf's tight bounding box). It replaced a wrapper over kiddo's `ImmutableKdTree`: the same
 //! exact answers, about 2x faster nearest queries and allocation-free k-NN.
 //! Queries return point indices into the slice the tree was built from, and
 //! plain (not squared) Euclidean distances.
