@@ -309,10 +309,7 @@ impl Planner {
                 std::f64::consts::PI,
             )
         });
-        let mut trees: Vec<&KdTree> = vec![self.object.tree()];
-        if let Some(t) = &self.scene {
-            trees.push(t);
-        }
+        let trees = self.trees();
         let mut best: Option<(usize, Isometry3<f64>)> = None;
         let [lo, hi] = self.hand.q_range();
         let [w_lo, w_hi] = self.widths;
@@ -446,10 +443,7 @@ impl Planner {
         contacts: &[crate::isf::ContactPair],
         ws: &mut IsfWorkspace,
     ) -> Result<Grasp> {
-        let mut trees: Vec<&KdTree> = vec![self.object.tree()];
-        if let Some(t) = &self.scene {
-            trees.push(t);
-        }
+        let trees = self.trees();
         let inside = gripper_collision(
             &self.hand,
             config,

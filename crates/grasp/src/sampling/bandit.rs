@@ -109,7 +109,7 @@ impl<T: Send> Bandit<T> {
     pub(crate) fn arms(&self, next: usize, n: usize) -> Vec<(usize, usize)> {
         let k = self.regret.len();
         let mut order: Vec<usize> = (0..k).collect();
-        order.sort_by(|&a, &b| self.regret[a].total_cmp(&self.regret[b]).then(a.cmp(&b)));
+        order.sort_by(|&a, &b| by_regret(&self.regret, a, b));
         (0..n).map(|j| (next + j, order[j % k])).collect()
     }
 
@@ -144,7 +144,12 @@ impl<T: Send> Bandit<T> {
 
 /// The arm of least regret, ties to the lowest index.
 fn least_regret(regret: &[f64]) -> usize {
-    (0..regret.len()).min_by(|&a, &b| regret[a].total_cmp(&regret[b]).then(a.cmp(&b))).unwrap_or(0)
+    (0..regret.len()).min_by(|&a, &b| by_regret(regret, a, b)).unwrap_or(0)
+}
+
+/// The order of arms in Alg. 3: by regret, ties to the lower index.
+fn by_regret(regret: &[f64], a: usize, b: usize) -> std::cmp::Ordering {
+    regret[a].total_cmp(&regret[b]).then(a.cmp(&b))
 }
 
 /// Alg. 3's regret update of `arm`.
