@@ -13,12 +13,18 @@ transforms. Time per iteration = wall time of the whole registration (the
 search structure is built inside it on both sides: dexplan's voxel grid,
 Open3D's KD-tree) / iterations; dexplan reports its own in-process time
 (`--json`), so process start-up and file loading are excluded, and Open3D's
-is timed around registration_icp. --repeats interleaved rounds (one dexplan
-run, then one Open3D run); the speed-up is the median of the rounds' ratios,
-the times are medians.
+is timed around registration_icp.
+
+--repeats interleaved rounds; a round is one dexplan process registering
+--inner times (`--repeat`, its median time), then --inner Open3D calls (their
+median), so both sides are timed warm, in a running process (Open3D's Python
+process stays warm across rounds). The speed-up is the median of the rounds'
+ratios, the times are medians. For reference, the first registration of each
+dexplan process (which also starts the thread pool and touches fresh memory)
+is reported too, with its ratio to Open3D's warm time.
 
 Usage: bench/icp_vs_open3d.py [--dexplan target/release/dexplan] [--points 10000]
-       [--iterations 30] [--repeats 5] [--seed 1] [--json]
+       [--iterations 30] [--repeats 5] [--inner 5] [--seed 1] [--json]
 Run from the workspace root; needs open3d-cpu and numpy (`.venv-bench`).
 Exit status 1 when a target is missed (RMSE within 1 %, >= 5x faster per iteration).
 """
@@ -64,6 +70,7 @@ def main() -> int:
     ap.add_argument("--points", type=int, default=10_000)
     ap.add_argument("--iterations", type=int, default=30)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--inner", type=int, default=5, help="registrations per round and side (median)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--max-distance", type=float, default=0.02)
     ap.add_argument("--shape", default="superquadric")
@@ -98,18 +105,23 @@ def main() -> int:
         for _ in range(args.repeats):
             text = run([exe, "register", "--source", src_path, "--target", tgt_path, "--json",
                         "--iterations", str(args.iterations), "--tolerance", "0",
-                        "--max-distance", str(args.max_distance)])
+                        "--max-distance", str(args.max_distance), "--repeat", str(args.inner)])
             ours.append(json.loads(text))
-            t0 = time.perf_counter()
-            o3d_result = o3d.pipelines.registration.registration_icp(
-                source, target, args.max_distance, np.eye(4), est, crit)
-            theirs.append(time.perf_counter() - t0)
+            calls = []
+            for _ in range(args.inner):
+                t0 = time.perf_counter()
+                o3d_result = o3d.pipelines.registration.registration_icp(
+                    source, target, args.max_distance, np.eye(4), est, crit)
+                calls.append(time.perf_counter() - t0)
+            theirs.append(float(np.median(calls)))
 
     ours_T = np.array(ours[-1]["matrix"])
     ours_iters = ours[-1]["iterations"]
     ours_per_iter = float(np.median([o["seconds_per_iteration"] for o in ours]))
     o3d_per_iter = float(np.median(theirs)) / args.iterations
     round_ratios = [t / args.iterations / o["seconds_per_iteration"] for o, t in zip(ours, theirs)]
+    first_per_iter = [o["first_run_seconds"] / o["iterations"] for o in ours]
+    first_ratio = float(np.median([t / args.iterations / f for f, t in zip(first_per_iter, theirs)]))
     ev = o3d.pipelines.registration.evaluate_registration
     rmse_ours = ev(source, target, args.max_distance, ours_T).inlier_rmse
     rmse_o3d = ev(source, target, args.max_distance, o3d_result.transformation).inlier_rmse
@@ -123,9 +135,10 @@ def main() -> int:
 
     result = {
         "schema": "dexplan.bench.icp_vs_open3d/1",
-        "points": args.points, "iterations": args.iterations, "repeats": args.repeats,
+        "points": args.points, "iterations": args.iterations, "repeats": args.repeats, "inner": args.inner,
         "max_distance": args.max_distance, "shape": args.shape, "seed": args.seed,
         "dexplan": {"iterations_run": ours_iters, "ms_per_iteration": ours_per_iter * 1e3,
+                    "first_run_ms_per_iteration": float(np.median(first_per_iter)) * 1e3,
                     "inlier_rmse": rmse_ours, "point_to_plane_rmse": ours[-1]["rmse"],
                     "pose_error_m_deg": pose_error(ours_T)},
         "open3d": {"version": o3d.__version__, "ms_per_iteration": o3d_per_iter * 1e3,
@@ -133,6 +146,7 @@ def main() -> int:
         "rmse_relative_difference": rel,
         "speedup_per_iteration": ratio,
         "speedup_per_round": round_ratios,
+        "speedup_first_run": first_ratio,
         "targets": {"rmse_within": RMSE_TOLERANCE, "speedup_at_least": SPEED_TARGET},
         "pass": bool(rel <= RMSE_TOLERANCE and ratio >= SPEED_TARGET),
     }
@@ -140,7 +154,7 @@ def main() -> int:
         print(json.dumps(result, indent=2))
     else:
         print(f"point-to-plane ICP, {args.points} points, {args.iterations} iterations, "
-              f"median of {args.repeats} ({args.shape}, seed {args.seed})")
+              f"{args.repeats} rounds of {args.inner} runs a side ({args.shape}, seed {args.seed})")
         print(f"  dexplan register : {ours_per_iter * 1e3:8.3f} ms/iteration, inlier RMSE {rmse_ours:.6e} m, "
               f"pose error {pose_error(ours_T)[0] * 1e3:.3f} mm / {pose_error(ours_T)[1]:.3f} deg")
         print(f"  Open3D {o3d.__version__:<10}: {o3d_per_iter * 1e3:8.3f} ms/iteration, inlier RMSE {rmse_o3d:.6e} m, "
@@ -150,6 +164,8 @@ def main() -> int:
               f"speed-up per iteration {ratio:.2f}x (median of the rounds' ratios, "
               f"{min(round_ratios):.2f}-{max(round_ratios):.2f}x; target >= {SPEED_TARGET:.0f}x): "
               f"{'PASS' if result['pass'] else 'MISS'}")
+        print(f"  first registration of each dexplan process: {np.median(first_per_iter) * 1e3:.3f} ms/iteration "
+              f"({first_ratio:.2f}x)")
     return 0 if result["pass"] else 1
 
 

@@ -204,4 +204,17 @@ fn register_recovers_a_shift() {
         .unwrap();
     assert!((tx + 0.003).abs() < 5e-4, "{text}");
     assert!(d.join("a.ply").exists());
+    // --repeat times several runs of the same registration (the same result).
+    let json = |extra: &[&str]| {
+        let mut args = vec!["register", "--source", "s2.xyz", "--target", "t.ply", "--json"];
+        args.extend_from_slice(extra);
+        let out = dexplan(&args, d);
+        assert_ok(&out);
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let (once, thrice) = (json(&[]), json(&["--repeat", "3"]));
+    assert_eq!(once["matrix"], thrice["matrix"]);
+    assert_eq!((once["repeats"].as_u64(), thrice["repeats"].as_u64()), (Some(1), Some(3)));
+    assert!(thrice["first_run_seconds"].as_f64().unwrap() > 0.0);
+    assert_input_error(&dexplan(&["register", "--source", "s2.xyz", "--target", "t.ply", "--repeat", "0"], d), "--repeat");
 }

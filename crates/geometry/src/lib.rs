@@ -17,6 +17,7 @@ pub mod io;
 pub mod kdtree;
 pub mod mesh;
 pub mod obb;
+pub mod parallel;
 pub mod process;
 pub mod random;
 pub mod render;

@@ -174,9 +174,11 @@ impl Planner {
         &self.pregrasps
     }
 
-    /// Runs Alg. 3 (in rayon's current pool).
+    /// Runs Alg. 3 (in rayon's current pool, on one of its workers:
+    /// [`dexplan_geometry::parallel::on_pool`], as every speculative step is
+    /// a parallel loop).
     pub fn plan(&self) -> Result<PlanResult> {
-        self.plan_with_progress(&mut |_, _| {})
+        dexplan_geometry::parallel::on_pool(|| self.plan_with_progress(&mut |_, _| {}))
     }
 
     /// [`Self::plan`] calling `progress(done, total)` after every round of

@@ -26,6 +26,7 @@ use dexplan_sim::{CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftSet
 use nalgebra::Isometry3;
 use serde_json::{Value, json};
 
+use crate::commands::common::median;
 use super::{Entry, Source, SuiteArgs, make_cloud, scaled_mesh};
 use crate::commands::verify::{sim_error, verify_all};
 use crate::failure::input_error;
@@ -144,12 +145,6 @@ fn bench_object(
         "approaches": reports.iter().map(|r| &r.approach).collect::<Vec<_>>(),
         "clear_approaches": reports.iter().filter(|r| r.approach.clear).count(),
     }))
-}
-
-fn median(v: &[f64]) -> Option<f64> {
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    (!s.is_empty()).then(|| s[s.len() / 2])
 }
 
 fn summary(rows: &[Value], wall: f64) -> Value {

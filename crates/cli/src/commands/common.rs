@@ -87,6 +87,13 @@ impl OutputFile {
     }
 }
 
+/// The median (upper one for an even count); `None` for no values.
+pub(crate) fn median(v: &[f64]) -> Option<f64> {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    (!s.is_empty()).then(|| s[s.len() / 2])
+}
+
 /// Parses `x,y,z`.
 pub(crate) fn parse_point3(text: &str, what: &str) -> anyhow::Result<Point3<f64>> {
     let values: Vec<f64> = text

@@ -13,6 +13,7 @@
 //! thread count. The iterations do not allocate.
 
 use dexplan_geometry::PointCloud;
+use dexplan_geometry::parallel::on_pool;
 use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, UnitQuaternion, Vector3, Vector6};
 use rayon::prelude::*;
 
@@ -55,11 +56,22 @@ pub struct Registration {
 }
 
 /// Aligns `source` to `target` (which needs normals) starting from the identity.
+/// A large source runs on rayon's pool ([`dexplan_geometry::parallel::on_pool`]:
+/// two parallel loops per iteration).
 pub fn register(
     source: &PointCloud,
     target: &PointCloud,
     settings: &RegisterSettings,
 ) -> Result<Registration> {
+    if source.len() >= PARALLEL_MIN_POINTS {
+        on_pool(|| register_here(source, target, settings))
+    } else {
+        register_here(source, target, settings)
+    }
+}
+
+/// [`register`] on the calling thread.
+fn register_here(source: &PointCloud, target: &PointCloud, settings: &RegisterSettings) -> Result<Registration> {
     let normals = target.normals().ok_or_else(|| {
         GraspError::invalid("point-to-plane registration needs normals on the target cloud")
     })?;
