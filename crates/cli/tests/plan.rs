@@ -216,5 +216,8 @@ fn register_recovers_a_shift() {
     assert_eq!(once["matrix"], thrice["matrix"]);
     assert_eq!((once["repeats"].as_u64(), thrice["repeats"].as_u64()), (Some(1), Some(3)));
     assert!(thrice["first_run_seconds"].as_f64().unwrap() > 0.0);
-    assert_input_error(&dexplan(&["register", "--source", "s2.xyz", "--target", "t.ply", "--repeat", "0"], d), "--repeat");
+    assert_input_error(
+        &dexplan(&["register", "--source", "s2.xyz", "--target", "t.ply", "--repeat", "0"], d),
+        "--repeat",
+    );
 }

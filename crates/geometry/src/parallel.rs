@@ -27,7 +27,7 @@ mod tests {
         assert_eq!(value, 42);
         // Inside a pool the closure runs on the calling worker of that pool.
         let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let index = pool.install(|| on_pool(|| rayon::current_thread_index()));
+        let index = pool.install(|| on_pool(rayon::current_thread_index));
         assert_eq!(index, Some(0));
     }
 }

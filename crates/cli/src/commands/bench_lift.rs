@@ -26,8 +26,8 @@ use dexplan_sim::{CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftSet
 use nalgebra::Isometry3;
 use serde_json::{Value, json};
 
-use crate::commands::common::median;
 use super::{Entry, Source, SuiteArgs, make_cloud, scaled_mesh};
+use crate::commands::common::median;
 use crate::commands::verify::{sim_error, verify_all};
 use crate::failure::input_error;
 

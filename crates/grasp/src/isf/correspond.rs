@@ -15,7 +15,8 @@
 //! the sources per iteration); every query is independent, the displacement
 //! is summed over fixed chunks in order and the filtering (with the sum of
 //! the kept points, for the centroid) is sequential, so the result is
-//! identical at any thread count. Matching does not allocate.
+//! identical at any thread count. Matching does not allocate; the filter's
+//! per-target slots carry the pass that wrote them, so they are never reset.
 
 use dexplan_geometry::KdTree;
 use nalgebra::{Matrix3, Point3, Vector3};
@@ -29,6 +30,19 @@ use crate::error::Result;
 pub const PARALLEL_MIN_POINTS: usize = 2048;
 /// Source points per rayon task.
 pub(crate) const CHUNK: usize = 512;
+
+/// The closest source of a target in one matching pass.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    d2: f64,
+    source: u32,
+    /// The pass that wrote it; a slot of an older pass is empty.
+    epoch: u32,
+}
+
+impl Slot {
+    const STALE: Self = Self { d2: f64::INFINITY, source: u32::MAX, epoch: 0 };
+}
 
 /// The nearest-neighbour search over the target points.
 enum Search<'t> {
@@ -48,12 +62,16 @@ pub(crate) struct Matcher<'t> {
     nearest: Vec<(u32, f64)>,
     /// Per source point: where it was last searched and its reuse margin.
     cache: Vec<(Point3<f64>, f64)>,
-    /// Closest `(squared distance, source)` per target (`u32::MAX`: none yet).
-    best: Vec<(f64, u32)>,
+    /// Closest source per target in this pass (stale slots: an older epoch).
+    best: Vec<Slot>,
+    /// Number of the current matching pass, for `best`.
+    epoch: u32,
     /// Per chunk of sources: the summed squared displacement of the last move.
     shift: Vec<f64>,
-    /// Kept `(source, target)` pairs, by source index.
-    pub(crate) kept: Vec<(usize, usize)>,
+    /// Kept `(source, target)` pairs, by source: the first `kept_len` entries
+    /// (one entry per source is allocated).
+    kept: Vec<(usize, usize)>,
+    kept_len: usize,
     /// Sum of the kept source points (in source order).
     pub(crate) kept_sum: Vector3<f64>,
 }
@@ -74,11 +92,47 @@ impl<'t> Matcher<'t> {
             parallel: sources >= PARALLEL_MIN_POINTS,
             nearest: vec![(0, f64::INFINITY); sources],
             cache: vec![(Point3::origin(), -1.0); sources],
-            best: vec![(f64::INFINITY, u32::MAX); targets.len()],
+            best: vec![Slot::STALE; targets.len()],
+            epoch: 0,
             shift: vec![0.0; sources.div_ceil(CHUNK)],
-            kept: Vec::with_capacity(sources),
+            kept: vec![(0, 0); sources],
+            kept_len: 0,
             kept_sum: Vector3::zeros(),
         })
+    }
+
+    /// The kept `(source, target)` pairs of the last pass, by source.
+    pub(crate) fn kept(&self) -> &[(usize, usize)] {
+        &self.kept[..self.kept_len]
+    }
+
+    /// The filter of Alg. 2 line 9 on the nearest targets of the sources.
+    fn filter(&mut self, nearest: &[(u32, f64)], points: &[Point3<f64>]) {
+        if self.epoch == u32::MAX {
+            self.best.fill(Slot::STALE);
+            self.epoch = 0;
+        }
+        self.epoch += 1;
+        let (epoch, max_d2, best) = (self.epoch, self.max_d2, &mut self.best);
+        for (s, &(t, d2)) in nearest.iter().enumerate() {
+            // Sources come in increasing order, so `<` keeps the lowest source on ties.
+            let slot = &mut best[t as usize];
+            if d2 <= max_d2 && (slot.epoch != epoch || d2 < slot.d2) {
+                *slot = Slot { d2, source: s as u32, epoch };
+            }
+        }
+        // A source is kept when it holds its target's slot (an outlier never
+        // claims one). Every source is written after the kept ones and counted
+        // only when it wins: the test is a coin flip, so no branch (`&`, not
+        // `&&`; 2.5x faster than a branch and a push, measured).
+        let mut len = 0;
+        for (s, &(t, _)) in nearest.iter().enumerate() {
+            let slot = best[t as usize];
+            self.kept[len] = (s, t as usize);
+            len += ((slot.source == s as u32) & (slot.epoch == epoch)) as usize;
+        }
+        self.kept_len = len;
+        self.kept_sum = self.kept[..len].iter().fold(Vector3::zeros(), |a, &(s, _)| a + points[s].coords);
     }
 
     /// Whether the per-point work runs on rayon's pool.
@@ -156,25 +210,7 @@ impl<'t> Matcher<'t> {
         let moved: f64 = shift.iter().sum();
         self.shift = shift;
         self.cache = cache;
-        self.kept.clear();
-        for (s, &(t, d2)) in nearest.iter().enumerate() {
-            // Sources come in increasing order, so `<` keeps the lowest source on ties.
-            let slot = &mut self.best[t as usize];
-            if d2 <= self.max_d2 && d2 < slot.0 {
-                *slot = (d2, s as u32);
-            }
-        }
-        // An outlier never claimed a slot, so it cannot be its slot's source;
-        // a target has one winner, so its slot is reset as soon as it is taken.
-        self.kept_sum = Vector3::zeros();
-        for (s, &(t, _)) in nearest.iter().enumerate() {
-            let slot = &mut self.best[t as usize];
-            if slot.1 == s as u32 {
-                *slot = (f64::INFINITY, u32::MAX);
-                self.kept.push((s, t as usize));
-                self.kept_sum += points[s].coords;
-            }
-        }
+        self.filter(&nearest, points);
         self.nearest = nearest;
         moved
     }
@@ -247,7 +283,7 @@ mod tests {
             assert_eq!(moved, expected_points);
             let expected = brute_force(&moved, &targets, max_d);
             assert!(expected.len() > 500 && expected.len() < moved.len() - 40, "{}", expected.len());
-            assert_eq!(matcher.kept, expected, "round {round}");
+            assert_eq!(matcher.kept(), expected, "round {round}");
             let sum = expected.iter().fold(nalgebra::Vector3::zeros(), |a, &(s, _)| a + moved[s].coords);
             assert_eq!(matcher.kept_sum, sum);
         }

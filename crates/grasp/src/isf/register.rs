@@ -71,7 +71,11 @@ pub fn register(
 }
 
 /// [`register`] on the calling thread.
-fn register_here(source: &PointCloud, target: &PointCloud, settings: &RegisterSettings) -> Result<Registration> {
+fn register_here(
+    source: &PointCloud,
+    target: &PointCloud,
+    settings: &RegisterSettings,
+) -> Result<Registration> {
     let normals = target.normals().ok_or_else(|| {
         GraspError::invalid("point-to-plane registration needs normals on the target cloud")
     })?;
@@ -99,16 +103,16 @@ fn register_here(source: &PointCloud, target: &PointCloud, settings: &RegisterSe
             break;
         }
         iterations += 1;
-        if matcher.kept.len() < 3 {
+        if matcher.kept().len() < 3 {
             break;
         }
-        let c = matcher.kept_sum / matcher.kept.len() as f64;
-        let pairs = Pairs { moved: &moved, kept: &matcher.kept, targets, normals };
+        let c = matcher.kept_sum / matcher.kept().len() as f64;
+        let pairs = Pairs { moved: &moved, kept: matcher.kept(), targets, normals };
         let m = palm_step(&pairs, &c, parallel, &mut scratch);
         step = Some((m.rotation.to_rotation_matrix().into_inner(), m.translation.vector));
         transform = m * transform;
     }
-    let kept = &matcher.kept;
+    let kept = matcher.kept();
     if kept.is_empty() {
         return Err(GraspError::invalid(format!(
             "registration found no correspondences within {} m; the clouds do not overlap (raise max_distance)",
