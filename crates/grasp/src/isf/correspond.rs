@@ -269,6 +269,10 @@ mod tests {
         assert!(matcher.parallel());
         let mut expected_points = moved.clone();
         for round in 0..6 {
+            if round == 3 {
+                // The next pass wraps the slots' pass counter around.
+                matcher.epoch = u32::MAX;
+            }
             let motion = (round > 0).then_some((&r, &t));
             let shift = matcher.matches(&mut moved, motion);
             if round > 0 {
