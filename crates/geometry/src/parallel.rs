@@ -2,12 +2,13 @@
 //!
 //! A parallel loop started from a thread outside the pool hands its work to
 //! the workers and sleeps until they finish; when they were asleep, waking
-//! them costs far more than a short loop: 60-100 µs per loop on the 2-core
-//! CI machine (a virtual machine), against about 9 µs for the same loop
-//! started on a worker, which begins on the work itself while the others
-//! wake (measured with a 10,000-element loop). An algorithm with many short
-//! loops per call (an ICP iteration has two) therefore runs as a whole on a
-//! worker: one hand-off per call instead of one per loop.
+//! them costs far more than a short loop. On the 2-core development machine
+//! (a virtual machine) a loop over 10,000 elements that takes 9 µs on one
+//! thread took 60-100 µs started from outside the pool (also with one
+//! worker), and 5-9 µs started on a worker, which begins on the work itself
+//! while the others wake. An algorithm with many short loops per call (an ICP
+//! iteration has two) therefore runs as a whole on a worker: one hand-off per
+//! call instead of one per loop.
 
 /// Runs `f` on a worker of rayon's current pool: directly when the calling
 /// thread is one (of any pool), else on the global pool, waiting for it.
