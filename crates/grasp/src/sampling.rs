@@ -22,8 +22,8 @@
 //! Deterministic and parallel ([`bandit`]): with `batch_size = 1` (the
 //! default) the samples follow the sequential Alg. 3 exactly, every sample
 //! going to the arm of least regret so far, and a pool of `P > 1` threads
-//! evaluates chains of `P` speculated samples at once, keeping the ones
-//! Alg. 3 would have drawn. Sample `i` draws its orientation from
+//! keeps every thread evaluating speculated samples, keeping the ones Alg. 3
+//! would have drawn. Sample `i` draws its orientation from
 //! `rng_for_item(seed, i)`, so the result is the same at any thread count.
 //! `batch_size = b > 1` runs rounds of `b` samples on distinct arms before
 //! any feedback, which is not Alg. 3: `b >= K` spreads the samples evenly
@@ -175,15 +175,15 @@ impl Planner {
     }
 
     /// Runs Alg. 3 (in rayon's current pool, on one of its workers:
-    /// [`dexplan_geometry::parallel::on_pool`], as every speculative step is
-    /// a parallel loop).
+    /// [`dexplan_geometry::parallel::on_pool`], as the samples are parallel
+    /// loops or tasks).
     pub fn plan(&self) -> Result<PlanResult> {
         dexplan_geometry::parallel::on_pool(|| self.plan_with_progress(&mut |_, _| {}))
     }
 
     /// [`Self::plan`] calling `progress(done, total)` after every round of
-    /// `batch_size` samples, or with `batch_size = 1` after every speculative
-    /// step (one or more samples; for progress bars; called on the calling thread).
+    /// `batch_size` samples, or with `batch_size = 1` as samples are kept
+    /// (for progress bars; called on the calling thread).
     pub fn plan_with_progress(&self, progress: &mut dyn FnMut(usize, usize)) -> Result<PlanResult> {
         let t0 = Instant::now();
         let s = &self.settings;

@@ -87,7 +87,7 @@ pub struct IsfSettings {
     /// 34.7 (b = 6) -> 41.0 (b = 1), seeds 1-4 36.78 -> 43.20 (b = 2: 38.8
     /// and b = 3: 37.5 on seed 1); `dexplan bench lift` seed 1: 301 of 347
     /// held (86.7 %) -> 382 of 410 (93.2 %). With `b = 1` and more than one
-    /// thread the samples are speculated in parallel chains with exactly the
+    /// thread every thread evaluates speculated samples, with exactly the
     /// sequential result (see [`crate::sampling`]). The measurements quoted
     /// for the other fields were taken with `b = 6` unless they say otherwise.
     pub batch_size: usize,

@@ -11,16 +11,15 @@
 //!   `(regret, index)` order, cyclically, evaluates them in parallel and
 //!   applies the updates in sample order. This is not Alg. 3: the round's
 //!   samples see no feedback from each other.
-//! - **Speculative** (`batch_size = 1`, the sequential Alg. 3 exactly): with
-//!   `P > 1` threads each step evaluates a chain of `P` samples in parallel,
-//!   the first at the arm Alg. 3 picks, the next ones at the arms it would pick
-//!   if every arm's feedback repeated its last one. The updates are then
-//!   applied in order, and the chain is accepted as long as each sample's arm
-//!   is still the one Alg. 3 picks after the updates before it; the first
-//!   mismatch and everything after it are discarded. A sample depends only on
-//!   its index and arm, so the accepted results are exactly those of the
-//!   one-sample-at-a-time loop, at any thread count; only the wall time and
-//!   the discarded work depend on `P`.
+//! - **Alg. 3** (`batch_size = 1`): one sample at a time on one thread; on
+//!   more threads, speculatively ([`pipeline`]): the threads evaluate the
+//!   samples Alg. 3 would draw if every arm's feedback repeated its last one,
+//!   and a sample is kept only when its arm is the one Alg. 3 picks after the
+//!   samples before it. A sample depends only on its index and arm, so the
+//!   kept results are exactly those of the one-sample-at-a-time loop, at any
+//!   thread count; only the wall time and the discarded work depend on it.
+
+mod pipeline;
 
 use rayon::prelude::*;
 
@@ -28,9 +27,6 @@ use crate::error::Result;
 
 /// The regret update's inputs of one sample: its error and `f_col`.
 pub(crate) type Feedback = (f64, bool);
-
-/// The most samples a speculative chain evaluates at once.
-const MAX_CHAIN: usize = 8;
 
 /// Regrets, trials and the results so far.
 pub(crate) struct Bandit<T> {
@@ -67,33 +63,29 @@ impl<T: Send> Bandit<T> {
     }
 
     /// Runs `schedule.limit` samples. `sample(workspace, index, arm)` evaluates
-    /// one (with a per-task workspace from `init`), `feedback` reads its
-    /// regret inputs; `progress(done)` is called on the calling thread after
-    /// every step. An error of an accepted sample ends the run.
+    /// one (with a per-thread or per-task workspace from `init`), `feedback`
+    /// reads its regret inputs; `progress(done)` is called on the calling
+    /// thread as samples are kept. An error of a kept sample ends the run.
     pub(crate) fn run<W>(
         mut self,
         schedule: &Schedule,
         init: impl Fn() -> W + Sync + Send,
         sample: impl Fn(&mut W, usize, usize) -> Result<T> + Sync + Send,
-        feedback: impl Fn(&T) -> Feedback,
+        feedback: impl Fn(&T) -> Feedback + Sync,
         progress: &mut dyn FnMut(usize),
     ) -> Result<Self> {
         let threads = rayon::current_num_threads();
         self.results.reserve(schedule.limit);
+        if schedule.batch_size == 1 && threads > 1 {
+            return self.run_pipelined(schedule.limit, threads, init, sample, feedback, progress);
+        }
+        // Rounds; one sample per round is the sequential Alg. 3.
         while self.results.len() < schedule.limit {
             let next = self.results.len();
-            let left = schedule.limit - next;
-            let (tasks, speculative) = if schedule.batch_size == 1 {
-                (self.predicted(next, threads.clamp(1, MAX_CHAIN).min(left)), true)
-            } else {
-                (self.arms(next, schedule.batch_size.min(left)), false)
-            };
+            let tasks = self.arms(next, schedule.batch_size.min(schedule.limit - next));
             let outs: Vec<Result<T>> =
                 tasks.par_iter().map_init(&init, |ws, &(i, arm)| sample(ws, i, arm)).collect();
             for (&(_, arm), out) in tasks.iter().zip(outs) {
-                if speculative && self.best_arm() != arm {
-                    break;
-                }
                 let out = out?;
                 let fb = feedback(&out);
                 self.record(arm, fb);
@@ -123,22 +115,6 @@ impl<T: Send> Bandit<T> {
         update(&mut self.regret, &mut self.trial, arm, feedback, self.gamma);
         self.last[arm] = Some(feedback);
         self.latest = Some(feedback);
-    }
-
-    /// The speculative chain of `n` samples from `next`: the first at the arm
-    /// Alg. 3 picks now, each later one at the arm it would pick if the
-    /// samples before it repeated their arm's last feedback (an untried arm:
-    /// the latest feedback of any arm; none yet: a 1 m error, worse than any).
-    fn predicted(&self, next: usize, n: usize) -> Vec<(usize, usize)> {
-        let (mut regret, mut trial) = (self.regret.clone(), self.trial.clone());
-        let mut chain = Vec::with_capacity(n);
-        for j in 0..n {
-            let arm = least_regret(&regret);
-            chain.push((next + j, arm));
-            let guess = self.last[arm].or(self.latest).unwrap_or((1.0, false));
-            update(&mut regret, &mut trial, arm, guess, self.gamma);
-        }
-        chain
     }
 }
 
@@ -179,7 +155,7 @@ mod tests {
     fn run(threads: usize, batch_size: usize, limit: usize) -> Run {
         let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
         let evaluated = std::sync::atomic::AtomicUsize::new(0);
-        let mut steps = 0;
+        let mut reported = Vec::new();
         let bandit = pool
             .install(|| {
                 Bandit::new(5, 0.2).run(
@@ -187,23 +163,24 @@ mod tests {
                     || (),
                     |_, i, arm| {
                         evaluated.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        // Long enough for the threads to overlap.
+                        let t = std::time::Instant::now();
+                        while t.elapsed() < std::time::Duration::from_micros(30) {}
                         Ok((i, arm))
                     },
                     |&(i, arm)| feedback_of(i, arm),
-                    &mut |_| steps += 1,
+                    &mut |done| reported.push(done),
                 )
             })
             .unwrap();
-        assert!(steps <= limit);
-        if threads > 1 && batch_size == 1 {
-            // Some speculated samples were kept: fewer steps than samples.
-            assert!(steps < limit, "{threads} threads: {steps} steps for {limit} samples");
-        }
+        // Progress counts up to the limit.
+        assert!(reported.windows(2).all(|w| w[0] < w[1]), "{reported:?}");
+        assert_eq!(reported.last(), Some(&limit));
         (bandit.results, bandit.regret, bandit.trial, evaluated.into_inner())
     }
 
     #[test]
-    fn speculation_gives_exactly_the_sequential_alg3() {
+    fn alg3_is_exactly_the_sequential_loop_at_any_thread_count() {
         // The reference: Alg. 3 one sample at a time, written out.
         let (k, limit) = (5, 40);
         let (mut regret, mut trial) = (vec![0.0; k], vec![0; k]);
@@ -217,12 +194,8 @@ mod tests {
             let (results, r, t, evaluated) = run(threads, 1, limit);
             assert_eq!(results, expected, "{threads} threads");
             assert_eq!((r, t), (regret.clone(), trial.clone()));
-            if threads == 1 {
-                assert_eq!(evaluated, limit);
-            } else {
-                // Some guesses miss (the work is discarded), some hit.
-                assert!(evaluated > limit, "{threads} threads: no speculation");
-            }
+            // Speculation may evaluate (and discard) more.
+            assert!(if threads == 1 { evaluated == limit } else { evaluated >= limit }, "{evaluated}");
         }
         // The arms are not all the same: the regrets decided.
         assert!(trial.iter().filter(|&&t| t > 0).count() >= 3, "{trial:?}");
