@@ -46,11 +46,13 @@ struct Pipe<T> {
     generation: u64,
     /// The error of a committed sample (ends the run).
     error: Option<GraspError>,
+    /// A sample panicked: the run stops and the panic is resumed.
+    panic: Option<Box<dyn std::any::Any + Send>>,
 }
 
 impl<T: Send> Pipe<T> {
     fn finished(&self, limit: usize) -> bool {
-        self.error.is_some() || self.bandit.results.len() >= limit
+        self.error.is_some() || self.panic.is_some() || self.bandit.results.len() >= limit
     }
 
     /// The arm of a new entry behind the queue: Alg. 3's pick after the
@@ -112,19 +114,25 @@ impl<T: Send> Bandit<T> {
         progress: &mut dyn FnMut(usize),
     ) -> Result<Self> {
         let ahead = (threads * AHEAD_PER_THREAD).min(MAX_AHEAD);
-        let pipe = Mutex::new(Pipe { bandit: self, queue: VecDeque::new(), generation: 0, error: None });
+        let pipe = Mutex::new(Pipe {
+            bandit: self,
+            queue: VecDeque::new(),
+            generation: 0,
+            error: None,
+            panic: None,
+        });
         let changed = Condvar::new();
         let work = |mut report: Option<&mut dyn FnMut(usize)>| {
             let mut ws = init();
             let mut reported = 0;
-            let mut p = pipe.lock().expect("a sample panicked");
+            let mut p = pipe.lock().expect("the pipeline state is poisoned");
             while !p.finished(limit) {
                 let done = p.bandit.results.len();
                 if let Some(report) = report.as_mut().filter(|_| done > reported) {
                     reported = done;
                     drop(p);
                     report(done);
-                    p = pipe.lock().expect("a sample panicked");
+                    p = pipe.lock().expect("the pipeline state is poisoned");
                     continue;
                 }
                 // The first entry nobody runs, else a new one behind the queue.
@@ -136,15 +144,25 @@ impl<T: Send> Bandit<T> {
                         p.queue.len() - 1
                     }
                     None => {
-                        p = changed.wait(p).expect("a sample panicked");
+                        p = changed.wait(p).expect("the pipeline state is poisoned");
                         continue;
                     }
                 };
                 let (index, arm, generation) = (done + k, p.queue[k].arm, p.generation);
                 p.queue[k].state = State::Running;
                 drop(p);
-                let out = sample(&mut ws, index, arm);
-                p = pipe.lock().expect("a sample panicked");
+                // A panic stops the other threads (instead of leaving them
+                // waiting for this sample) and is resumed after the run.
+                let out =
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sample(&mut ws, index, arm)));
+                p = pipe.lock().expect("the pipeline state is poisoned");
+                let out = match out {
+                    Ok(out) => out,
+                    Err(panic) => {
+                        p.panic.get_or_insert(panic);
+                        break;
+                    }
+                };
                 if p.generation == generation {
                     let k = index - p.bandit.results.len();
                     p.queue[k].state = State::Done(out);
@@ -167,7 +185,10 @@ impl<T: Send> Bandit<T> {
             }
             work(Some(progress));
         });
-        let p = pipe.into_inner().expect("a sample panicked");
+        let p = pipe.into_inner().expect("the pipeline state is poisoned");
+        if let Some(panic) = p.panic {
+            std::panic::resume_unwind(panic);
+        }
         match p.error {
             Some(e) => Err(e),
             None => Ok(p.bandit),
@@ -181,7 +202,7 @@ mod tests {
 
     fn pipe(queue: Vec<(usize, State<f64>)>) -> Pipe<f64> {
         let queue = queue.into_iter().map(|(arm, state)| Entry { arm, state }).collect();
-        Pipe { bandit: Bandit::new(3, 0.2), queue, generation: 0, error: None }
+        Pipe { bandit: Bandit::new(3, 0.2), queue, generation: 0, error: None, panic: None }
     }
 
     /// A sample's result is its error; it never collides.
@@ -218,6 +239,25 @@ mod tests {
         let mut p = pipe(vec![(2, failed())]);
         p.commit(&feedback);
         assert!(p.error.is_none() && p.queue[0].arm == 0);
+    }
+
+    #[test]
+    fn a_panicking_sample_stops_the_run_and_the_panic_propagates() {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap();
+        let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.install(|| {
+                Bandit::<f64>::new(3, 0.2).run_pipelined(
+                    50,
+                    3,
+                    || (),
+                    |_, i, _| if i == 7 { panic!("sample 7") } else { Ok(0.001 * i as f64) },
+                    |e| (*e, false),
+                    &mut |_| {},
+                )
+            })
+        }));
+        let message = run.err().and_then(|p| p.downcast_ref::<&str>().map(|s| s.to_string()));
+        assert_eq!(message.as_deref(), Some("sample 7"));
     }
 
     #[test]
