@@ -44,6 +44,9 @@ pub(crate) struct RegisterArgs {
 }
 
 pub(crate) fn run(a: RegisterArgs) -> anyhow::Result<()> {
+    // Start rayon's workers while the clouds load: spawning them inside the
+    // first registration took 2-3 ms of a 12 ms 10,000-point ICP.
+    rayon::spawn(|| {});
     let out = a.out.as_ref().map(|p| OutputFile { out: p.clone(), force: a.force });
     if let Some(o) = &out {
         o.check(&[&a.source, &a.target])?;
