@@ -38,6 +38,25 @@ def test_plan_is_deterministic_and_accepts_raw_arrays(cylinder_cloud):
     assert len(raw) == 6
 
 
+def test_plan_with_quality_stores_what_evaluate_grasps_reports(cylinder_cloud):
+    result = dexplan.plan(cylinder_cloud, "parallel-curved", samples=12, seed=1, quality=True)
+    evaluated = dexplan.evaluate_grasps("parallel-curved", result, cylinder_cloud)
+    assert any(g.valid for g in result.grasps)
+    for g, e in zip(result.grasps, evaluated):
+        if not g.valid:
+            assert g.quality is None
+            continue
+        q = g.quality
+        assert set(q) == {"contacts", "epsilon", "volume", "force_closure", "force_closure_exact",
+                          "q_vol", "isotropy", "q_gsp"}
+        for key in q:
+            assert q[key] == e[key], key
+        assert g.to_dict()["quality"]["epsilon"] == q["epsilon"]
+    # Without the option nothing is evaluated.
+    plain = dexplan.plan(cylinder_cloud, "parallel-curved", samples=12, seed=1)
+    assert all(g.quality is None for g in plain.grasps)
+
+
 def test_results_pickle(cylinder_cloud):
     result = dexplan.plan(cylinder_cloud, "parallel-curved", samples=6, seed=3)
     again = pickle.loads(pickle.dumps(result))

@@ -3,6 +3,7 @@
 use dexplan_geometry::PointCloud;
 use dexplan_geometry::process::{NormalOrientation, estimate_normals};
 use dexplan_grasp::isf::IsfSettings;
+use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
 use dexplan_grasp::{Grasp, GraspFile, Planner};
 use numpy::PyArray2;
 use pyo3::prelude::*;
@@ -56,6 +57,22 @@ impl PyGrasp {
     #[getter]
     fn valid(&self) -> bool {
         self.inner.is_valid()
+    }
+    /// Its ch. 6 quality (a dict: contacts, epsilon, volume, force_closure, force_closure_exact,
+    /// q_vol, isotropy, q_gsp) when planned with `quality=True` and valid, else `None`.
+    #[getter]
+    fn quality<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(q) = &self.inner.quality else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("contacts", q.contacts)?;
+        d.set_item("epsilon", q.epsilon)?;
+        d.set_item("volume", q.volume)?;
+        d.set_item("force_closure", q.force_closure)?;
+        d.set_item("force_closure_exact", q.force_closure_exact)?;
+        d.set_item("q_vol", q.q_vol)?;
+        d.set_item("isotropy", q.isotropy)?;
+        d.set_item("q_gsp", q.q_gsp)?;
+        Ok(Some(d))
     }
     /// Contact points (M, 3) on the object, one array per finger.
     #[getter]
@@ -175,15 +192,18 @@ pub(crate) fn cloud_arg(cloud: &Bound<'_, PyAny>) -> PyResult<PointCloud> {
 ///
 /// `method="isf"` (thesis ch. 2, 1-DOF grippers). Settings: samples (K_s, 60), clusters (K, 6),
 /// seed, batch_size, alpha, levels, max_iterations, gamma. `scene` is an optional cloud (e.g. the
-/// table) used for collision checks only. Releases the GIL while planning.
+/// table) used for collision checks only. `quality=True` also evaluates every valid grasp's ch. 6
+/// quality (`Grasp.quality`, as `dexplan plan --quality`: soft contacts, the defaults of
+/// `evaluate_grasps`). Releases the GIL while planning.
 #[pyfunction]
-#[pyo3(signature = (cloud, hand, method="isf", scene=None, **settings))]
+#[pyo3(signature = (cloud, hand, method="isf", scene=None, quality=false, **settings))]
 pub(crate) fn plan(
     py: Python<'_>,
     cloud: &Bound<'_, PyAny>,
     hand: &Bound<'_, PyAny>,
     method: &str,
     scene: Option<&Bound<'_, PyAny>>,
+    quality: bool,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyPlanResult> {
     if method != "isf" {
@@ -225,7 +245,12 @@ pub(crate) fn plan(
             if !object.has_normals() {
                 object = estimate_normals(&object, NORMAL_K, NormalOrientation::Outward)?;
             }
-            let result = Planner::new(&hand_model, &object, scene.as_ref(), &s)?.plan()?;
+            let mut result = Planner::new(&hand_model, &object, scene.as_ref(), &s)?.plan()?;
+            if quality {
+                let normals = object.normals().unwrap_or_default();
+                GraspEvaluator::new(&hand_model, object.points(), normals, &EvaluatorSettings::default())?
+                    .attach_quality(&mut result.grasps)?;
+            }
             let st = &result.stats;
             let stats =
                 (st.samples, st.collision_free, st.total_seconds, st.mean_error_before, st.mean_error_after);

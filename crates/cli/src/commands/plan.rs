@@ -9,8 +9,7 @@ use dexplan_geometry::process::{NormalOrientation, RansacSettings, estimate_norm
 use dexplan_geometry::robot::HandModel;
 use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
-use dexplan_grasp::{GraspError, GraspFile, Planner, QualitySummary};
-use rayon::prelude::*;
+use dexplan_grasp::{GraspError, GraspFile, Planner};
 
 use super::common::InputCloud;
 use crate::failure::input_error;
@@ -317,12 +316,5 @@ fn attach_quality(
     let normals = cloud.normals().context("the planned cloud has normals")?;
     let evaluator = GraspEvaluator::new(hand, cloud.points(), normals, &EvaluatorSettings::default())
         .map_err(grasp_error)?;
-    grasps.par_iter_mut().filter(|g| g.is_valid()).try_for_each_init(
-        || evaluator.posed_buffers(),
-        |posed, g| -> anyhow::Result<()> {
-            let metrics = evaluator.evaluate(&g.config, posed).map_err(grasp_error)?;
-            g.quality = Some(QualitySummary::from(&metrics));
-            Ok(())
-        },
-    )
+    evaluator.attach_quality(grasps).map_err(grasp_error)
 }

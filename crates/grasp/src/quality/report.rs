@@ -11,6 +11,7 @@
 
 use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, PosedSurface, SurfaceOptions};
 use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
 
 use super::contact::{Contact, ContactModel, WrenchSettings, characteristic_length};
 use super::epsilon::WrenchSpace;
@@ -23,6 +24,7 @@ use super::linf::ferrari_canny_epsilon_inf;
 use super::metrics::contact_polygon_quality;
 use super::robust::{RobustSettings, robust_quality_per_dof};
 use crate::error::{GraspError, Result};
+use crate::grasp::{Grasp, QualitySummary};
 
 /// The metrics of one grasp.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -208,6 +210,19 @@ impl GraspEvaluator {
     /// Every metric of the grasp `config`.
     pub fn evaluate(&self, config: &HandConfig, posed: &mut PosedSurface) -> Result<GraspMetrics> {
         GraspMetrics::of_contacts(&self.contacts(config, posed)?, &self.wrench)
+    }
+
+    /// Stores the [`QualitySummary`] of every valid grasp (collision-free,
+    /// every finger touching) in `grasp.quality`, evaluated in parallel on
+    /// rayon's pool; invalid grasps are left as they are.
+    pub fn attach_quality(&self, grasps: &mut [Grasp]) -> Result<()> {
+        grasps.par_iter_mut().filter(|g| g.is_valid()).try_for_each_init(
+            || self.posed_buffers(),
+            |posed, g| {
+                g.quality = Some(QualitySummary::from(&self.evaluate(&g.config, posed)?));
+                Ok(())
+            },
+        )
     }
 
     /// Mean epsilon and `Q_gsp` over `settings.samples` configurations perturbed around
