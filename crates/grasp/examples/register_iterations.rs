@@ -31,15 +31,14 @@ fn main() {
     }
     let mut last = 0.0;
     for (k, &n) in counts.iter().enumerate() {
-        times[k].sort_by(f64::total_cmp);
-        let m = times[k][times[k].len() / 2];
+        let m = median(&mut times[k]);
         println!("{n:>3} iterations: {m:7.3} ms (+{:.3})", m - last);
         last = m;
     }
     println!("threads {}, grid build {:.3} ms", rayon::current_num_threads(), grid_build_ms(&target));
 }
 
-#[allow(dead_code)]
+/// Median time (ms) of building the voxel grid on `target`.
 fn grid_build_ms(target: &dexplan_geometry::PointCloud) -> f64 {
     let mut v: Vec<f64> = (0..50)
         .map(|_| {
@@ -48,6 +47,10 @@ fn grid_build_ms(target: &dexplan_geometry::PointCloud) -> f64 {
             t.elapsed().as_secs_f64() * 1e3
         })
         .collect();
+    median(&mut v)
+}
+
+fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }

@@ -59,20 +59,14 @@ impl PyGrasp {
         self.inner.is_valid()
     }
     /// Its ch. 6 quality (a dict: contacts, epsilon, volume, force_closure, force_closure_exact,
-    /// q_vol, isotropy, q_gsp) when planned with `quality=True` and valid, else `None`.
+    /// q_vol, isotropy, q_gsp) when planned with `quality=True` and valid, else `None`; the
+    /// `quality` entry of `to_dict()`.
     #[getter]
-    fn quality<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let Some(q) = &self.inner.quality else { return Ok(None) };
-        let d = PyDict::new(py);
-        d.set_item("contacts", q.contacts)?;
-        d.set_item("epsilon", q.epsilon)?;
-        d.set_item("volume", q.volume)?;
-        d.set_item("force_closure", q.force_closure)?;
-        d.set_item("force_closure_exact", q.force_closure_exact)?;
-        d.set_item("q_vol", q.q_vol)?;
-        d.set_item("isotropy", q.isotropy)?;
-        d.set_item("q_gsp", q.q_gsp)?;
-        Ok(Some(d))
+    fn quality<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        if self.inner.quality.is_none() {
+            return Ok(None);
+        }
+        Ok(Some(self.to_dict(py)?.get_item("quality")?))
     }
     /// Contact points (M, 3) on the object, one array per finger.
     #[getter]
