@@ -45,9 +45,11 @@ fn bench_isf_json_has_sane_rows_and_a_consistent_summary() {
         assert!((1.0..=ipfo as f64).contains(&mean), "{name}");
         assert!(o["isf_iterations_per_sample"].as_f64().unwrap() >= 1.0);
     }
-    // The 2 cm soup can (scaled) is graspable.
+    // The 2 cm soup can (scaled) is graspable: 4 of 6 when measured.
     let can = rows.iter().find(|o| o["name"] == "soup_can").unwrap();
-    assert!(can["collision_free"].as_u64().unwrap() >= 1);
+    assert!(can["collision_free"].as_u64().unwrap() >= 3, "{can}");
+    // 35 of 60 valid when measured (seed 1).
+    assert!(free_sum >= 30.0, "{free_sum} valid of 60");
     assert!(can["error_after_mm"].as_f64().unwrap() < can["error_before_mm"].as_f64().unwrap());
     let s = &r["summary"];
     let mean = free_sum / rows.len() as f64;
@@ -156,4 +158,61 @@ fn bench_isf_palm_repair_adds_valid_grasps_on_the_bottle_scan() {
     // (28 vs 25 of 60 when measured).
     let (with, without) = (row(&on, "collision_free"), row(&off, "collision_free"));
     assert!(with > without, "repair {with} vs none {without}");
+}
+
+/// Regression guard of the headline number: a reduced `bench isf` (five
+/// objects, sampled and scanned, 30 samples, two seeds) must not find fewer
+/// valid grasps than measured minus about 7 %. Measured (2026-12-21): seed 1
+/// 102 of 150, seed 2 103 of 150 with the defaults; 80 and 77 with
+/// `--thesis-exact` (the printed Alg. 3).
+#[test]
+fn bench_isf_valid_grasps_do_not_regress() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let objects = "soup_can,screwdriver,star,bottle_scan,dumbbell_scan";
+    let total = |seed: &str, extra: &[&str]| -> u64 {
+        let mut args =
+            vec!["bench", "isf", "--json", "--samples", "30", "--seed", seed, "--objects", objects];
+        args.extend_from_slice(extra);
+        let out = dexplan(&args, d);
+        assert_ok(&out);
+        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        r["objects"].as_array().unwrap().iter().map(|o| o["collision_free"].as_u64().unwrap()).sum()
+    };
+    for (seed, measured) in [("1", 102), ("2", 103)] {
+        let ours = total(seed, &[]);
+        assert!(ours >= measured - 7, "seed {seed}: {ours} valid of 150, measured {measured}");
+    }
+    let (ours, thesis) = (total("3", &[]), total("3", &["--thesis-exact"]));
+    // Measured 110 vs 81: the departures from Alg. 3 must keep paying for themselves.
+    assert!(ours >= thesis + 15, "seed 3: ours {ours} vs thesis-exact {thesis}");
+}
+
+#[test]
+fn bench_isf_thesis_exact_reports_the_printed_algorithm() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let out =
+        dexplan(&["bench", "isf", "--json", "--samples", "4", "--objects", "star", "--thesis-exact"], d);
+    assert_ok(&out);
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let p = &r["planner"];
+    assert_eq!(p["thesis_exact"], true, "{p}");
+    assert_eq!(p["orientation"], "uniform");
+    assert_eq!(p["repair_mm"].as_f64(), Some(0.0));
+    assert_eq!(p["regret_feedback"], "thesis");
+    // Flags that would depart again are overridden.
+    let out = dexplan(
+        &["bench", "isf", "--samples", "4", "--objects", "star", "--thesis-exact", "--repair-mm", "5"],
+        d,
+    );
+    assert_ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("exactly as printed in the thesis"), "{text}");
+    let out = dexplan(&["bench", "isf", "--samples", "4", "--objects", "star"], d);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("with our departures") && text.contains("repair of colliding results up to 10 mm"),
+        "{text}"
+    );
 }

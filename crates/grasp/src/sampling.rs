@@ -8,7 +8,8 @@
 //! updates the regret: `regret_k <- (regret_k trial_k + error) / (trial_k + 1)`,
 //! `regret_k <- (1 + gamma col) regret_k`, `trial_k += 1`.
 //!
-//! Extension of the update: `error` is the ISF fitting error only when the
+//! Extension of the update ([`RegretFeedback::Valid`], the default;
+//! [`RegretFeedback::Thesis`] is the printed update): `error` is the ISF fitting error only when the
 //! sample gives a valid grasp (collision-free, possibly after
 //! [`crate::isf::repair`], with every finger touching); otherwise it is the
 //! outlier distance, the largest error a correspondence may have. In Alg. 3 a
@@ -49,7 +50,8 @@ use crate::isf::fit::finish;
 use crate::isf::pregrasp::{PreGrasp, antipodal_axes};
 use crate::isf::repair::repair_collision;
 use crate::isf::{
-    IsfHand, IsfObject, IsfSettings, IsfTrace, IsfWorkspace, gripper_collision, isf, isf_observed,
+    IsfHand, IsfObject, IsfSettings, IsfTrace, IsfWorkspace, RegretFeedback, gripper_collision, isf,
+    isf_observed,
 };
 
 /// One evaluated sample.
@@ -362,7 +364,7 @@ impl Planner {
         if let Some((grasp, _, _)) = self.repair(&out.grasp, ws)? {
             out.grasp = grasp;
         }
-        if !out.grasp.is_valid() {
+        if !out.grasp.is_valid() && self.settings.regret_feedback == RegretFeedback::Valid {
             // No grasp from this sample: the largest error (module docs).
             out.feedback.0 = self.settings.max_correspondence_distance;
         }
@@ -418,7 +420,8 @@ impl Planner {
             self.grasp_from(&fit.config, fit.error, fit.level_iterations.iter().sum(), &fit.contacts, ws)?;
         // A sample whose fingers do not all touch fitted nothing: count it at the
         // largest error a correspondence may have, not at its (tiny) one-sided error.
-        let error = if grasp.touches_every_finger() {
+        let error = if grasp.touches_every_finger() || self.settings.regret_feedback == RegretFeedback::Thesis
+        {
             grasp.fitting_error
         } else {
             self.settings.max_correspondence_distance

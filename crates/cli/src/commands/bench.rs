@@ -79,7 +79,12 @@ pub(crate) struct SuiteArgs {
     /// Only these objects (comma-separated names from the table).
     #[arg(long, value_delimiter = ',')]
     objects: Vec<String>,
-    /// Start every sample from a uniformly random orientation (the thesis' Alg. 3)
+    /// ISF and Alg. 3 exactly as the thesis prints them: uniformly random start
+    /// orientations, no repair, no closing to contact, the printed regret update
+    /// (overrides the variant flags below).
+    #[arg(long)]
+    thesis_exact: bool,
+    /// Start every sample from a uniformly random orientation (as Alg. 3)
     /// instead of the surface-guided antipodal axes.
     #[arg(long)]
     uniform_orientation: bool,
@@ -87,8 +92,8 @@ pub(crate) struct SuiteArgs {
     /// their bounding boxes (more valid grasps, fewer of which hold in the simulator).
     #[arg(long)]
     exact_collision: bool,
-    /// Largest correction of a colliding ISF result (mm; 0: no repair, the
-    /// thesis' Alg. 3): the palm's retreat along the approach axis, and with
+    /// Largest correction of a colliding ISF result (mm; 0: no repair, as
+    /// Alg. 3): the palm's retreat along the approach axis, and with
     /// `--repair-fingers` each finger's outward motion.
     #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     repair_mm: f64,
@@ -107,7 +112,7 @@ pub(crate) struct SuiteArgs {
 impl SuiteArgs {
     /// The planner settings of the suite (thesis defaults otherwise).
     fn isf_settings(&self) -> IsfSettings {
-        IsfSettings {
+        let s = IsfSettings {
             samples: self.samples,
             seed: self.seed,
             surface_orientation: !self.uniform_orientation,
@@ -116,17 +121,22 @@ impl SuiteArgs {
             repair_fingers: self.repair_fingers,
             batch_size: self.batch_size,
             ..Default::default()
-        }
+        };
+        if self.thesis_exact { s.without_departures() } else { s }
     }
 
-    /// The planner variant, as recorded in the JSON reports.
+    /// The planner variant, as recorded in the JSON reports (from the settings actually used).
     fn variant(&self) -> Value {
+        let s = self.isf_settings();
         json!({
-            "orientation": if self.uniform_orientation { "uniform" } else { "surface" },
-            "collision_model": if self.exact_collision { "exact" } else { "boxes" },
-            "repair_mm": self.repair_mm,
-            "repair_fingers": self.repair_fingers,
-            "batch_size": self.batch_size,
+            "thesis_exact": s.is_thesis_exact(),
+            "orientation": if s.surface_orientation { "surface" } else { "uniform" },
+            "collision_model": if s.exact_collision { "exact" } else { "boxes" },
+            "repair_mm": s.repair_distance * 1e3,
+            "repair_fingers": s.repair_fingers,
+            "close_to_contact": s.close_to_contact,
+            "regret_feedback": s.regret_feedback,
+            "batch_size": s.batch_size,
         })
     }
 
@@ -385,15 +395,31 @@ fn print_table(r: &Value) {
         r["seed"],
         r["threads"]
     );
+    println!("planner: {}", describe_planner(&r["planner"]));
     println!(
-        "{:<14} {:>7} {:>6} {:>10} {:>9} {:>10} {:>15} {:>9}",
-        "object", "source", "points", "free/total", "total ms", "ms / free", "error mm", "IPFO avg/max"
+        "objects: procedural meshes scaled so a part fits the 1-3 cm jaws, sampled uniformly \
+         (points per object below) or scanned in one simulated depth view (35 deg elevation, \
+         noise 0.5 mm + 1e-3 z^2, at most {MAX_POINTS} points); a sample counts when the fitted \
+         gripper is collision-free and every finger touches; no lift test (see bench lift)"
+    );
+    println!(
+        "{:<14} {:>7} {:>5} {:>6} {:>10} {:>9} {:>10} {:>15} {:>9}",
+        "object",
+        "source",
+        "scale",
+        "points",
+        "free/total",
+        "total ms",
+        "ms / free",
+        "error mm",
+        "IPFO avg/max"
     );
     for o in r["objects"].as_array().into_iter().flatten() {
         println!(
-            "{:<14} {:>7} {:>6} {:>10} {:>9} {:>10} {:>15} {:>9}",
+            "{:<14} {:>7} {:>5} {:>6} {:>10} {:>9} {:>10} {:>15} {:>9}",
             o["name"].as_str().unwrap_or(""),
             o["source"].as_str().unwrap_or(""),
+            f(&o["scale"], 1.0, 2),
             o["points"],
             format!("{}/{}", o["collision_free"], o["samples"]),
             f(&o["total_seconds"], 1e3, 1),
@@ -426,4 +452,39 @@ fn print_table(r: &Value) {
         t["ipfo_max_iterations"],
         t["points_mean"],
     );
+}
+
+/// One line saying which ISF variant a bench ran, from its `planner` JSON
+/// ([`SuiteArgs::variant`]): thesis-exact Alg. 3, or ours with each departure named.
+pub(crate) fn describe_planner(v: &Value) -> String {
+    if v["thesis_exact"].as_bool() == Some(true) {
+        return "ISF + Alg. 3 exactly as printed in the thesis (uniform random orientations, no repair, \
+                printed regret update; jaws opened back to touching contact before f_col)"
+            .to_string();
+    }
+    let mut departures = Vec::new();
+    if v["orientation"].as_str() == Some("surface") {
+        departures.push("surface-guided antipodal start orientations".to_string());
+    }
+    if let Some(mm) = v["repair_mm"].as_f64().filter(|&mm| mm > 0.0) {
+        let what = if v["repair_fingers"].as_bool() == Some(true) { "palm and fingers" } else { "palm" };
+        departures.push(format!("repair of colliding results up to {mm} mm ({what})"));
+    }
+    if v["close_to_contact"].as_bool() == Some(false) {
+        departures.push("jaws not opened back to touching contact".to_string());
+    }
+    if v["regret_feedback"].as_str() == Some("valid") {
+        departures.push("regret fed the outlier distance for samples that give no valid grasp".to_string());
+    }
+    if v["collision_model"].as_str() == Some("exact") {
+        departures.push("exact primitive collision shapes".to_string());
+    }
+    if v["batch_size"].as_u64().is_some_and(|b| b > 1) {
+        departures.push(format!("regret rounds of {} samples", v["batch_size"]));
+    }
+    if departures.is_empty() {
+        "ISF + Alg. 3 (no departure from the thesis)".to_string()
+    } else {
+        format!("ISF + Alg. 3 with our departures: {} (--thesis-exact turns them off)", departures.join("; "))
+    }
 }

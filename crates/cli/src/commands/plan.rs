@@ -46,7 +46,7 @@ pub(crate) struct PlanArgs {
     method: Method,
     /// ISF settings file (TOML): any of the `IsfSettings` fields, e.g. `alpha = 0.02`,
     /// `levels = 3`, `gamma = 0.3`, `batch_size = 2`, `q_range = [0.006, 0.014]`; the flags below
-    /// override it. Unset fields keep the thesis defaults.
+    /// override it. Unset fields keep the defaults (`--thesis-exact` lists the departures).
     #[arg(long, value_name = "TOML")]
     config: Option<PathBuf>,
     /// Number of samples K_s [default: 60].
@@ -61,6 +61,10 @@ pub(crate) struct PlanArgs {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
+    /// ISF and Alg. 3 exactly as the thesis prints them: uniformly random start orientations,
+    /// no repair, the printed regret update (applied after --config).
+    #[arg(long)]
+    thesis_exact: bool,
     /// Output grasp file (JSON).
     #[arg(long, short = 'o')]
     out: PathBuf,
@@ -171,6 +175,9 @@ fn settings(a: &PlanArgs) -> anyhow::Result<IsfSettings> {
     }
     if let Some(seed) = a.seed {
         s.seed = seed;
+    }
+    if a.thesis_exact {
+        s = s.without_departures();
     }
     if a.samples == Some(0) || a.clusters == Some(0) {
         return Err(input_error("--samples and --clusters must be at least 1"));

@@ -30,5 +30,5 @@ pub use fit::{ContactPair, IsfFit, IsfHand, IsfObject, IsfWorkspace, isf, isf_ob
 pub use ipfo::{DEFAULT_DAMPING, FitPair, Ipfo, IpfoParams, IpfoResult};
 pub use register::{PARALLEL_MIN_POINTS, RegisterSettings, Registration, register};
 pub use repair::repair_collision;
-pub use settings::IsfSettings;
+pub use settings::{IsfSettings, RegretFeedback};
 pub use trace::{IsfObserver, IsfStep, IsfTrace, NoTrace, StepFn};

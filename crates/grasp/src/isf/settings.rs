@@ -6,7 +6,9 @@ use serde::{Deserialize, Serialize};
 use crate::error::{GraspError, Result};
 
 /// Settings of [`crate::isf`] and [`crate::sampling`]. Every field is
-/// overridable; `Default` gives the thesis values.
+/// overridable. `Default` gives the planner's defaults: the thesis values
+/// where the thesis gives one, plus the departures each field documents;
+/// [`IsfSettings::thesis_exact`] switches every departure off (Alg. 3 as printed).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct IsfSettings {
@@ -125,8 +127,26 @@ pub struct IsfSettings {
     /// bounding box reaches into the object sits across a curving surface or
     /// rolled on a face, and moving it out does not make that a good grasp.
     pub repair_fingers: bool,
+    /// What a sample feeds back to the regret update of Alg. 3
+    /// ([`RegretFeedback::Valid`] by default; [`RegretFeedback::Thesis`] is Alg. 3).
+    pub regret_feedback: RegretFeedback,
     /// Random seed (orientations, k-means, surface sampling).
     pub seed: u64,
+}
+
+/// The error a sample feeds back to the regret update of Alg. 3
+/// (`regret_k <- (regret_k trial_k + e) / (trial_k + 1)`, then `(1 + gamma f_col)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RegretFeedback {
+    /// Alg. 3 as printed: `e` is the ISF fitting error of every sample.
+    Thesis,
+    /// Ours (default): `e` is the fitting error only when the sample gives a
+    /// valid grasp (collision-free after any repair, every finger touching),
+    /// else the outlier distance [`IsfSettings::max_correspondence_distance`].
+    /// With the printed update a colliding fit with a small error keeps its
+    /// arm's regret low and the search returns to it (see [`crate::sampling`]).
+    Valid,
 }
 
 impl Default for IsfSettings {
@@ -157,12 +177,56 @@ impl Default for IsfSettings {
             close_to_contact: true,
             repair_distance: 0.01,
             repair_fingers: false,
+            regret_feedback: RegretFeedback::Valid,
             seed: 1,
         }
     }
 }
 
 impl IsfSettings {
+    /// ISF and Alg. 3 exactly as the thesis prints them: uniformly random
+    /// start orientations, no repair of colliding results, the printed regret
+    /// update, and only the thesis' stopping tests (no step tolerance).
+    ///
+    /// Kept: the Levenberg damping of the IPFO palm step (a degenerate pair
+    /// set would otherwise be singular) and the cap on IPFO iterations per
+    /// call, numerical safeguards; and [`Self::close_to_contact`], which is
+    /// how `f_col` ("the two surfaces intersect", Alg. 3) is read here: the
+    /// least-squares fit leaves a curved pad sunk into the object by its mean
+    /// gap, and without opening the jaws back to touching contact the
+    /// point-in-element collision test rejects almost every fit (0.1 of 60
+    /// valid in `dexplan bench isf`, seed 1).
+    pub fn thesis_exact() -> Self {
+        Self::default().without_departures()
+    }
+
+    /// These settings with every departure from the thesis switched off (see
+    /// [`Self::thesis_exact`]); the numeric parameters and the seed are kept.
+    pub fn without_departures(self) -> Self {
+        Self {
+            surface_orientation: false,
+            roll_candidates: 1,
+            repair_distance: 0.0,
+            repair_fingers: false,
+            step_tolerance: 0.0,
+            ipfo_relative_tolerance: 0.0,
+            batch_size: 1,
+            regret_feedback: RegretFeedback::Thesis,
+            ..self
+        }
+    }
+
+    /// Whether every departure from the thesis is off (see [`Self::thesis_exact`]);
+    /// the numeric parameters may differ.
+    pub fn is_thesis_exact(&self) -> bool {
+        !self.surface_orientation
+            && self.repair_distance == 0.0
+            && self.step_tolerance == 0.0
+            && self.ipfo_relative_tolerance == 0.0
+            && self.batch_size == 1
+            && self.regret_feedback == RegretFeedback::Thesis
+    }
+
     /// Checks every field; the message names the offending one.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: &str| Err(GraspError::invalid(format!("ISF settings: {m}")));
