@@ -5,7 +5,7 @@
      a fixed TCP frame 103.4 mm above the flange. Data sheet (Franka Emika, "Franka Hand" product
      sheet / Panda datasheet): stroke 80 mm (40 mm per finger, opening 0-80 mm), continuous grasp
      force 70 N, maximum 140 N, mass 0.73 kg. Fingers are 53.5 mm long with an 18 mm pad at the
-     tip; the pads touch at q = 0 (closed). No sidecar: fingers, pads and opening are inferred. -->
+     tip (overlapping the finger body by 1 mm); the pads touch at q = 0 (closed). No sidecar: fingers, pads and opening are inferred. -->
 <robot name="franka-hand">
   <link name="flange"/>
   <joint name="hand_joint" type="fixed">
@@ -21,13 +21,13 @@
     <inertial><origin xyz="0 0.012 0.027" rpy="0 0 0"/><mass value="0.015"/><inertia ixx="2.4e-6" ixy="0" ixz="0" iyy="2.4e-6" iyz="0" izz="1e-6"/></inertial>
     <visual><origin xyz="0 0.0135 0.02675" rpy="0 0 0"/><geometry><box size="0.021 0.012 0.0535"/></geometry></visual>
     <collision><origin xyz="0 0.0135 0.02675" rpy="0 0 0"/><geometry><box size="0.021 0.012 0.0535"/></geometry></collision>
-    <collision><origin xyz="0 0.00375 0.0445" rpy="0 0 0"/><geometry><box size="0.018 0.0075 0.018"/></geometry></collision>
+    <collision><origin xyz="0 0.00425 0.0445" rpy="0 0 0"/><geometry><box size="0.018 0.0085 0.018"/></geometry></collision>
   </link>
   <link name="rightfinger">
     <inertial><origin xyz="0 -0.012 0.027" rpy="0 0 0"/><mass value="0.015"/><inertia ixx="2.4e-6" ixy="0" ixz="0" iyy="2.4e-6" iyz="0" izz="1e-6"/></inertial>
     <visual><origin xyz="0 -0.0135 0.02675" rpy="0 0 0"/><geometry><box size="0.021 0.012 0.0535"/></geometry></visual>
     <collision><origin xyz="0 -0.0135 0.02675" rpy="0 0 0"/><geometry><box size="0.021 0.012 0.0535"/></geometry></collision>
-    <collision><origin xyz="0 -0.00375 0.0445" rpy="0 0 0"/><geometry><box size="0.018 0.0075 0.018"/></geometry></collision>
+    <collision><origin xyz="0 -0.00425 0.0445" rpy="0 0 0"/><geometry><box size="0.018 0.0085 0.018"/></geometry></collision>
   </link>
   <joint name="finger_joint1" type="prismatic">
     <parent link="hand"/><child link="leftfinger"/>

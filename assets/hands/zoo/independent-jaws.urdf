@@ -15,7 +15,7 @@
     <inertial><origin xyz="0 0.01 0.02" rpy="0 0 0"/><mass value="0.03"/><inertia ixx="4e-6" ixy="0" ixz="0" iyy="4e-6" iyz="0" izz="1e-6"/></inertial>
     <visual><origin xyz="0 0.01 0.02" rpy="0 0 0"/><geometry><box size="0.02 0.008 0.04"/></geometry></visual>
     <collision><origin xyz="0 0.01 0.02" rpy="0 0 0"/><geometry><box size="0.02 0.008 0.04"/></geometry></collision>
-    <collision><origin xyz="0 0.003 0.03" rpy="0 0 0"/><geometry><box size="0.02 0.006 0.02"/></geometry></collision>
+    <collision><origin xyz="0 0.0035 0.03" rpy="0 0 0"/><geometry><box size="0.02 0.007 0.02"/></geometry></collision>
   </link>
   <joint name="left_jaw" type="prismatic">
     <parent link="base_link"/><child link="left_jaw_link"/>
@@ -27,7 +27,7 @@
     <inertial><origin xyz="0 -0.01 0.02" rpy="0 0 0"/><mass value="0.03"/><inertia ixx="4e-6" ixy="0" ixz="0" iyy="4e-6" iyz="0" izz="1e-6"/></inertial>
     <visual><origin xyz="0 -0.01 0.02" rpy="0 0 0"/><geometry><box size="0.02 0.008 0.04"/></geometry></visual>
     <collision><origin xyz="0 -0.01 0.02" rpy="0 0 0"/><geometry><box size="0.02 0.008 0.04"/></geometry></collision>
-    <collision><origin xyz="0 -0.003 0.03" rpy="0 0 0"/><geometry><box size="0.02 0.006 0.02"/></geometry></collision>
+    <collision><origin xyz="0 -0.0035 0.03" rpy="0 0 0"/><geometry><box size="0.02 0.007 0.02"/></geometry></collision>
   </link>
   <joint name="right_jaw" type="prismatic">
     <parent link="base_link"/><child link="right_jaw_link"/>

@@ -86,12 +86,17 @@ fn missing_and_unsupported_meshes_are_reported() {
         "{e}"
     );
     assert!(e.contains("not found"), "{e}");
-    fs::write(dir.path().join("tip.dae"), "<COLLADA/>").unwrap();
-    fs::write(&path, with_mesh("tip.dae")).unwrap();
+    fs::write(dir.path().join("tip.3ds"), "3DS").unwrap();
+    fs::write(&path, with_mesh("tip.3ds")).unwrap();
     let e = RobotModel::from_urdf_file(&path, &LoadOptions::default()).unwrap_err();
     assert!(matches!(e, GeometryError::UnsupportedFormat { .. }), "{e}");
     let msg = e.to_string();
-    assert!(msg.contains("hand.urdf") && msg.contains("link 'tip'") && msg.contains(".dae"), "{msg}");
+    assert!(msg.contains("hand.urdf") && msg.contains("link 'tip'") && msg.contains(".3ds"), "{msg}");
+    // COLLADA is read; an empty or broken document is an error naming it.
+    fs::write(dir.path().join("tip.dae"), "<COLLADA/>").unwrap();
+    fs::write(&path, with_mesh("tip.dae")).unwrap();
+    let msg = RobotModel::from_urdf_file(&path, &LoadOptions::default()).unwrap_err().to_string();
+    assert!(msg.contains("hand.urdf") && msg.contains("link 'tip'") && msg.contains("tip.dae"), "{msg}");
 }
 
 #[test]

@@ -16,6 +16,11 @@ const EXPECTED: &[(&str, usize, usize, usize)] = &[
     ("four-finger-12dof", 12, 12, 4),
     ("planar-two-finger", 4, 4, 2),
     ("ur5", 6, 6, 1),
+    // The gripper zoo (no sidecar but independent-jaws'; see robot_zoo.rs).
+    ("zoo/thesis-curved", 1, 2, 2),
+    ("zoo/flat-2f85", 1, 6, 2),
+    ("zoo/franka-hand", 1, 2, 2),
+    ("zoo/independent-jaws", 1, 2, 2),
 ];
 
 #[test]
@@ -23,7 +28,7 @@ fn every_builtin_hand_loads_with_its_dofs() {
     assert_eq!(builtin_hands().len(), EXPECTED.len());
     for &(name, dofs, joints, fingers) in EXPECTED {
         let hand = HandModel::load(name).unwrap();
-        assert_eq!(hand.name(), name);
+        assert_eq!(hand.name(), name.trim_start_matches("zoo/"));
         assert_eq!(hand.num_dofs(), dofs, "{name}");
         assert_eq!(hand.robot().num_joint_coords(), joints, "{name}");
         assert_eq!(hand.fingers().len(), fingers, "{name}");
@@ -144,6 +149,9 @@ fn surface_normals_point_outward_on_every_builtin_hand() {
             let link = &hand.robot().links()[s.links()[i]];
             let (p, n) = (s.points_in_link()[i], s.normals_in_link()[i]);
             assert!((n.norm() - 1.0).abs() < 1e-9);
+            if link.collisions.iter().any(|g| matches!(g.shape, Shape::Mesh { .. })) {
+                continue; // mesh samples are checked in robot_vendor.rs
+            }
             // The element the point lies on, and its geometric centre.
             let (g, sdf) = link
                 .collisions

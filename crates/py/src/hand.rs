@@ -4,6 +4,7 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
+use dexplan_geometry::robot::sidecar::Sidecar;
 use dexplan_geometry::robot::{
     HandConfig, HandModel, HandSurface, LoadOptions, SampleCount, SurfaceOptions, builtin_hands,
 };
@@ -22,13 +23,13 @@ use crate::pose::{isometry_from_py, isometry_to_py};
 pub(crate) struct PyHand {
     pub(crate) inner: HandModel,
     /// What the hand was loaded from, for pickling.
-    spec: (String, Vec<PathBuf>),
+    spec: (String, Vec<PathBuf>, Option<PathBuf>),
 }
 
 impl PyHand {
     /// Loads a built-in hand or a URDF file (without extra package paths).
     pub(crate) fn load(name_or_path: &str) -> PyResult<HandModel> {
-        Ok(Self::new(name_or_path, Vec::new())?.inner)
+        Ok(Self::new(name_or_path, Vec::new(), None)?.inner)
     }
 
     fn config(&self, q: Option<Vec<f64>>, palm: Option<&Bound<'_, PyAny>>) -> PyResult<HandConfig> {
@@ -61,26 +62,83 @@ impl PyHand {
 
 #[pymethods]
 impl PyHand {
-    /// Loads a built-in hand by name or a URDF file; `package_paths` resolve `package://` meshes.
+    /// Loads a built-in hand by name or a URDF file. `package_paths` (then the folders of
+    /// `ROS_PACKAGE_PATH`) resolve `package://` meshes; `sidecar` is a grasp-semantics TOML
+    /// (default: `<stem>.toml` next to the URDF, if present).
     #[new]
-    #[pyo3(signature = (name_or_path, package_paths=Vec::new()))]
-    fn new(name_or_path: &str, package_paths: Vec<PathBuf>) -> PyResult<Self> {
+    #[pyo3(signature = (name_or_path, package_paths=Vec::new(), sidecar=None))]
+    fn new(name_or_path: &str, package_paths: Vec<PathBuf>, sidecar: Option<PathBuf>) -> PyResult<Self> {
         guard(|| {
             let inner = if builtin_hands().contains(&name_or_path) {
-                HandModel::builtin(name_or_path)
+                match &sidecar {
+                    None => HandModel::builtin(name_or_path),
+                    Some(side) => {
+                        let text = std::fs::read_to_string(side).map_err(|e| {
+                            invalid(format!("{}: cannot read the sidecar: {e}", side.display()))
+                        })?;
+                        Sidecar::parse(&text, &side.display().to_string()).and_then(|sc| {
+                            HandModel::new(
+                                dexplan_geometry::robot::RobotModel::builtin(name_or_path)?,
+                                Some(&sc),
+                            )
+                        })
+                    }
+                }
             } else {
-                let options = LoadOptions { package_paths: package_paths.clone(), ..LoadOptions::default() };
+                let mut paths = package_paths.clone();
+                if let Some(env) = std::env::var_os("ROS_PACKAGE_PATH") {
+                    paths.extend(std::env::split_paths(&env).filter(|p| !p.as_os_str().is_empty()));
+                }
+                let options = LoadOptions { package_paths: paths, ..LoadOptions::default() };
                 if !std::path::Path::new(name_or_path).is_file() {
                     return Err(invalid(format!(
                         "{name_or_path}: neither a built-in hand ({}) nor an existing URDF file",
                         builtin_hands().join(", ")
                     )));
                 }
-                HandModel::from_urdf_file(name_or_path, &options)
+                HandModel::from_urdf_file_with_sidecar(name_or_path, sidecar.as_deref(), &options)
             }
             .map_err(geometry_err)?;
-            Ok(Self { inner, spec: (name_or_path.to_string(), package_paths) })
+            Ok(Self { inner, spec: (name_or_path.to_string(), package_paths, sidecar) })
         })
+    }
+
+    /// What the loader skipped without failing: ignored extension elements (`<gazebo>`,
+    /// `drake:*`, ...) and unreadable visual meshes.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings().to_vec()
+    }
+
+    /// Pad gap (m) of a two-finger gripper with every DOF at its lower and at its upper limit.
+    #[getter]
+    fn opening_range(&self) -> Option<(f64, f64)> {
+        self.inner.guesses().opening_range.map(|[a, b]| (a, b))
+    }
+
+    /// Leaf links that were not taken as fingers (parallel-linkage knuckles), with the reason.
+    #[getter]
+    fn not_fingers(&self) -> HashMap<String, String> {
+        let links = self.inner.robot().links();
+        self.inner
+            .guesses()
+            .excluded_tips
+            .iter()
+            .map(|e| (links[e.link].name.clone(), e.reason.clone()))
+            .collect()
+    }
+
+    /// Approach axis (palm frame), guessed from the kinematics unless the sidecar gives it.
+    #[getter]
+    fn approach_axis(&self) -> [f64; 3] {
+        let a = self.inner.approach_axis();
+        [a.x, a.y, a.z]
+    }
+
+    /// The hand's semantics (fingers, pads, approach, opening, initial DOFs, couplings) as an
+    /// editable sidecar TOML that re-loads to the same hand (as `dexplan hand check --write-sidecar`).
+    fn sidecar_toml(&self) -> String {
+        self.inner.sidecar_toml()
     }
 
     /// The hand's name.
@@ -215,7 +273,7 @@ impl PyHand {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let py = slf.py();
         let me = slf.get();
-        let args = (me.spec.0.clone(), me.spec.1.clone()).into_pyobject(py)?;
+        let args = (me.spec.0.clone(), me.spec.1.clone(), me.spec.2.clone()).into_pyobject(py)?;
         Ok((py.get_type::<Self>().into_any(), args))
     }
 }

@@ -1,16 +1,15 @@
 //! `dexplan hand ...`: inspect hands (built-in or URDF), sample their surfaces, run forward kinematics.
 
-use std::path::PathBuf;
-
 use clap::{Args, Subcommand};
 use dexplan_geometry::PointCloud;
 use dexplan_geometry::robot::{
-    HandConfig, HandModel, HandSurface, JointKind, LoadOptions, SampleCount, SurfaceOptions, builtin_hands,
+    HandConfig, HandModel, HandSurface, JointKind, SampleCount, SurfaceOptions, builtin_hands,
 };
 use nalgebra::{DVector, Isometry3, UnitQuaternion};
 use serde_json::{Value, json};
 
 use super::common::OutputFile;
+use super::hand_args::{HandFiles, load_hand};
 use crate::failure::input_error;
 use crate::output::print_json;
 
@@ -23,8 +22,11 @@ pub(crate) struct HandArgs {
 
 #[derive(Debug, Subcommand)]
 enum HandCommand {
-    /// List the built-in hands.
+    /// List the built-in hands (the gripper zoo's names start with `zoo/`).
     List,
+    /// Show what dexplan guesses about a hand (fingers, pads, opening range, approach, DOFs and
+    /// couplings); `--write-sidecar` saves it as an editable sidecar.
+    Check(super::hand_check::CheckArgs),
     /// Print a hand's links, joints, actuated DOFs, fingers and grasp semantics.
     Info(InfoArgs),
     /// Sample the hand's surface (points with outward normals) at a configuration.
@@ -33,32 +35,19 @@ enum HandCommand {
     Fk(FkArgs),
 }
 
-/// A hand given by built-in name or URDF path.
+/// A hand given by built-in name or URDF path (positional), with the shared file options.
 #[derive(Debug, Args)]
 pub(crate) struct HandSpec {
     /// Built-in hand name (see `dexplan hand list`) or path to a URDF file.
     pub(crate) hand: String,
-    /// Folder searched for `package://NAME/...` mesh paths (repeatable); NAME is a sub-folder.
-    #[arg(long = "package-path", value_name = "DIR")]
-    pub(crate) package_paths: Vec<PathBuf>,
+    #[command(flatten)]
+    pub(crate) files: HandFiles,
 }
 
 impl HandSpec {
-    /// Loads the hand.
+    /// Loads the hand (warnings on stderr).
     pub(crate) fn load(&self) -> anyhow::Result<HandModel> {
-        if builtin_hands().contains(&self.hand.as_str()) {
-            return Ok(HandModel::builtin(&self.hand)?);
-        }
-        let path = PathBuf::from(&self.hand);
-        if !path.is_file() {
-            return Err(input_error(format!(
-                "{}: neither a built-in hand ({}) nor an existing URDF file",
-                self.hand,
-                builtin_hands().join(", ")
-            )));
-        }
-        let options = LoadOptions { package_paths: self.package_paths.clone(), ..LoadOptions::default() };
-        Ok(HandModel::from_urdf_file(&path, &options)?)
+        load_hand(&self.hand, &self.files)
     }
 }
 
@@ -139,8 +128,13 @@ pub(crate) fn run(args: HandArgs) -> anyhow::Result<()> {
         HandCommand::List => {
             for name in builtin_hands() {
                 let hand = HandModel::builtin(name)?;
+                let opening = hand
+                    .guesses()
+                    .opening_range
+                    .map(|[a, b]| format!(", opening {:.1}-{:.1} cm", 100.0 * a.min(b), 100.0 * a.max(b)))
+                    .unwrap_or_default();
                 println!(
-                    "{name:<20} {:>2} DOFs, {:>2} joints, {} fingers",
+                    "{name:<22} {:>2} DOFs, {:>2} joints, {} fingers{opening}",
                     hand.num_dofs(),
                     hand.robot().movable_joints().len(),
                     hand.fingers().len()
@@ -148,6 +142,7 @@ pub(crate) fn run(args: HandArgs) -> anyhow::Result<()> {
             }
             Ok(())
         }
+        HandCommand::Check(a) => super::hand_check::run(a),
         HandCommand::Info(a) => info(a),
         HandCommand::Sample(a) => sample(a),
         HandCommand::Fk(a) => fk(a),

@@ -5,6 +5,8 @@ mod cloud;
 mod common;
 mod demo;
 mod hand;
+mod hand_args;
+mod hand_check;
 mod object;
 mod plan;
 mod plan_output;

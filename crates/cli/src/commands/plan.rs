@@ -25,9 +25,8 @@ pub(crate) enum Method {
 /// Plan grasps for a hand on an object cloud and write them as JSON (`dexplan.grasps/1`).
 #[derive(Debug, Args)]
 pub(crate) struct PlanArgs {
-    /// Hand: a built-in name (e.g. parallel-curved) or a URDF path.
-    #[arg(long)]
-    hand: String,
+    #[command(flatten)]
+    hand: super::hand_args::HandArg,
     /// Object cloud (normals are estimated when missing).
     #[arg(long = "cloud")]
     cloud: PathBuf,
@@ -213,7 +212,7 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     if a.threads == Some(0) {
         return Err(input_error("--threads must be at least 1"));
     }
-    let hand = HandModel::load(&a.hand).map_err(|e| input_error(format!("--hand {}: {e}", a.hand)))?;
+    let hand = a.hand.load()?;
     let cloud = load(&a.cloud, "cloud")?;
     let mut scene = a.scene.as_ref().map(|p| load(p, "scene")).transpose()?;
     let cloud = if a.support_planes > 0 {

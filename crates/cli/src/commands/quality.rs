@@ -16,7 +16,6 @@ use rayon::prelude::*;
 use serde_json::{Value, json};
 
 use super::common::InputCloud;
-use super::hand::HandSpec;
 use crate::failure::input_error;
 use crate::output::{check_writable, print_json};
 use crate::progress::Progress;
@@ -25,9 +24,8 @@ use crate::progress::Progress;
 /// cones, Q_vol, isotropy, Q_o, Q_gsp) per grasp.
 #[derive(Debug, Args)]
 pub(crate) struct QualityArgs {
-    /// Hand used by the grasps (built-in name or URDF).
-    #[arg(long)]
-    hand: String,
+    #[command(flatten)]
+    hand: super::hand_args::HandArg,
     /// Object cloud the grasps were planned on (normals estimated when missing).
     #[arg(long)]
     cloud: PathBuf,
@@ -119,7 +117,7 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     if let Some(out) = &a.out {
         check_writable(out, a.force, &[&a.cloud, &a.grasps])?;
     }
-    let hand = HandSpec { hand: a.hand.clone(), package_paths: Vec::new() }.load()?;
+    let hand = a.hand.load()?;
     let cloud = InputCloud { path: a.cloud.clone(), format: None }.load()?;
     let cloud =
         if cloud.has_normals() { cloud } else { estimate_normals(&cloud, 15, NormalOrientation::Outward)? };

@@ -18,16 +18,14 @@ use nalgebra::Isometry3;
 use rayon::prelude::*;
 use serde_json::{Value, json};
 
-use super::hand::HandSpec;
 use crate::failure::input_error;
 use crate::output::{check_writable, print_json};
 
 /// Lift-test every grasp of a grasps file in the rapier simulator.
 #[derive(Debug, Args)]
 pub(crate) struct VerifyArgs {
-    /// Hand used by the grasps (built-in name or URDF).
-    #[arg(long)]
-    hand: String,
+    #[command(flatten)]
+    hand: super::hand_args::HandArg,
     /// The object, in the frame the grasps were planned in: a mesh (OBJ, STL, PLY with faces;
     /// convex decomposition) or a cloud (PLY, PCD, XYZ, CSV; convex hull).
     #[arg(long)]
@@ -196,7 +194,7 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
     if !(a.friction.is_finite() && a.friction >= 0.0) {
         return Err(input_error(format!("--friction must be >= 0, got {}", a.friction)));
     }
-    let hand = HandSpec { hand: a.hand.clone(), package_paths: Vec::new() }.load()?;
+    let hand = a.hand.load()?;
     let file = super::common::read_grasp_file(&a.grasps)?;
     if let Some(path) = &a.mcap {
         check_writable(path, a.force, &[&a.grasps, &a.object])?;

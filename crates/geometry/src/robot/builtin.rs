@@ -13,54 +13,92 @@
 //! | `ur5` | 6 (6) | ch. 10 | UR5 arm from its DH parameters |
 //!
 //! Joint values of the parallel grippers are half the jaw width.
+//!
+//! **The gripper zoo** (`assets/hands/zoo/`): URDFs written in the styles
+//! vendors ship them, loaded *without* a sidecar (except `zoo/independent-jaws`,
+//! whose sidecar couples its jaws), their meshes embedded under
+//! `package://zoo/meshes/...`. Dimensions from the vendors' data sheets (cited
+//! in each URDF):
+//!
+//! | name | DOFs (joints) | opening | style |
+//! |---|---|---|---|
+//! | `zoo/thesis-curved` | 1 (2) | 1-3 cm | thesis ch. 2 gripper: prismatic carriages, curved OBJ fingertips |
+//! | `zoo/flat-2f85` | 1 (6) | 0-8.5 cm | Robotiq 2F-85 class: four-bar linkages as mimic joints, q = 0 open, `drake:`/`gazebo`/`transmission`, COLLADA visual |
+//! | `zoo/franka-hand` | 1 (2) | 0-8 cm | Franka Hand class: flange + hand at -45 deg, 5.35 cm prismatic fingers, q = 0 closed |
+//! | `zoo/independent-jaws` | 1 (2) | 0-6 cm | two actuated jaws coupled by the sidecar's `[[coupling]]` |
 
 use std::path::Path;
 
+use super::geometry::MeshSource;
 use super::sidecar::Sidecar;
-use super::{HandModel, RobotModel};
+use super::{HandModel, LoadOptions, RobotModel};
 use crate::error::{GeometryError, Result};
 
 /// (name, URDF, sidecar TOML).
-const HANDS: &[(&str, &str, &str)] = &[
+const HANDS: &[(&str, &str, Option<&str>)] = &[
     (
         "parallel-curved",
         include_str!("../../../../assets/hands/parallel-curved.urdf"),
-        include_str!("../../../../assets/hands/parallel-curved.toml"),
+        Some(include_str!("../../../../assets/hands/parallel-curved.toml")),
     ),
     (
         "parallel-jaw",
         include_str!("../../../../assets/hands/parallel-jaw.urdf"),
-        include_str!("../../../../assets/hands/parallel-jaw.toml"),
+        Some(include_str!("../../../../assets/hands/parallel-jaw.toml")),
     ),
     (
         "barrett-bh8-282",
         include_str!("../../../../assets/hands/barrett-bh8-282.urdf"),
-        include_str!("../../../../assets/hands/barrett-bh8-282.toml"),
+        Some(include_str!("../../../../assets/hands/barrett-bh8-282.toml")),
     ),
     (
         "barrett-8dof",
         include_str!("../../../../assets/hands/barrett-8dof.urdf"),
-        include_str!("../../../../assets/hands/barrett-8dof.toml"),
+        Some(include_str!("../../../../assets/hands/barrett-8dof.toml")),
     ),
     (
         "three-finger-9dof",
         include_str!("../../../../assets/hands/three-finger-9dof.urdf"),
-        include_str!("../../../../assets/hands/three-finger-9dof.toml"),
+        Some(include_str!("../../../../assets/hands/three-finger-9dof.toml")),
     ),
     (
         "four-finger-12dof",
         include_str!("../../../../assets/hands/four-finger-12dof.urdf"),
-        include_str!("../../../../assets/hands/four-finger-12dof.toml"),
+        Some(include_str!("../../../../assets/hands/four-finger-12dof.toml")),
     ),
     (
         "planar-two-finger",
         include_str!("../../../../assets/hands/planar-two-finger.urdf"),
-        include_str!("../../../../assets/hands/planar-two-finger.toml"),
+        Some(include_str!("../../../../assets/hands/planar-two-finger.toml")),
     ),
     (
         "ur5",
         include_str!("../../../../assets/hands/ur5.urdf"),
-        include_str!("../../../../assets/hands/ur5.toml"),
+        Some(include_str!("../../../../assets/hands/ur5.toml")),
+    ),
+    ("zoo/thesis-curved", include_str!("../../../../assets/hands/zoo/thesis-curved.urdf"), None),
+    ("zoo/flat-2f85", include_str!("../../../../assets/hands/zoo/flat-2f85.urdf"), None),
+    ("zoo/franka-hand", include_str!("../../../../assets/hands/zoo/franka-hand.urdf"), None),
+    (
+        "zoo/independent-jaws",
+        include_str!("../../../../assets/hands/zoo/independent-jaws.urdf"),
+        Some(include_str!("../../../../assets/hands/zoo/independent-jaws.toml")),
+    ),
+];
+
+/// Mesh files of the zoo hands, by the `package://` reference their URDFs use.
+const ZOO_MESHES: &[(&str, &[u8])] = &[
+    (
+        "package://zoo/meshes/flat-2f85-base.dae",
+        include_bytes!("../../../../assets/hands/zoo/meshes/flat-2f85-base.dae"),
+    ),
+    (
+        "package://zoo/meshes/flat-2f85-inner-finger.stl",
+        include_bytes!("../../../../assets/hands/zoo/meshes/flat-2f85-inner-finger.stl"),
+    ),
+    (
+        "package://zoo/meshes/thesis-curved-fingertip.obj",
+        include_bytes!("../../../../assets/hands/zoo/meshes/thesis-curved-fingertip.obj"),
     ),
 ];
 
@@ -73,6 +111,10 @@ const NAMES: &[&str] = &[
     "four-finger-12dof",
     "planar-two-finger",
     "ur5",
+    "zoo/thesis-curved",
+    "zoo/flat-2f85",
+    "zoo/franka-hand",
+    "zoo/independent-jaws",
 ];
 
 /// Names of the built-in hands.
@@ -84,9 +126,19 @@ pub fn builtin_hands() -> &'static [&'static str] {
     NAMES
 }
 
-/// The embedded URDF and sidecar text of a built-in hand.
+/// Names of the zoo hands (the built-in hands whose names start with `zoo/`).
+///
+/// ```
+/// assert!(dexplan_geometry::robot::zoo_hands().contains(&"zoo/flat-2f85"));
+/// ```
+pub fn zoo_hands() -> Vec<&'static str> {
+    NAMES.iter().copied().filter(|n| n.starts_with("zoo/")).collect()
+}
+
+/// The embedded URDF and sidecar text of a built-in hand (the sidecar is
+/// empty for zoo hands that have none).
 pub fn builtin_hand_sources(name: &str) -> Option<(&'static str, &'static str)> {
-    HANDS.iter().find(|(n, _, _)| *n == name).map(|(_, u, t)| (*u, *t))
+    HANDS.iter().find(|(n, _, _)| *n == name).map(|(_, u, t)| (*u, t.unwrap_or("")))
 }
 
 fn unknown(name: &str) -> GeometryError {
@@ -97,7 +149,9 @@ impl RobotModel {
     /// The kinematic model of a built-in hand (see [`builtin_hands`]).
     pub fn builtin(name: &str) -> Result<Self> {
         let (urdf, _) = builtin_hand_sources(name).ok_or_else(|| unknown(name))?;
-        Self::from_urdf_str(urdf, None::<&Path>, &format!("<builtin>/{name}.urdf"))
+        let options = LoadOptions::default();
+        let src = MeshSource { base: None::<&Path>, options: &options, embedded: ZOO_MESHES };
+        Self::load_urdf(urdf, &format!("<builtin>/{name}.urdf"), src)
     }
 }
 
@@ -112,9 +166,9 @@ impl HandModel {
     /// assert!(HandModel::builtin("no-such-hand").is_err());
     /// ```
     pub fn builtin(name: &str) -> Result<Self> {
-        let (_, toml) = builtin_hand_sources(name).ok_or_else(|| unknown(name))?;
+        let toml = HANDS.iter().find(|(n, _, _)| *n == name).ok_or_else(|| unknown(name))?.2;
         let robot = RobotModel::builtin(name)?;
-        let sidecar = Sidecar::parse(toml, &format!("<builtin>/{name}.toml"))?;
-        Self::new(robot, Some(&sidecar))
+        let sidecar = toml.map(|t| Sidecar::parse(t, &format!("<builtin>/{name}.toml"))).transpose()?;
+        Self::new(robot, sidecar.as_ref())
     }
 }

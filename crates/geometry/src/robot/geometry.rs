@@ -4,8 +4,9 @@
 //! Primitives follow URDF conventions: boxes and cylinders are centred on
 //! their frame, cylinders and capsules have their axis along z (`length` is
 //! the cylinder length; for a capsule, the length of its cylindrical part).
-//! Meshes are read as STL or OBJ via [`crate::io::read_mesh`] and scaled by
-//! the URDF `scale` at load time.
+//! Meshes are read as STL or OBJ via [`crate::io::read_mesh`], COLLADA
+//! (`.dae`) via `mesh-loader` (see [`load_collada`]), and scaled by the URDF
+//! `scale` at load time.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -202,6 +203,18 @@ fn model_err(origin: &Origin, message: String) -> GeometryError {
     GeometryError::Model { origin: origin.clone(), message }
 }
 
+/// Where mesh references are looked up: the URDF's folder, the load options'
+/// package paths, and files embedded in the binary (the built-in zoo hands).
+#[derive(Clone, Copy)]
+pub(crate) struct MeshSource<'a> {
+    /// Folder relative paths are resolved against.
+    pub(crate) base: Option<&'a Path>,
+    /// Package paths and visual skipping.
+    pub(crate) options: &'a LoadOptions,
+    /// (URDF filename as written, file bytes), tried when no file is found.
+    pub(crate) embedded: &'a [(&'a str, &'a [u8])],
+}
+
 /// Converts one URDF geometry element; `what` names it ("link 'x' <collision> 0").
 pub(crate) fn convert_geometry(
     geometry: &urdf_rs::Geometry,
@@ -209,9 +222,9 @@ pub(crate) fn convert_geometry(
     name: Option<String>,
     what: &str,
     origin: &Origin,
-    base: Option<&Path>,
-    options: &LoadOptions,
+    src: MeshSource<'_>,
 ) -> Result<LinkGeometry> {
+    let (base, options) = (src.base, src.options);
     let link_from_geometry = pose_to_isometry(pose)
         .ok_or_else(|| model_err(origin, format!("{what}: <origin> has a non-finite value")))?;
     let positive = |v: f64, field: &str| {
@@ -242,21 +255,25 @@ pub(crate) fn convert_geometry(
         },
         urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius: positive(*radius, "sphere radius")? },
         urdf_rs::Geometry::Mesh { filename, scale } => {
-            let file = resolve_mesh_path(filename, base, options).ok_or_else(|| {
-                model_err(origin, format!("{what}: mesh '{filename}' not found{}", searched(base)))
-            })?;
-            let ext = file.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-            if ext != "stl" && ext != "obj" {
-                return Err(GeometryError::UnsupportedFormat {
-                    file: origin.file.clone(),
-                    message: format!(
-                        "{what}: mesh '{filename}' has format '.{ext}', which dexplan does not read \
-                         (supported: .stl, .obj; set LoadOptions::skip_visuals for visual-only meshes)"
-                    ),
-                });
-            }
-            let mesh =
-                load_mesh(&file).map_err(|e| model_err(origin, format!("{what}: mesh '{filename}': {e}")))?;
+            let embedded = src.embedded.iter().find(|(n, _)| *n == filename.as_str());
+            let (mesh, file) = match (resolve_mesh_path(filename, base, options), embedded) {
+                (Some(file), _) => {
+                    let mesh = load_mesh(&file, None).map_err(|e| mesh_error(origin, what, filename, e))?;
+                    (mesh, file)
+                }
+                (None, Some((name, bytes))) => {
+                    let file = PathBuf::from(name);
+                    let mesh =
+                        load_mesh(&file, Some(bytes)).map_err(|e| mesh_error(origin, what, filename, e))?;
+                    (mesh, file)
+                }
+                (None, None) => {
+                    return Err(model_err(
+                        origin,
+                        format!("{what}: mesh '{filename}' not found{}", searched(base)),
+                    ));
+                }
+            };
             let s = scale.map(|s| Vector3::from(s.0)).unwrap_or(Vector3::repeat(1.0));
             let mesh = if s == Vector3::repeat(1.0) {
                 mesh
@@ -315,8 +332,77 @@ fn resolve_mesh_path(filename: &str, base: Option<&Path>, options: &LoadOptions)
     mesh_candidates(filename, base, options).into_iter().find(|p| p.is_file())
 }
 
-fn load_mesh(path: &Path) -> Result<Mesh> {
-    crate::io::read_mesh(path)
+fn mesh_error(origin: &Origin, what: &str, filename: &str, e: GeometryError) -> GeometryError {
+    match e {
+        GeometryError::UnsupportedFormat { message, .. } => GeometryError::UnsupportedFormat {
+            file: origin.file.clone(),
+            message: format!("{what}: mesh '{filename}': {message}"),
+        },
+        e => model_err(origin, format!("{what}: mesh '{filename}': {e}")),
+    }
+}
+
+/// Reads a mesh file (or its embedded bytes) by extension: STL, OBJ or COLLADA.
+fn load_mesh(path: &Path, bytes: Option<&[u8]>) -> Result<Mesh> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let name = path.display().to_string();
+    let read = || match bytes {
+        Some(b) => Ok(b.to_vec()),
+        None => std::fs::read(path).map_err(|e| GeometryError::io(name.clone(), &e)),
+    };
+    match ext.as_str() {
+        "dae" => load_collada(&read()?, &name),
+        "stl" | "obj" => match bytes {
+            None => crate::io::read_mesh(path),
+            Some(b) => {
+                let format =
+                    if ext == "stl" { crate::io::MeshFormat::Stl } else { crate::io::MeshFormat::Obj };
+                crate::io::read_mesh_bytes(b, format, &name)
+            }
+        },
+        _ => Err(GeometryError::UnsupportedFormat {
+            file: name.clone(),
+            message: format!("format '.{ext}', which dexplan does not read (supported: .stl, .obj, .dae)"),
+        }),
+    }
+}
+
+/// Reads a COLLADA document with `mesh-loader`, in metres: node transforms
+/// applied in the document's units, then everything scaled by its
+/// `<unit meter="...">`. (`mesh-loader` 0.1.13 applies the unit before the
+/// node transforms, which leaves their translations unscaled, so the unit is
+/// neutralised before parsing and applied here; checked against the same
+/// mesh in STL by `tests/robot_shipped.rs`.)
+pub(crate) fn load_collada(bytes: &[u8], name: &str) -> Result<Mesh> {
+    let unsupported = |message: String| GeometryError::UnsupportedFormat { file: name.into(), message };
+    let text = std::str::from_utf8(bytes).map_err(|_| unsupported("COLLADA file is not UTF-8".into()))?;
+    let (unit, text) = match collada_unit(text) {
+        Some((unit, range)) => (unit, format!("{}1{}", &text[..range.start], &text[range.end..])),
+        None => (1.0, text.to_string()),
+    };
+    let scene = mesh_loader::collada::from_str(&text)
+        .map_err(|e| unsupported(format!("not a readable COLLADA document: {e}")))?;
+    let mut vertices = Vec::new();
+    let mut triangles = Vec::new();
+    for m in &scene.meshes {
+        let o = vertices.len() as u32;
+        vertices.extend(m.vertices.iter().map(|v| Point3::new(v[0] as f64, v[1] as f64, v[2] as f64) * unit));
+        triangles.extend(m.faces.iter().map(|f| [f[0] + o, f[1] + o, f[2] + o]));
+    }
+    Mesh::new(vertices, triangles)
+}
+
+/// The `meter` attribute of the COLLADA `<unit>` element and the byte range
+/// of its value in `text`; `None` when absent or not a positive number.
+fn collada_unit(text: &str) -> Option<(f64, std::ops::Range<usize>)> {
+    let i = text.find("<unit")?;
+    let end = i + text[i..].find('>')?;
+    let k = i + text[i..end].find("meter=")? + "meter=".len();
+    let quote = text[k..].chars().next().filter(|c| *c == '"' || *c == '\'')?;
+    let start = k + 1;
+    let stop = start + text[start..end].find(quote)?;
+    let value = text[start..stop].trim().replace(',', ".").parse::<f64>().ok()?;
+    (value.is_finite() && value > 0.0).then_some((value, start..stop))
 }
 
 #[cfg(test)]
@@ -360,6 +446,15 @@ mod tests {
             }
             Shape::Mesh { .. } => unreachable!(),
         }
+    }
+
+    #[test]
+    fn collada_unit_is_found_and_neutralised() {
+        let t = r#"<COLLADA><asset><unit name="millimeter" meter="0.001"/></asset></COLLADA>"#;
+        let (u, r) = collada_unit(t).unwrap();
+        assert_eq!((u, &t[r]), (0.001, "0.001"));
+        assert!(collada_unit("<COLLADA><asset/></COLLADA>").is_none());
+        assert_eq!(collada_unit("<unit meter='2.5'/>").unwrap().0, 2.5);
     }
 
     #[test]

@@ -1,25 +1,24 @@
 //! `HandModel`: a robot plus grasp semantics, and `HandConfig`.
 //!
-//! Semantics are inferred from the kinematic tree and overridden by a
-//! sidecar (see [`super::sidecar`]):
+//! Semantics are inferred from the kinematic tree (see [`super::infer`] for
+//! the rules: fingertips, parallel-linkage knuckles, pads, approach axis,
+//! opening direction and range) and overridden by a sidecar (see
+//! [`super::sidecar`]), which may also couple actuated joints into one DOF:
 //! * palm: the root link (the sidecar may name a link rigidly attached to the root);
-//! * fingers: one per "tip" below the palm, a tip being a link with geometry
-//!   none of whose descendants has geometry and whose path from the palm has a
-//!   movable joint; the finger is the chain palm -> tip;
+//! * fingers: the chain palm -> tip of every inferred (or listed) fingertip;
 //! * regions: links rigidly attached to the palm are `Palm`, tips
 //!   `Fingertip`, the link before a tip `Distal` on fingers of three or more
 //!   links, other finger links `Proximal`;
 //! * desired contact surfaces (thesis ch. 2, "finger contact surfaces"):
-//!   the whole fingertip links;
-//! * approach axis: palm +z; opening direction: for two fingers driven by
-//!   prismatic joints, the first finger's prismatic axis in the palm frame.
+//!   the inferred pads of the fingertips.
 
 use std::path::Path;
 
 use nalgebra::{DVector, Isometry3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::sidecar::Sidecar;
+use super::infer::{self, Excluded};
+use super::sidecar::{CouplingSpec, Sidecar};
 use super::{JointKind, LoadOptions, RobotModel};
 use crate::error::{GeometryError, Result};
 
@@ -111,6 +110,28 @@ pub struct HandModel {
     approach: Unit<Vector3<f64>>,
     opening: Option<Unit<Vector3<f64>>>,
     initial_q: DVector<f64>,
+    guesses: Guesses,
+}
+
+/// What [`HandModel`] inferred rather than read from a sidecar.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Guesses {
+    /// Fingers were inferred (no `[[finger]]` in the sidecar).
+    pub fingers: bool,
+    /// Leaf links set aside as parallel-linkage knuckles.
+    pub excluded_tips: Vec<Excluded>,
+    /// Contact surfaces (pads) were inferred.
+    pub pads: bool,
+    /// The approach axis was inferred.
+    pub approach: bool,
+    /// The opening direction was inferred.
+    pub opening: bool,
+    /// Couplings applied from the sidecar.
+    pub couplings: Vec<CouplingSpec>,
+    /// Gap between the first two fingers' pads with every DOF at its lower
+    /// and at its upper limit (m); `None` unless the hand has two fingers,
+    /// an opening direction and finite limits.
+    pub opening_range: Option<[f64; 2]>,
 }
 
 fn has_geometry(robot: &RobotModel, l: usize) -> bool {
@@ -120,15 +141,29 @@ fn has_geometry(robot: &RobotModel, l: usize) -> bool {
 impl HandModel {
     /// Loads a URDF file and, if present, the sidecar `<stem>.toml` next to it.
     pub fn from_urdf_file(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Self> {
+        Self::from_urdf_file_with_sidecar(path, None, options)
+    }
+
+    /// Loads a URDF file with the sidecar `sidecar` (`None`: `<stem>.toml`
+    /// next to the URDF, if present).
+    pub fn from_urdf_file_with_sidecar(
+        path: impl AsRef<Path>,
+        sidecar: Option<&Path>,
+        options: &LoadOptions,
+    ) -> Result<Self> {
         let path = path.as_ref();
         let robot = RobotModel::from_urdf_file(path, options)?;
-        let side = path.with_extension("toml");
-        let sidecar = if side.is_file() {
-            let text = std::fs::read_to_string(&side)
-                .map_err(|e| GeometryError::io(side.display().to_string(), &e))?;
-            Some(Sidecar::parse(&text, &side.display().to_string())?)
-        } else {
-            None
+        let side = match sidecar {
+            Some(s) => Some(s.to_path_buf()),
+            None => Some(path.with_extension("toml")).filter(|s| s.is_file()),
+        };
+        let sidecar = match side {
+            Some(side) => {
+                let text = std::fs::read_to_string(&side)
+                    .map_err(|e| GeometryError::io(side.display().to_string(), &e))?;
+                Some(Sidecar::parse(&text, &side.display().to_string())?)
+            }
+            None => None,
         };
         Self::new(robot, sidecar.as_ref())
     }
@@ -148,9 +183,15 @@ impl HandModel {
     }
 
     /// A hand from a robot model and an optional sidecar.
-    pub fn new(robot: RobotModel, sidecar: Option<&Sidecar>) -> Result<Self> {
+    pub fn new(mut robot: RobotModel, sidecar: Option<&Sidecar>) -> Result<Self> {
         let empty = Sidecar { file: "<no sidecar>".into(), ..Sidecar::default() };
         let sc = sidecar.unwrap_or(&empty);
+        for (i, c) in sc.coupling.iter().enumerate() {
+            for (leader, follower, m, o) in c.relations() {
+                robot.couple(leader, follower, m, o).map_err(|e| sc.error(format!("coupling[{i}]: {e}")))?;
+            }
+        }
+        let mut guesses = Guesses { couplings: sc.coupling.clone(), ..Guesses::default() };
         let link = |name: &str, element: &str| {
             robot.link_index(name).ok_or_else(|| {
                 sc.error(format!(
@@ -177,7 +218,10 @@ impl HandModel {
             cur = j.parent;
         }
         let tips: Vec<(Option<String>, usize)> = if sc.finger.is_empty() {
-            infer_tips(&robot, palm).into_iter().map(|t| (None, t)).collect()
+            let (tips, excluded) = infer::infer_tips(&robot, palm);
+            guesses.fingers = true;
+            guesses.excluded_tips = excluded;
+            tips.into_iter().map(|t| (None, t)).collect()
         } else {
             let mut v = Vec::new();
             for (i, f) in sc.finger.iter().enumerate() {
@@ -192,16 +236,17 @@ impl HandModel {
         let fingers: Vec<Finger> =
             tips.iter().map(|(n, t)| finger_chain(&robot, palm, *t, n.clone())).collect();
         let regions = infer_regions(&robot, palm, &fingers, sc, &link)?;
+        let tip_links: Vec<usize> = fingers.iter().map(|f| f.tip).collect();
+        let approach = match sc.approach.and_then(|a| Unit::try_new(Vector3::from(a), 1e-12)) {
+            Some(a) => a,
+            None => {
+                guesses.approach = true;
+                infer::infer_approach(&robot, palm, &tip_links)
+            }
+        };
         let contact_surfaces = if sc.contact_surface.is_empty() {
-            fingers
-                .iter()
-                .map(|f| ContactSurface {
-                    link: f.tip,
-                    geometry: None,
-                    normal: None,
-                    max_angle: std::f64::consts::PI,
-                })
-                .collect()
+            guesses.pads = true;
+            infer::infer_pads(&robot, palm, &tip_links, &approach)
         } else {
             let mut v = Vec::new();
             for (i, c) in sc.contact_surface.iter().enumerate() {
@@ -221,12 +266,22 @@ impl HandModel {
             }
             v
         };
-        let approach =
-            sc.approach.and_then(|a| Unit::try_new(Vector3::from(a), 1e-12)).unwrap_or(Vector3::z_axis());
         let opening = match sc.opening {
             Some(o) => Unit::try_new(Vector3::from(o), 1e-12),
-            None => infer_opening(&robot, palm, &fingers),
+            None => {
+                guesses.opening = true;
+                infer::infer_opening(&robot, palm, &tip_links, &contact_surfaces, &approach)
+            }
         };
+        if let Some(o) = &opening {
+            let (lo, hi) = robot.dof_limits();
+            if lo.iter().chain(&hi).all(|v| v.is_finite()) {
+                let gap = |q: &[f64]| infer::pad_gap(&robot, palm, &tip_links, &contact_surfaces, o, q);
+                if let (Some(a), Some(b)) = (gap(&lo), gap(&hi)) {
+                    guesses.opening_range = Some([a, b]);
+                }
+            }
+        }
         let mut initial_q = DVector::zeros(robot.num_dofs());
         robot.dof_centres(initial_q.as_mut_slice())?;
         for (name, &value) in &sc.initial {
@@ -261,7 +316,18 @@ impl HandModel {
             approach,
             opening,
             initial_q,
+            guesses,
         })
+    }
+
+    /// What was inferred rather than read from the sidecar, and the opening range.
+    pub fn guesses(&self) -> &Guesses {
+        &self.guesses
+    }
+
+    /// Warnings of the URDF loader (see [`RobotModel::warnings`]).
+    pub fn warnings(&self) -> &[String] {
+        self.robot.warnings()
     }
 
     /// The kinematic model.
@@ -346,40 +412,6 @@ impl HandModel {
     }
 }
 
-fn infer_tips(robot: &RobotModel, palm: usize) -> Vec<usize> {
-    let n = robot.num_links();
-    // Whether any descendant of a link has geometry (links are topologically ordered).
-    let mut below = vec![false; n];
-    for l in (1..n).rev() {
-        let p = robot.parent_link(l).expect("non-root links have parents");
-        below[p] |= below[l] || has_geometry(robot, l);
-    }
-    let moved = |t: usize| {
-        let mut cur = t;
-        while cur != palm {
-            let Some(ji) = robot.links[cur].parent_joint else { return false };
-            if robot.joints[ji].kind != JointKind::Fixed {
-                return true;
-            }
-            cur = robot.joints[ji].parent;
-        }
-        false
-    };
-    let with_geometry: Vec<usize> = (0..n)
-        .filter(|&l| {
-            l != palm && robot.is_ancestor(palm, l) && has_geometry(robot, l) && !below[l] && moved(l)
-        })
-        .collect();
-    if !with_geometry.is_empty() {
-        return with_geometry;
-    }
-    (0..n)
-        .filter(|&l| {
-            l != palm && robot.is_ancestor(palm, l) && robot.links[l].child_joints.is_empty() && moved(l)
-        })
-        .collect()
-}
-
 fn finger_chain(robot: &RobotModel, palm: usize, tip: usize, name: Option<String>) -> Finger {
     let mut links = Vec::new();
     let mut cur = tip;
@@ -452,23 +484,4 @@ fn infer_regions(
         })?;
     }
     Ok(regions)
-}
-
-fn infer_opening(robot: &RobotModel, palm: usize, fingers: &[Finger]) -> Option<Unit<Vector3<f64>>> {
-    if fingers.len() != 2 {
-        return None;
-    }
-    let j = *fingers[0].joints.iter().find(|&&j| robot.joints[j].kind == JointKind::Prismatic)?;
-    let mut poses = vec![Isometry3::identity(); robot.num_links()];
-    let mut q = vec![0.0; robot.num_dofs()];
-    robot.dof_centres(&mut q).ok()?;
-    robot.link_poses(&Isometry3::identity(), &q, &mut poses).ok()?;
-    let palm_from_root = poses[palm].inverse();
-    let joint = &robot.joints[j];
-    let axis = (palm_from_root * poses[joint.child]).rotation * joint.axis.into_inner();
-    // Orient it from finger 1 towards finger 0 (the direction finger 0 moves to open).
-    let d = (palm_from_root * poses[fingers[0].tip]).translation.vector
-        - (palm_from_root * poses[fingers[1].tip]).translation.vector;
-    let s = if axis.dot(&d) < 0.0 { -1.0 } else { 1.0 };
-    Unit::try_new(axis * s, 1e-12)
 }

@@ -32,19 +32,24 @@
 //!   listed by [`builtin_hands`].
 
 mod builtin;
+mod coupling;
 mod geometry;
 mod hand;
+mod infer;
 mod jacobian;
 mod kinematics;
 pub mod sidecar;
+mod sidecar_write;
 mod surface;
 mod urdf;
+mod urdf_filter;
 
 use nalgebra::{Isometry3, Point3, Unit, Vector3};
 
-pub use builtin::{builtin_hand_sources, builtin_hands};
+pub use builtin::{builtin_hand_sources, builtin_hands, zoo_hands};
 pub use geometry::{LinkGeometry, Shape};
-pub use hand::{ContactSurface, Finger, HandConfig, HandModel, Region};
+pub use hand::{ContactSurface, Finger, Guesses, HandConfig, HandModel, Region};
+pub use infer::Excluded;
 pub use surface::{HandSurface, LinkBox, PosedSurface, SampleCount, SurfaceOptions};
 
 /// How a URDF's external files are found.
@@ -171,6 +176,7 @@ pub struct RobotModel {
     pub(crate) joints: Vec<Joint>,
     pub(crate) movable: Vec<usize>,
     pub(crate) dofs: Vec<Dof>,
+    pub(crate) warnings: Vec<String>,
 }
 
 impl RobotModel {
@@ -182,6 +188,13 @@ impl RobotModel {
     /// Where the model came from (file path, or the name given for a string).
     pub fn source(&self) -> &str {
         &self.source
+    }
+
+    /// What the loader skipped or could not read without failing: ignored
+    /// extension elements (`<gazebo>`, `<transmission>`, `drake:*`, ...) and
+    /// unreadable visual meshes. Library code never prints them.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Links in topological order (root first).

@@ -26,7 +26,22 @@
 //!
 //! [initial]                     # actuated joint -> initial value (rad or m), e.g. d0
 //! left_jaw = 0.01
+//!
+//! [[coupling]]                  # drive independently actuated joints as one DOF
+//! joints = ["left_jaw", "right_jaw"]  # the first leads; the others follow it
+//! multipliers = [1.0]           # per following joint (default 1.0)
+//! offsets = [0.0]               # per following joint (default 0.0), rad or m
 //! ```
+//!
+//! A `[[coupling]]` entry makes every following joint `f` obey
+//! `q_f = multiplier * q_leader + offset`, exactly as a URDF
+//! `<mimic joint="leader" multiplier=".." offset=".."/>` on `f` would: the
+//! coupling is applied to the [`super::RobotModel`] itself
+//! ([`super::RobotModel::couple`]), so forward kinematics, hand surfaces,
+//! planners and the simulator all see one DOF fewer per follower. Followers
+//! must be actuated joints (not already mimic-driven); joints already mimicking
+//! a follower move with the new leader. `[initial]` and everything else then
+//! name the leader.
 
 use std::collections::BTreeMap;
 
@@ -58,6 +73,30 @@ pub struct ContactSurfaceSpec {
     pub max_angle_deg: Option<f64>,
 }
 
+/// One `[[coupling]]` entry: `joints[0]` leads, `joints[k]` follows with
+/// `q = multipliers[k-1] * q_leader + offsets[k-1]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingSpec {
+    /// Leader first, then the followers (at least two joints).
+    pub joints: Vec<String>,
+    /// One multiplier per follower (default: all 1).
+    pub multipliers: Option<Vec<f64>>,
+    /// One offset per follower (default: all 0).
+    pub offsets: Option<Vec<f64>>,
+}
+
+impl CouplingSpec {
+    /// `(leader, follower, multiplier, offset)` for every follower.
+    pub fn relations(&self) -> impl Iterator<Item = (&str, &str, f64, f64)> + '_ {
+        self.joints.iter().skip(1).enumerate().map(move |(k, f)| {
+            let m = self.multipliers.as_ref().and_then(|v| v.get(k).copied()).unwrap_or(1.0);
+            let o = self.offsets.as_ref().and_then(|v| v.get(k).copied()).unwrap_or(0.0);
+            (self.joints[0].as_str(), f.as_str(), m, o)
+        })
+    }
+}
+
 /// The parsed sidecar, names still unresolved.
 #[derive(Debug, Clone, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -80,6 +119,9 @@ pub struct Sidecar {
     /// Initial values of actuated DOFs, by driving joint name.
     #[serde(default)]
     pub initial: BTreeMap<String, f64>,
+    /// Joints driven together as one DOF.
+    #[serde(default)]
+    pub coupling: Vec<CouplingSpec>,
     /// The file it was read from (for error messages); not part of the schema.
     #[serde(skip)]
     pub file: String,
@@ -123,6 +165,30 @@ impl Sidecar {
             {
                 return Err(
                     s.error(format!("contact_surface[{i}].max_angle_deg: must be in [0, 180], got {a}"))
+                );
+            }
+        }
+        for (i, c) in s.coupling.iter().enumerate() {
+            let followers = c.joints.len().saturating_sub(1);
+            if followers == 0 {
+                return Err(s.error(format!("coupling[{i}].joints: name a leader and at least one follower")));
+            }
+            for (key, v) in [("multipliers", &c.multipliers), ("offsets", &c.offsets)] {
+                if let Some(v) = v {
+                    if v.len() != followers {
+                        return Err(s.error(format!(
+                            "coupling[{i}].{key}: {} values for {followers} following joint(s)",
+                            v.len()
+                        )));
+                    }
+                    if v.iter().any(|x| !x.is_finite()) {
+                        return Err(s.error(format!("coupling[{i}].{key}: values must be finite")));
+                    }
+                }
+            }
+            if c.multipliers.as_ref().is_some_and(|m| m.contains(&0.0)) {
+                return Err(
+                    s.error(format!("coupling[{i}].multipliers: a multiplier of 0 freezes the joint"))
                 );
             }
         }

@@ -7,7 +7,8 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use super::geometry::convert_geometry;
+use super::geometry::{MeshSource, convert_geometry};
+use super::urdf_filter::{filter, is_xacro, xacro_hint};
 use super::{Coupling, Dof, Inertial, Joint, JointKind, Link, LoadOptions, RobotModel};
 use crate::error::{GeometryError, Origin, Result};
 
@@ -58,10 +59,26 @@ impl RobotModel {
         name_for_errors: &str,
         options: &LoadOptions,
     ) -> Result<Self> {
+        Self::load_urdf(text, name_for_errors, MeshSource { base: base_dir, options, embedded: &[] })
+    }
+
+    /// The loader behind every URDF entry point.
+    pub(crate) fn load_urdf(text: &str, name_for_errors: &str, src: MeshSource<'_>) -> Result<Self> {
         let origin = Origin::file(name_for_errors);
-        let parsed = urdf_rs::read_from_string(text)
+        if is_xacro(name_for_errors, text) {
+            return Err(GeometryError::UnsupportedFormat {
+                file: name_for_errors.to_string(),
+                message: xacro_hint(name_for_errors),
+            });
+        }
+        let (filtered, skipped) = filter(text)
+            .map_err(|e| GeometryError::parse(&origin, format!("not a valid XML document: {e}")))?;
+        let parsed = urdf_rs::read_from_string(&filtered)
             .map_err(|e| GeometryError::parse(&origin, format!("not a valid URDF document: {e}")))?;
-        build(&parsed, &origin, base_dir, options)
+        let mut warnings: Vec<String> = skipped.warning().into_iter().collect();
+        let mut model = build(&parsed, &origin, src, &mut warnings)?;
+        model.warnings = warnings;
+        Ok(model)
     }
 }
 
@@ -72,8 +89,8 @@ fn model_err(origin: &Origin, message: String) -> GeometryError {
 fn build(
     robot: &urdf_rs::Robot,
     origin: &Origin,
-    base: Option<&Path>,
-    options: &LoadOptions,
+    src: MeshSource<'_>,
+    warnings: &mut Vec<String>,
 ) -> Result<RobotModel> {
     if robot.links.is_empty() {
         return Err(model_err(origin, "the robot has no <link>".into()));
@@ -141,7 +158,7 @@ fn build(
 
     let mut links = Vec::with_capacity(order.len());
     for &oi in &order {
-        links.push(convert_link(&robot.links[oi], origin, base, options)?);
+        links.push(convert_link(&robot.links[oi], origin, src, warnings)?);
     }
     let mut joints = Vec::with_capacity(order.len().saturating_sub(1));
     let mut movable = Vec::new();
@@ -161,14 +178,22 @@ fn build(
         joints.push(joint);
     }
     let dofs = resolve_couplings(&mut joints, origin)?;
-    Ok(RobotModel { name: robot.name.clone(), source: origin.file.clone(), links, joints, movable, dofs })
+    Ok(RobotModel {
+        name: robot.name.clone(),
+        source: origin.file.clone(),
+        links,
+        joints,
+        movable,
+        dofs,
+        warnings: Vec::new(),
+    })
 }
 
 fn convert_link(
     link: &urdf_rs::Link,
     origin: &Origin,
-    base: Option<&Path>,
-    options: &LoadOptions,
+    src: MeshSource<'_>,
+    warnings: &mut Vec<String>,
 ) -> Result<Link> {
     let inertial = (link.inertial.mass.value > 0.0)
         .then(|| {
@@ -182,29 +207,17 @@ fn convert_link(
     let mut collisions = Vec::with_capacity(link.collision.len());
     for (i, c) in link.collision.iter().enumerate() {
         let what = format!("link '{}' <collision> {i}", link.name);
-        collisions.push(convert_geometry(
-            &c.geometry,
-            &c.origin,
-            c.name.clone(),
-            &what,
-            origin,
-            base,
-            options,
-        )?);
+        collisions.push(convert_geometry(&c.geometry, &c.origin, c.name.clone(), &what, origin, src)?);
     }
     let mut visuals = Vec::new();
-    if !options.skip_visuals {
+    if !src.options.skip_visuals {
         for (i, v) in link.visual.iter().enumerate() {
+            // A visual never blocks loading: dexplan plans and simulates with collision geometry.
             let what = format!("link '{}' <visual> {i}", link.name);
-            visuals.push(convert_geometry(
-                &v.geometry,
-                &v.origin,
-                v.name.clone(),
-                &what,
-                origin,
-                base,
-                options,
-            )?);
+            match convert_geometry(&v.geometry, &v.origin, v.name.clone(), &what, origin, src) {
+                Ok(g) => visuals.push(g),
+                Err(e) => warnings.push(format!("{e} (visual skipped)")),
+            }
         }
     }
     Ok(Link {

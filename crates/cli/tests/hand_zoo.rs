@@ -1,0 +1,181 @@
+//! End-to-end tests of the gripper zoo and of vendor-style URDFs in the CLI:
+//! `hand list/check`, `--write-sidecar` round trips, `--package-path` and
+//! `ROS_PACKAGE_PATH` on plan/verify/quality/hand, xacro and missing meshes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+mod common;
+use common::{assert_ok, dexplan, stderr};
+
+fn assets() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/hands")
+}
+
+/// Runs `dexplan args...` in `dir` with `ROS_PACKAGE_PATH` set to `ros` (or unset).
+fn dexplan_env(args: &[&str], dir: &Path, ros: Option<&Path>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_dexplan"));
+    c.args(args).current_dir(dir).env_remove("ROS_PACKAGE_PATH");
+    if let Some(r) = ros {
+        c.env("ROS_PACKAGE_PATH", r);
+    }
+    c.output().expect("binary runs")
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    assert_ok(out);
+    serde_json::from_slice(&out.stdout).expect("JSON on stdout")
+}
+
+fn assert_input_error(out: &Output, needle: &str) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert!(err.contains(needle), "{needle:?} not in {err:?}");
+}
+
+/// A sphere of `radius` sampled to 2,000 points, as `name` in `d`.
+fn sphere_cloud(d: &Path, radius: &str, name: &str) {
+    let stl = format!("{name}.stl");
+    let r = format!("radius={radius}");
+    assert_ok(&dexplan(&["object", "gen", "sphere", "--param", &r, "--out", &stl], d));
+    assert_ok(&dexplan(&["cloud", "sample", &stl, "-n", "2000", "--out", name], d));
+}
+
+#[test]
+fn hand_list_and_check_know_the_zoo() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let out = dexplan(&["hand", "list"], d);
+    assert_ok(&out);
+    let list = String::from_utf8_lossy(&out.stdout);
+    for name in ["zoo/thesis-curved", "zoo/flat-2f85", "zoo/franka-hand", "zoo/independent-jaws"] {
+        assert!(list.contains(name), "{name} not in {list}");
+    }
+    let v = json(&dexplan(&["hand", "check", "zoo/flat-2f85", "--json"], d));
+    assert_eq!(v["schema"], "dexplan.hand-check/1");
+    assert_eq!(v["fingers"].as_array().unwrap().len(), 2);
+    assert_eq!(v["not_fingers"].as_array().unwrap().len(), 2);
+    let range = &v["opening_range_m"];
+    assert!((range["max"].as_f64().unwrap() - 0.085).abs() < 1e-3, "{range}");
+    assert!(range["min"].as_f64().unwrap() < 1e-3 && range["open_at"] == "lower", "{range}");
+    assert_eq!(v["couplings"].as_array().unwrap().len(), 5);
+    assert!(v["warnings"][0].as_str().unwrap().contains("drake:"));
+    // The text report names what it guessed.
+    let out = dexplan(&["hand", "check", "zoo/flat-2f85"], d);
+    assert_ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("opening range: 0.") && text.contains("8.50 cm") && text.contains("not a finger"));
+    assert!(stderr(&out).contains("warning: ignored URDF extensions"), "{}", stderr(&out));
+}
+
+#[test]
+fn written_sidecar_reloads_to_the_same_hand_and_is_not_overwritten() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let urdf = assets().join("zoo/flat-2f85.urdf");
+    let urdf = urdf.to_str().unwrap();
+    let first = json(&dexplan(&["hand", "check", urdf, "--json", "--write-sidecar", "s.toml"], d));
+    let again = json(&dexplan(&["hand", "check", urdf, "--sidecar", "s.toml", "--json"], d));
+    for key in ["fingers", "pads", "dofs", "couplings", "palm", "initial_q"] {
+        assert_eq!(first[key], again[key], "{key}");
+    }
+    let close = |a: &serde_json::Value, b: &serde_json::Value| {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        (a - b).abs() < 1e-12
+    };
+    assert!(close(&first["opening_range_m"]["max"], &again["opening_range_m"]["max"]));
+    assert_eq!(again["guessed"]["fingers"], false);
+    let out = dexplan(&["hand", "check", urdf, "--write-sidecar", "s.toml"], d);
+    assert_input_error(&out, "s.toml");
+    assert_ok(&dexplan(&["hand", "check", urdf, "--write-sidecar", "s.toml", "--force"], d));
+}
+
+#[test]
+fn plan_runs_on_every_zoo_hand() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    sphere_cloud(d, "0.02", "s4.ply");
+    sphere_cloud(d, "0.01", "s2.ply");
+    for (hand, cloud) in [
+        ("zoo/thesis-curved", "s2.ply"),
+        ("zoo/flat-2f85", "s4.ply"),
+        ("zoo/franka-hand", "s4.ply"),
+        ("zoo/independent-jaws", "s4.ply"),
+    ] {
+        let out_file = format!("{}.json", hand.replace('/', "_"));
+        let out =
+            dexplan(&["plan", "--hand", hand, "--cloud", cloud, "--samples", "6", "--out", &out_file], d);
+        assert_ok(&out);
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join(&out_file)).unwrap()).unwrap();
+        assert_eq!(v["hand"], hand.trim_start_matches("zoo/"), "{hand}");
+        assert_eq!(v["grasps"].as_array().unwrap().len(), 6, "{hand}");
+    }
+    // The coupled gripper needs its sidecar: without it ISF refuses the 2 DOFs.
+    let jaws = assets().join("zoo/independent-jaws.urdf");
+    std::fs::copy(&jaws, d.join("jaws.urdf")).unwrap();
+    let out = dexplan(
+        &["plan", "--hand", "jaws.urdf", "--cloud", "s4.ply", "--samples", "6", "--out", "j.json"],
+        d,
+    );
+    assert_input_error(&out, "1-DOF");
+    let side = assets().join("zoo/independent-jaws.toml");
+    let args = ["plan", "--hand", "jaws.urdf", "--sidecar", side.to_str().unwrap(), "--cloud", "s4.ply"];
+    assert_ok(&dexplan(&[&args[..], &["--samples", "6", "--out", "j.json"]].concat(), d));
+}
+
+#[test]
+fn package_path_and_ros_package_path_work_on_every_command() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // The thesis-curved URDF outside its package: its package://zoo/ collision mesh is not found.
+    std::fs::copy(assets().join("zoo/thesis-curved.urdf"), d.join("g.urdf")).unwrap();
+    let pkg = assets();
+    let pkg_s = pkg.to_str().unwrap();
+    let out = dexplan_env(&["hand", "info", "g.urdf"], d, None);
+    assert_input_error(&out, "package://zoo/meshes/thesis-curved-fingertip.obj");
+    assert_ok(&dexplan_env(&["hand", "info", "g.urdf", "--package-path", pkg_s], d, None));
+    assert_ok(&dexplan_env(&["hand", "check", "g.urdf"], d, Some(&pkg)));
+    assert_ok(&dexplan_env(&["hand", "fk", "g.urdf"], d, Some(&pkg)));
+    sphere_cloud(d, "0.01", "s2.ply");
+    let plan = ["plan", "--hand", "g.urdf", "--cloud", "s2.ply", "--samples", "4", "--out", "g.json"];
+    assert_input_error(&dexplan_env(&plan, d, None), "thesis-curved-fingertip.obj");
+    assert_ok(&dexplan_env(&[&plan[..], &["--package-path", pkg_s]].concat(), d, None));
+    let verify =
+        ["verify", "--hand", "g.urdf", "--object", "s2.ply.stl", "--grasps", "g.json", "--max-grasps", "1"];
+    assert_input_error(&dexplan_env(&verify, d, None), "thesis-curved-fingertip.obj");
+    assert_ok(&dexplan_env(&verify, d, Some(&pkg)));
+    let quality = ["quality", "--hand", "g.urdf", "--cloud", "s2.ply", "--grasps", "g.json"];
+    assert_input_error(&dexplan_env(&quality, d, None), "thesis-curved-fingertip.obj");
+    assert_ok(&dexplan_env(&quality, d, Some(&pkg)));
+    assert_ok(&dexplan_env(&[&quality[..], &["--package-path", pkg_s]].concat(), d, None));
+}
+
+#[test]
+fn xacro_and_missing_meshes_are_reported() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("g.urdf.xacro"), "<robot name='g' xmlns:xacro='http://www.ros.org/wiki/xacro'/>")
+        .unwrap();
+    let out = dexplan(&["hand", "info", "g.urdf.xacro"], d);
+    assert_input_error(&out, "xacro g.urdf.xacro > g.urdf");
+    assert_eq!(stderr(&out).lines().count(), 1, "{}", stderr(&out));
+    std::fs::write(
+        d.join("v.urdf"),
+        r#"<robot name="v"><link name="a"><visual><geometry><mesh filename="body.dae"/></geometry></visual>
+           <collision><geometry><box size="0.05 0.05 0.05"/></geometry></collision></link>
+           <link name="b"><collision><geometry><box size="0.01 0.01 0.04"/></geometry></collision></link>
+           <joint name="j" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/>
+           <limit lower="0" upper="0.02" effort="1" velocity="1"/></joint></robot>"#,
+    )
+    .unwrap();
+    let out = dexplan(&["hand", "info", "v.urdf"], d);
+    assert_ok(&out);
+    assert!(stderr(&out).contains("warning:") && stderr(&out).contains("body.dae"), "{}", stderr(&out));
+    std::fs::write(
+        d.join("c.urdf"),
+        r#"<robot name="c"><link name="a"><collision><geometry><mesh filename="pad.stl"/></geometry></collision></link></robot>"#,
+    )
+    .unwrap();
+    assert_input_error(&dexplan(&["hand", "info", "c.urdf"], d), "pad.stl");
+}
