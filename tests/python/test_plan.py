@@ -83,3 +83,60 @@ def test_plan_releases_the_gil(cylinder_cloud, assert_releases_gil):
     assert len(result) == 240
 
 
+
+def test_plan_result_is_a_sequence_with_valid_and_best(cylinder_cloud):
+    result = dexplan.plan(cylinder_cloud, "parallel-curved", samples=12, seed=1, quality=True)
+    dicts = [g.to_dict() for g in result.grasps]
+    assert [g.to_dict() for g in result] == dicts
+    assert result[0].to_dict() == dicts[0] and result[-1].to_dict() == dicts[-1]
+    assert result[-12].to_dict() == dicts[0]
+    with pytest.raises(IndexError):
+        result[12]
+    with pytest.raises(IndexError):
+        result[-13]
+    with pytest.raises(TypeError):
+        result["best"]
+    # Slices are lists of grasps, with Python's slice semantics.
+    assert isinstance(result[1:4], list)
+    assert [g.to_dict() for g in result[1:4]] == dicts[1:4]
+    assert [g.to_dict() for g in result[::-3]] == dicts[::-3]
+    assert result[20:] == []
+    valid = result.valid
+    assert valid and all(g.valid for g in valid)
+    assert [g.to_dict() for g in valid] == [d for g, d in zip(result, dicts) if g.valid]
+    assert [g.to_dict() for g in result.best(3)] == [g.to_dict() for g in valid[:3]]
+    assert result.best().__len__() == 1 and len(result.best(100)) == len(valid)
+    by_eps = result.best(len(valid), by="epsilon")
+    eps = [g.quality["epsilon"] for g in by_eps]
+    assert eps == sorted(eps, reverse=True)
+    with pytest.raises(dexplan.InvalidInputError, match="quality=True"):
+        dexplan.plan(cylinder_cloud, "parallel-curved", samples=4, seed=1).best(by="q_gsp")
+    with pytest.raises(dexplan.InvalidInputError, match="expected"):
+        result.best(by="width")
+
+
+def test_view_html_writes_one_self_contained_page(cylinder_cloud, tmp_path):
+    import json
+    import re
+
+    result = dexplan.plan(cylinder_cloud, "parallel-curved", samples=6, seed=1)
+    lift = dexplan.lift_test("parallel-curved", result[0], cylinder_cloud)
+    path = tmp_path / "view.html"
+    html = dexplan.view_html(cylinder_cloud, "parallel-curved", result, path, lift=[lift], max_points=500)
+    assert path.read_text() == html
+    assert "https://" not in html and "http://" not in html
+    data = json.loads(re.search(r'id="dexplan-data">(.*?)</script>', html, re.S).group(1))
+    assert len(data["grasps"]) == 6 and len(data["cloud"]) == 3 * 500
+    assert data["grasps"][0]["lift"]["outcome"] == lift.outcome
+    assert all(g["lift"] is None for g in data["grasps"][1:])
+    assert data["grasps"][0]["width"] == result[0].width
+    # A list of grasps works too; no overwrite without force.
+    html2 = dexplan.view_html(cylinder_cloud, dexplan.Hand("parallel-curved"), result.valid[:2])
+    assert len(json.loads(re.search(r'id="dexplan-data">(.*?)</script>', html2, re.S).group(1))["grasps"]) == 2
+    with pytest.raises(dexplan.FileError, match="force"):
+        dexplan.view_html(cylinder_cloud, "parallel-curved", result, path)
+    dexplan.view_html(cylinder_cloud, "parallel-curved", result, path, force=True)
+    with pytest.raises(dexplan.InvalidInputError, match="entries"):
+        dexplan.view_html(cylinder_cloud, "parallel-curved", result[:1], lift=[lift, lift])
+    with pytest.raises(dexplan.InvalidInputError, match="DOFs"):
+        dexplan.view_html(cylinder_cloud, "barrett-bh8-282", result)

@@ -1,7 +1,8 @@
 //! `dexplan`: the command-line front end of the dexplan planner.
 //!
 //! Exit codes: 0 success, 2 bad input (a one-line message naming the file and
-//! the problem), 1 internal error; 141 (as if killed by SIGPIPE) when stdout is
+//! the problem), 1 internal error, 3 planned but no valid grasp found (the
+//! grasps file is still written, with the diagnosis); 141 (as if killed by SIGPIPE) when stdout is
 //! closed early, e.g. `dexplan quality ... | head`.
 
 mod commands;

@@ -147,11 +147,29 @@ fn plan_errors_are_clear() {
     let make = ["object", "gen", "sphere", "--param", "radius=0.05", "--out", "b.stl"];
     assert_ok(&dexplan(&make, d));
     assert_ok(&dexplan(&["cloud", "sample", "b.stl", "-n", "1000", "--out", "b.ply"], d));
+    // Good input, nothing valid: exit 3, and the file holds every sample with its reason.
     let out = dexplan(
         &["plan", "--hand", "parallel-curved", "--cloud", "b.ply", "--samples", "6", "--out", "g.json"],
         d,
     );
-    assert_input_error(&out, "opens at most 3.0 cm");
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(stderr(&out).contains("opens at most 3.0 cm") && stderr(&out).contains("g.json"), "{}", stderr(&out));
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("g.json")).unwrap()).unwrap();
+    assert!(file["diagnosis"].as_str().unwrap().contains("no valid grasp among 6 samples"), "{file}");
+    let grasps = file["grasps"].as_array().unwrap();
+    assert_eq!(grasps.len(), 6);
+    assert!(grasps.iter().all(|g| g["rejected"].as_str().is_some_and(|r| !r.is_empty())), "{file}");
+    // It reads back like any grasps file (quality, verify, render, view take it).
+    let q = dexplan(&["quality", "--hand", "parallel-curved", "--cloud", "b.ply", "--grasps", "g.json", "--json"], d);
+    assert_ok(&q);
+    let render = ["plan", "--hand", "parallel-curved", "--cloud", "b.ply", "--samples", "6", "--out", "g2.json"];
+    let out = dexplan(&[&render[..], &["--render", "rejected.png", "--top", "2"]].concat(), d);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(d.join("rejected.png").exists() && stderr(&out).contains("rejected samples"), "{}", stderr(&out));
+    // --help documents the exit codes.
+    let help = dexplan(&["plan", "--help"], d);
+    assert!(String::from_utf8_lossy(&help.stdout).contains("3 planned, but no valid grasp"));
     let out = dexplan(&["plan", "--hand", "no-such-hand", "--cloud", "b.ply", "--out", "g.json"], d);
     assert_input_error(&out, "no-such-hand");
     let out = dexplan(&["plan", "--hand", "barrett-bh8-282", "--cloud", "b.ply", "--out", "g.json"], d);
@@ -219,5 +237,57 @@ fn register_recovers_a_shift() {
     assert_input_error(
         &dexplan(&["register", "--source", "s2.xyz", "--target", "t.ply", "--repeat", "0"], d),
         "--repeat",
+    );
+}
+
+#[test]
+fn plan_a_folder_of_clouds_in_parallel() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    cylinder_cloud(d, "1000");
+    let clouds = d.join("clouds");
+    std::fs::create_dir(&clouds).unwrap();
+    std::fs::copy(d.join("cyl.ply"), clouds.join("a-cyl.ply")).unwrap();
+    let make = ["object", "gen", "sphere", "--param", "radius=0.05", "--out", "ball.stl"];
+    assert_ok(&dexplan(&make, d));
+    assert_ok(&dexplan(&["cloud", "sample", "ball.stl", "-n", "800", "--out", "clouds/b-ball.ply"], d));
+    std::fs::write(clouds.join("c-broken.ply"), "ply\nformat nonsense\n").unwrap();
+    std::fs::write(clouds.join("notes.txt.bak"), "not a cloud").unwrap();
+    let args = ["plan", "--hand", "parallel-curved", "--cloud", "clouds", "--samples", "6", "--out", "out"];
+    let out = dexplan(&[&args[..], &["--threads", "2"]].concat(), d);
+    // One object failed: exit 2; the others were planned and written.
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let err = stderr(&out);
+    let progress: Vec<&str> = err.lines().filter(|l| l.starts_with('[')).collect();
+    assert_eq!(progress.len(), 3, "{err}");
+    assert!(progress.iter().any(|l| l.contains("a-cyl.ply: ") && l.contains("samples valid")), "{err}");
+    assert!(progress.iter().any(|l| l.contains("b-ball.ply: no valid grasp")), "{err}");
+    assert!(progress.iter().any(|l| l.contains("c-broken.ply: failed: ") && l.contains("c-broken.ply")), "{err}");
+    assert!(err.contains("1 with valid grasps, 1 without, 1 failed"), "{err}");
+    let cyl = std::fs::read_to_string(d.join("out/a-cyl.json")).unwrap();
+    assert!(d.join("out/b-ball.json").exists() && !d.join("out/c-broken.json").exists());
+    // Each object's plan is the one of the file alone, at any thread count.
+    assert_ok(&dexplan(
+        &["plan", "--hand", "parallel-curved", "--cloud", "clouds/a-cyl.ply", "--samples", "6", "--out", "one.json", "--threads", "1"],
+        d,
+    ));
+    let grasps = |text: &str| serde_json::from_str::<serde_json::Value>(text).unwrap()["grasps"].clone();
+    assert_eq!(grasps(&cyl), grasps(&std::fs::read_to_string(d.join("one.json")).unwrap()));
+    // No overwrite without --force (checked before any planning); with it, the same files.
+    assert_input_error(&dexplan(&args, d), "a-cyl.json: file exists");
+    std::fs::remove_file(clouds.join("c-broken.ply")).unwrap();
+    let out = dexplan(&[&args[..], &["--force", "--threads", "1"]].concat(), d);
+    assert_eq!(out.status.code(), Some(3), "only nothing-valid objects left: {}", stderr(&out));
+    assert_eq!(std::fs::read_to_string(d.join("out/a-cyl.json")).unwrap(), cyl);
+    // Folder mode takes no --render, and --out must not be a file.
+    assert_input_error(&dexplan(&[&args[..], &["--force", "--render", "x.png"]].concat(), d), "--render");
+    assert_input_error(
+        &dexplan(&["plan", "--hand", "parallel-curved", "--cloud", "clouds", "--out", "one.json"], d),
+        "must be a folder",
+    );
+    std::fs::create_dir(d.join("empty")).unwrap();
+    assert_input_error(
+        &dexplan(&["plan", "--hand", "parallel-curved", "--cloud", "empty", "--out", "o"], d),
+        "no cloud files",
     );
 }

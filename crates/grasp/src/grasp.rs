@@ -114,6 +114,26 @@ impl Grasp {
     pub fn is_valid(&self) -> bool {
         !self.collision && self.touches_every_finger()
     }
+
+    /// Why the grasp is not valid (`None` when it is): the collision, or the
+    /// fingers with fewer than [`MIN_FINGER_CONTACTS`] contact points.
+    pub fn rejection(&self) -> Option<String> {
+        let mut reasons = Vec::new();
+        if self.collision {
+            reasons.push("penetrates the object or scene".to_string());
+        }
+        if self.contacts.is_empty() {
+            reasons.push("no finger touches the object".to_string());
+        }
+        for c in self.contacts.iter().filter(|c| c.points.len() < MIN_FINGER_CONTACTS) {
+            reasons.push(format!(
+                "finger {} has {} contact points (needs {MIN_FINGER_CONTACTS})",
+                c.finger,
+                c.points.len()
+            ));
+        }
+        (!reasons.is_empty()).then(|| reasons.join("; "))
+    }
 }
 
 #[derive(Serialize, Deserialize)]
@@ -305,5 +325,28 @@ mod tests {
         assert_eq!(GraspFile::from_json(&again, "y.json").unwrap().to_json(), again);
         let bad = text.replace(GRASPS_SCHEMA, "dexplan.grasps/9");
         assert!(GraspFile::from_json(&bad, "x.json").unwrap_err().to_string().contains("schema"));
+    }
+
+    #[test]
+    fn rejection_names_the_collision_and_the_idle_fingers() {
+        let patch = |finger, n| ContactPatch { finger, points: vec![[0.0; 3]; n], normals: vec![[0.0; 3]; n] };
+        let g = Grasp {
+            config: HandConfig { palm: Isometry3::identity(), q: DVector::from_vec(vec![0.01]) },
+            width: 0.02,
+            fitting_error: 1e-4,
+            collision: false,
+            width_feasible: true,
+            contacts: vec![patch(0, 5), patch(1, 5)],
+            iterations: 3,
+            sample: None,
+            quality: None,
+        };
+        assert!(g.is_valid() && g.rejection().is_none());
+        let idle = Grasp { contacts: vec![patch(0, 5), patch(1, 1)], collision: true, ..g.clone() };
+        assert_eq!(
+            idle.rejection().as_deref(),
+            Some("penetrates the object or scene; finger 1 has 1 contact points (needs 3)")
+        );
+        assert_eq!(Grasp { contacts: vec![], ..g }.rejection().as_deref(), Some("no finger touches the object"));
     }
 }

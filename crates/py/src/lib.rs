@@ -12,6 +12,7 @@ mod pose;
 mod quality;
 mod register;
 mod sim;
+mod view;
 
 use pyo3::prelude::*;
 
@@ -35,6 +36,7 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PyLiftResult>()?;
     m.add_function(wrap_pyfunction!(sim::lift_test, m)?)?;
     m.add_function(wrap_pyfunction!(sim::_lift_result_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(view::view_html, m)?)?;
     use geometry_fns as g;
     m.add_function(wrap_pyfunction!(g::read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(g::write_cloud, m)?)?;

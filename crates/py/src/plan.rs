@@ -7,7 +7,8 @@ use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
 use dexplan_grasp::{Grasp, GraspFile, Planner};
 use numpy::PyArray2;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::exceptions::{PyIndexError, PyTypeError};
+use pyo3::types::{PyDict, PySlice, PyTuple};
 
 use crate::cloud::PyPointCloud;
 use crate::errors::{geometry_err, guard, invalid};
@@ -23,7 +24,7 @@ const NORMAL_K: usize = 15;
 #[pyclass(name = "Grasp", module = "dexplan", frozen)]
 #[derive(Clone)]
 pub(crate) struct PyGrasp {
-    inner: Grasp,
+    pub(crate) inner: Grasp,
 }
 
 #[pymethods]
@@ -118,10 +119,12 @@ pub(crate) fn _grasp_from_json(text: &str) -> PyResult<PyGrasp> {
     Ok(PyGrasp { inner })
 }
 
-/// Result of `plan`: ranked `grasps` (valid first, then by fitting error) and `stats`.
-#[pyclass(name = "PlanResult", module = "dexplan", frozen)]
+/// Result of `plan`: a sequence of the ranked grasps (valid first, then by fitting error) with
+/// `stats`. `result[i]` (negative `i` counts from the end) is a `Grasp`, `result[a:b]` a list of
+/// them; `valid` lists the valid grasps and `best(k)` the best `k` valid ones.
+#[pyclass(name = "PlanResult", module = "dexplan", frozen, sequence)]
 pub(crate) struct PyPlanResult {
-    grasps: Vec<PyGrasp>,
+    pub(crate) grasps: Vec<PyGrasp>,
     json: String,
     stats: (usize, usize, f64, f64, f64),
 }
@@ -150,6 +153,63 @@ impl PyPlanResult {
     }
     fn __len__(&self) -> usize {
         self.grasps.len()
+    }
+    /// `result[i]`: the grasp of rank `i` (negative from the end); `result[a:b:c]`: a list.
+    fn __getitem__<'py>(&self, py: Python<'py>, key: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        if let Ok(slice) = key.cast::<PySlice>() {
+            let ix = slice.indices(self.grasps.len() as isize)?;
+            let picked: Vec<PyGrasp> = (0..ix.slicelength)
+                .map(|k| self.grasps[(ix.start + k as isize * ix.step) as usize].clone())
+                .collect();
+            return Ok(picked.into_pyobject(py)?.into_any());
+        }
+        let i: isize = key.extract().map_err(|_| {
+            PyTypeError::new_err(format!("PlanResult indices must be integers or slices, not {}", key.get_type().name().map(|n| n.to_string()).unwrap_or_default()))
+        })?;
+        let n = self.grasps.len() as isize;
+        let k = if i < 0 { i + n } else { i };
+        if !(0..n).contains(&k) {
+            return Err(PyIndexError::new_err(format!("grasp index {i} out of range for {n} grasps")));
+        }
+        Ok(Bound::new(py, self.grasps[k as usize].clone())?.into_any())
+    }
+    fn __iter__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(self.grasps.clone().into_pyobject(py)?.into_any().try_iter()?.into_any())
+    }
+    /// The valid grasps (collision-free, every finger touching), best first.
+    #[getter]
+    fn valid(&self) -> Vec<PyGrasp> {
+        self.grasps.iter().filter(|g| g.inner.is_valid()).cloned().collect()
+    }
+    /// The best `k` valid grasps (fewer if fewer are valid): by the planner's ranking (fitting
+    /// error, `by="fitting_error"`), or by a ch. 6 quality, highest first (`by="epsilon"` or
+    /// `"q_gsp"`; needs `plan(..., quality=True)`).
+    #[pyo3(signature = (k=1, by="fitting_error"))]
+    fn best(&self, k: usize, by: &str) -> PyResult<Vec<PyGrasp>> {
+        let mut valid = self.valid();
+        let key = |g: &PyGrasp| -> PyResult<f64> {
+            let q = g.inner.quality.ok_or_else(|| {
+                invalid(format!("best(by={by:?}) needs the quality: plan(..., quality=True)"))
+            })?;
+            Ok(if by == "epsilon" { q.epsilon } else { q.q_gsp })
+        };
+        match by {
+            "fitting_error" => {}
+            "epsilon" | "q_gsp" => {
+                let keys = valid.iter().map(key).collect::<PyResult<Vec<f64>>>()?;
+                let mut order: Vec<usize> = (0..valid.len()).collect();
+                // Stable: ties keep the planner's order.
+                order.sort_by(|&a, &b| keys[b].total_cmp(&keys[a]));
+                valid = order.into_iter().map(|i| valid[i].clone()).collect();
+            }
+            other => {
+                return Err(invalid(format!(
+                    "best(by={other:?}): expected \"fitting_error\", \"epsilon\" or \"q_gsp\""
+                )));
+            }
+        }
+        valid.truncate(k);
+        Ok(valid)
     }
     fn __repr__(&self) -> String {
         format!("PlanResult(grasps={}, collision_free={})", self.grasps.len(), self.stats.1)

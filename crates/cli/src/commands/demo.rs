@@ -7,7 +7,7 @@
 //! counts for collisions), and the physical verification of the best grasps
 //! by the lift test of `dexplan-sim` (the true cylinder on the table).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context;
@@ -119,7 +119,8 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
     let t = Instant::now();
     let hand = HandModel::builtin(DEMO_HAND)?;
     let settings = IsfSettings { seed: a.seed, ..IsfSettings::default() };
-    let plan = Planner::new(&hand, &object_cloud, Some(&seg.plane_cloud), &settings)?.plan()?;
+    let planner = Planner::new(&hand, &object_cloud, Some(&seg.plane_cloud), &settings)?;
+    let plan = planner.plan()?;
     timed(
         "ISF grasp planning",
         t,
@@ -154,8 +155,10 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
         println!("  none: no sample reached a collision-free grasp with both fingers on the object");
     }
     let t = Instant::now();
-    let best: Vec<_> =
-        plan.grasps.iter().filter(|g| g.is_valid()).take(BEST_SHOWN).map(|g| g.config.clone()).collect();
+    let best_index: Vec<usize> =
+        (0..plan.grasps.len()).filter(|&i| plan.grasps[i].is_valid()).take(BEST_SHOWN).collect();
+    let best: Vec<_> = best_index.iter().map(|&i| plan.grasps[i].config.clone()).collect();
+    let mut lifts = vec![None; plan.grasps.len()];
     if !best.is_empty() {
         let shape = dexplan_sim::ObjectShape::from_mesh(
             &object,
@@ -167,6 +170,9 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
             dexplan_sim::LiftObject { name: "cylinder".into(), shape, pose: Isometry3::identity() };
         let lift = dexplan_sim::LiftSettings { support: dexplan_sim::Support::Table, ..Default::default() };
         let reports = super::verify::verify_all(&hand, &best, &lift_object, &lift)?;
+        for (&i, r) in best_index.iter().zip(&reports) {
+            lifts[i] = Some(lift_summary(r));
+        }
         let held = reports.iter().filter(|r| r.outcome == dexplan_sim::LiftOutcome::Held).count();
         println!(
             "physical verification (lift 10 cm, hold 2 s): held {held}/{} ({:.0}%) in {:.2} s",
@@ -175,20 +181,84 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
             t.elapsed().as_secs_f64()
         );
     }
-    if let Some(dir) = &a.out_dir {
-        write_outputs(dir, a.force, &scene, &scan, &object_cloud, &image)?;
-        let grasps = dexplan_grasp::GraspFile {
-            hand: DEMO_HAND.to_string(),
-            object: "embedded cylinder scan".to_string(),
-            settings,
-            grasps: plan.grasps,
-        };
-        let path = dir.join("grasps.json");
-        crate::output::check_writable(&path, a.force, &[])?;
-        std::fs::write(&path, grasps.to_json()).with_context(|| path.display().to_string())?;
-        println!("  outputs written to {}", dir.display());
+    match &a.out_dir {
+        Some(dir) => {
+            let pictures = Pictures { planner: &planner, hand: &hand, object: &object_cloud, lifts: &lifts };
+            std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create folder", dir.display()))?;
+            for f in PICTURES {
+                crate::output::check_writable(&dir.join(f), a.force, &[])?;
+            }
+            write_outputs(dir, a.force, &scene, &scan, &object_cloud, &image)?;
+            pictures.write(dir, &seg.plane_cloud, &plan.grasps)?;
+            let grasps = dexplan_grasp::GraspFile {
+                hand: DEMO_HAND.to_string(),
+                object: "embedded cylinder scan".to_string(),
+                settings,
+                grasps: plan.grasps,
+            };
+            let path = dir.join("grasps.json");
+            crate::output::check_writable(&path, a.force, &[])?;
+            std::fs::write(&path, grasps.to_json()).with_context(|| path.display().to_string())?;
+            println!(
+                "  outputs written to {}: open {} in a browser (3-D view), best.png, isf.mcap in Foxglove",
+                dir.display(),
+                dir.join("view.html").display()
+            );
+        }
+        None => println!(
+            "to look at the result: dexplan demo --out-dir demo-out   (writes view.html, an interactive 3-D \
+             page; best.png, the best grasps; isf.mcap, the ISF iterations for Foxglove; and the clouds)"
+        ),
     }
     Ok(())
+}
+
+/// The lift outcome as the 3-D page shows it.
+fn lift_summary(r: &dexplan_sim::LiftReport) -> dexplan_grasp::view::LiftSummary {
+    let outcome = match r.outcome {
+        dexplan_sim::LiftOutcome::Held => "held",
+        dexplan_sim::LiftOutcome::Slipped => "slipped",
+        dexplan_sim::LiftOutcome::Dropped => "dropped",
+    };
+    dexplan_grasp::view::LiftSummary {
+        outcome: outcome.to_string(),
+        slip_distance: r.slip_distance,
+        object_rise: r.object_rise,
+        peak_contact_force: r.peak_contact_force,
+    }
+}
+
+/// The picture files of `--out-dir`.
+const PICTURES: [&str; 3] = ["view.html", "best.png", "isf.mcap"];
+
+/// The pictures of `--out-dir`: the 3-D page, the PNG of the best grasps and the ISF log.
+struct Pictures<'a> {
+    planner: &'a Planner,
+    hand: &'a HandModel,
+    object: &'a PointCloud,
+    lifts: &'a [Option<dexplan_grasp::view::LiftSummary>],
+}
+
+impl Pictures<'_> {
+    /// Writes [`PICTURES`] into `dir` (checked by the caller).
+    fn write(&self, dir: &Path, table: &PointCloud, grasps: &[dexplan_grasp::Grasp]) -> anyhow::Result<()> {
+        let files = PICTURES.map(|f| dir.join(f));
+        let input = dexplan_grasp::view::ViewInput {
+            title: "dexplan demo: a cylinder on a table",
+            hand: self.hand,
+            cloud: self.object,
+            scene: Some(table),
+            grasps,
+            lifts: self.lifts,
+        };
+        super::view::write_page(&files[0], &input, &Default::default())?;
+        let top: Vec<&dexplan_grasp::Grasp> = grasps.iter().filter(|g| g.is_valid()).take(4).collect();
+        if !top.is_empty() {
+            super::plan_output::render(&files[1], self.hand, self.object, Some(table), &top)?;
+            super::plan_output::mcap(&files[2], self.planner, self.hand, self.object, Some(table), &top)?;
+        }
+        Ok(())
+    }
 }
 
 /// The default object (standing on z = 0, centred at the origin) and the

@@ -7,12 +7,14 @@ mod demo;
 mod hand;
 mod object;
 mod plan;
+mod plan_batch;
 mod plan_output;
 mod quality;
 mod register;
 mod scan;
 mod sim;
 mod verify;
+mod view;
 
 use clap::Subcommand;
 
@@ -32,6 +34,7 @@ pub(crate) enum Command {
     /// Grasp-quality metrics for each grasp of a grasps file.
     Quality(quality::QualityArgs),
     /// Plan grasps on a point cloud (ISF, thesis ch. 2) and write them as JSON.
+    #[command(after_help = plan::EXIT_CODES)]
     Plan(plan::PlanArgs),
     /// Align two clouds by point-to-plane ICP.
     Register(register::RegisterArgs),
@@ -41,6 +44,8 @@ pub(crate) enum Command {
     Sim(sim::SimArgs),
     /// Lift-test planned grasps in the physics simulator and report the success rate.
     Verify(verify::VerifyArgs),
+    /// Write an interactive 3-D page (one self-contained HTML file) of planned grasps.
+    View(view::ViewArgs),
 }
 
 /// Runs a parsed command.
@@ -57,5 +62,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Sim(a) => sim::run(a),
         Command::Verify(a) => verify::run(a),
+        Command::View(a) => view::run(a),
     }
 }

@@ -11,8 +11,9 @@ use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
 use dexplan_grasp::{GraspError, GraspFile, Planner};
 
+
 use super::common::InputCloud;
-use crate::failure::input_error;
+use crate::failure::{NothingValid, input_error};
 use crate::output::check_writable;
 
 /// Planning methods.
@@ -28,22 +29,24 @@ pub(crate) struct PlanArgs {
     /// Hand: a built-in name (e.g. parallel-curved) or a URDF path.
     #[arg(long)]
     hand: String,
-    /// Object cloud (normals are estimated when missing).
+    /// Object cloud (normals are estimated when missing), or a folder of clouds (PLY, PCD, XYZ,
+    /// CSV, OBJ, STL): then every cloud is planned, in parallel over objects, and --out is a
+    /// folder receiving one `<stem>.json` per cloud.
     #[arg(long = "cloud")]
-    cloud: PathBuf,
+    pub(crate) cloud: PathBuf,
     /// Optional scene cloud (e.g. the table) checked for collisions only.
     #[arg(long)]
-    scene: Option<PathBuf>,
+    pub(crate) scene: Option<PathBuf>,
     /// Before planning, move up to N dominant planes (a table, a bin's floor and walls) out of
     /// the cloud into the collision-only scene: RANSAC, 5 mm threshold, each plane holding at
     /// least 2% of the points. For unsegmented clutter clouds (thesis Fig. 2.8); 0 plans on the
     /// cloud as given. Large flat object faces can count as planes too: use the smallest N that
     /// removes the support (1 for a table top).
     #[arg(long, default_value_t = 0, value_name = "N")]
-    support_planes: usize,
+    pub(crate) support_planes: usize,
     /// Planning method.
     #[arg(long, value_enum, default_value = "isf")]
-    method: Method,
+    pub(crate) method: Method,
     /// ISF settings file (TOML): any of the `IsfSettings` fields, e.g. `alpha = 0.02`,
     /// `levels = 3`, `gamma = 0.3`, `batch_size = 2`, `q_range = [0.006, 0.014]`; the flags below
     /// override it. Unset fields keep the thesis defaults.
@@ -60,10 +63,10 @@ pub(crate) struct PlanArgs {
     seed: Option<u64>,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
-    threads: Option<usize>,
-    /// Output grasp file (JSON).
+    pub(crate) threads: Option<usize>,
+    /// Output grasp file (JSON); a folder (created if missing) when --cloud is a folder.
     #[arg(long, short = 'o')]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Also render the best grasps (hand surface over the cloud, one panel each) to this PNG.
     #[arg(long, value_name = "PNG")]
     render: Option<PathBuf>,
@@ -74,28 +77,52 @@ pub(crate) struct PlanArgs {
     /// as `dexplan quality` by default: epsilon, wrench-space volume, force closure, Q_vol,
     /// isotropy, Q_gsp) and store it in the grasp file. The ranking stays by fitting error.
     #[arg(long)]
-    quality: bool,
+    pub(crate) quality: bool,
     /// How many of the best grasps --render and --mcap show.
     #[arg(long, default_value_t = 4)]
     top: usize,
     /// Overwrite the output files if they exist.
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
-fn grasp_error(e: GraspError) -> anyhow::Error {
+pub(crate) fn grasp_error(e: GraspError) -> anyhow::Error {
     if e.is_input_error() { input_error(e.to_string()) } else { e.into() }
 }
 
-fn load(path: &std::path::Path, what: &str) -> anyhow::Result<PointCloud> {
+/// Loads a cloud, estimating normals when it has none (the note says so).
+pub(crate) fn load(path: &std::path::Path, what: &str) -> anyhow::Result<(PointCloud, Vec<String>)> {
     let input = InputCloud { path: path.to_path_buf(), format: None };
     let cloud = input.load()?;
     if cloud.has_normals() {
-        return Ok(cloud);
+        return Ok((cloud, Vec::new()));
     }
-    eprintln!("note: {what} {} has no normals; estimating them (k = 15, oriented outward)", path.display());
-    estimate_normals(&cloud, 15, NormalOrientation::Outward)
-        .map_err(|e| input_error(format!("{}: estimating normals failed: {e}", path.display())))
+    let note = format!("note: {what} {} has no normals; estimating them (k = 15, oriented outward)", path.display());
+    let cloud = estimate_normals(&cloud, 15, NormalOrientation::Outward)
+        .map_err(|e| input_error(format!("{}: estimating normals failed: {e}", path.display())))?;
+    Ok((cloud, vec![note]))
+}
+
+/// `--support-planes`: moves up to N planes of `cloud` into the collision-only scene.
+pub(crate) fn move_support_planes(
+    a: &PlanArgs,
+    cloud: PointCloud,
+    scene: Option<PointCloud>,
+    path: &std::path::Path,
+) -> anyhow::Result<(PointCloud, Option<PointCloud>, Vec<String>)> {
+    if a.support_planes == 0 {
+        return Ok((cloud, scene, Vec::new()));
+    }
+    let given = cloud.len();
+    let (rest, support) = split_support_planes(cloud, a.support_planes, path)?;
+    let Some(support) = support else { return Ok((rest, scene, Vec::new())) };
+    let note =
+        format!("moved {} of {given} points on support planes into the collision-only scene", support.len());
+    let scene = Some(match scene {
+        Some(s) => s.concat(&support),
+        None => support,
+    });
+    Ok((rest, scene, vec![note]))
 }
 
 /// A plane must hold this fraction of the cloud to count as support (`--support-planes`).
@@ -154,6 +181,23 @@ fn check_outputs(a: &PlanArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Checks the arguments of folder mode (`--cloud DIR --out DIR`).
+fn check_folder_args(a: &PlanArgs) -> anyhow::Result<()> {
+    if a.render.is_some() || a.mcap.is_some() {
+        return Err(input_error(format!(
+            "{}: --render and --mcap take one cloud, not a folder (render one object's grasps file with dexplan view)",
+            a.cloud.display()
+        )));
+    }
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(input_error(format!(
+            "{}: --cloud is a folder, so --out must be a folder too, but this is a file",
+            a.out.display()
+        )));
+    }
+    Ok(())
+}
+
 /// The seed `dexplan plan` uses without `--seed` or a `seed` in `--config`.
 const DEFAULT_SEED: u64 = 1;
 
@@ -207,83 +251,64 @@ fn read_settings(path: &std::path::Path) -> anyhow::Result<IsfSettings> {
     Ok(settings)
 }
 
+/// The exit codes of `dexplan plan` (its `--help` epilogue).
+pub(crate) const EXIT_CODES: &str = "Exit codes: 0 valid grasps found; 3 planned, but no valid grasp \
+(the grasps file is still written: every sample with its reason for rejection, and the diagnosis); \
+2 bad input (a one-line message naming the file); 1 internal error. With a folder of clouds: 2 (or 1) \
+when any object failed, else 3 when any object has no valid grasp, else 0.";
+
 pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
-    check_outputs(&a)?;
+    if a.cloud.is_dir() {
+        check_folder_args(&a)?;
+    } else {
+        check_outputs(&a)?;
+    }
     let settings = settings(&a)?;
     if a.threads == Some(0) {
         return Err(input_error("--threads must be at least 1"));
     }
     let hand = HandModel::load(&a.hand).map_err(|e| input_error(format!("--hand {}: {e}", a.hand)))?;
-    let cloud = load(&a.cloud, "cloud")?;
-    let mut scene = a.scene.as_ref().map(|p| load(p, "scene")).transpose()?;
-    let cloud = if a.support_planes > 0 {
-        let given = cloud.len();
-        let (rest, support) = split_support_planes(cloud, a.support_planes, &a.cloud)?;
-        if let Some(support) = support {
-            eprintln!(
-                "moved {} of {given} points on support planes into the collision-only scene",
-                support.len()
-            );
-            scene = Some(match scene {
-                Some(s) => s.concat(&support),
-                None => support,
-            });
+    if a.cloud.is_dir() {
+        return super::plan_batch::run(&a, &settings, &hand);
+    }
+    let (cloud, notes) = load(&a.cloud, "cloud")?;
+    notes.iter().for_each(|n| eprintln!("{n}"));
+    let scene = match &a.scene {
+        Some(p) => {
+            let (scene, notes) = load(p, "scene")?;
+            notes.iter().for_each(|n| eprintln!("{n}"));
+            Some(scene)
         }
-        rest
-    } else {
-        cloud
+        None => None,
     };
+    let (cloud, scene, notes) = move_support_planes(&a, cloud, scene, &a.cloud)?;
+    notes.iter().for_each(|n| eprintln!("{n}"));
     let Method::Isf = a.method;
     let planner = Planner::new(&hand, &cloud, scene.as_ref(), &settings).map_err(grasp_error)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
-    let result = pool.install(|| planner.plan()).map_err(grasp_error)?;
-    let stats = &result.stats;
-    if stats.collision_free == 0 {
-        let [lo, hi] = planner.hand().q_range();
-        let mut ws = dexplan_grasp::isf::IsfWorkspace::new(planner.hand());
-        let (wmin, wmax) = (planner.hand().width(lo, &mut ws)?, planner.hand().width(hi, &mut ws)?);
-        let smallest = cloud.aabb().map_or(0.0, |b| b.extent().min());
-        let why = if smallest > wmax {
-            format!(
-                "the object's smallest extent is {:.1} cm but the gripper opens at most {:.1} cm",
-                smallest * 100.0,
-                wmax * 100.0
-            )
-        } else if result.grasps.iter().all(|g| g.contacts.iter().all(|c| c.points.is_empty())) {
-            "no finger surface came within the correspondence distance of the object".to_string()
-        } else {
-            format!(
-                "every fitted grasp penetrates the object or scene (width range {:.1}-{:.1} cm); \
-                 try more --samples or another seed",
-                wmin * 100.0,
-                wmax * 100.0
-            )
-        };
-        return Err(input_error(format!(
-            "{}: all {} samples collide: {why}",
-            a.cloud.display(),
-            stats.samples
-        )));
-    }
-    let mut grasps = result.grasps;
-    if a.quality {
-        pool.install(|| attach_quality(&hand, &cloud, &mut grasps))?;
-    }
-    let top: Vec<&dexplan_grasp::Grasp> = grasps.iter().filter(|g| g.is_valid()).take(a.top).collect();
+    let planned = pool.install(|| plan_with(&planner, &hand, &cloud, a.quality))?;
+    // The best valid grasps; without any, the best rejected samples (to see why).
+    let valid = planned.diagnosis.is_none();
+    let top: Vec<&dexplan_grasp::Grasp> =
+        planned.grasps.iter().filter(|g| g.is_valid() || !valid).take(a.top).collect();
+    let kind = if valid { "grasps" } else { "rejected samples" };
     if let Some(png) = &a.render {
         pool.install(|| super::plan_output::render(png, &hand, &cloud, scene.as_ref(), &top))?;
-        eprintln!("rendered the best {} grasps to {}", top.len(), png.display());
+        eprintln!("rendered the best {} {kind} to {}", top.len(), png.display());
     }
     if let Some(mcap) = &a.mcap {
         pool.install(|| super::plan_output::mcap(mcap, &planner, &hand, &cloud, scene.as_ref(), &top))?;
-        eprintln!("logged the ISF iterations of the best {} samples to {}", top.len(), mcap.display());
+        eprintln!("logged the ISF iterations of the best {} {kind} to {}", top.len(), mcap.display());
     }
-    let file =
-        GraspFile { hand: hand.name().to_string(), object: a.cloud.display().to_string(), settings, grasps };
-    std::fs::write(&a.out, file.to_json() + "\n")
-        .map_err(|e| input_error(format!("{}: cannot write: {e}", a.out.display())))?;
-    let best = &file.grasps[0];
-    if let Some(q) = &best.quality {
+    let object = a.cloud.display().to_string();
+    write_grasps(&a.out, &hand, &object, &settings, planned.grasps.clone(), planned.diagnosis.as_deref())?;
+    if let Some(why) = &planned.diagnosis {
+        return Err(anyhow::Error::new(NothingValid(format!(
+            "{object}: {why}; wrote every sample with its reason for rejection to {}",
+            a.out.display()
+        ))));
+    }
+    if let Some(q) = &planned.grasps[0].quality {
         eprintln!(
             "best grasp quality: {} contacts, epsilon {:.3e}, force closure {}, Q_gsp {:.3}",
             q.contacts,
@@ -292,19 +317,113 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
             q.q_gsp
         );
     }
-    eprintln!(
-        "{} of {} samples valid (collision-free, every finger touching) in {:.0} ms; best: width {:.2} cm, fitting error {:.2} mm; \
-         mean error {:.2} -> {:.2} mm; wrote {}",
-        stats.collision_free,
-        stats.samples,
-        stats.total_seconds * 1e3,
-        best.width * 100.0,
-        best.fitting_error * 1e3,
-        stats.mean_error_before * 1e3,
-        stats.mean_error_after * 1e3,
-        a.out.display()
-    );
+    eprintln!("{}; wrote {}", planned.summary(), a.out.display());
     Ok(())
+}
+
+/// The outcome of planning one cloud.
+pub(crate) struct Planned {
+    /// Ranked grasps (valid first), one per sample.
+    pub(crate) grasps: Vec<dexplan_grasp::Grasp>,
+    /// Planner statistics.
+    pub(crate) stats: dexplan_grasp::PlanStats,
+    /// Why no grasp is valid (`None` when some are).
+    pub(crate) diagnosis: Option<String>,
+}
+
+impl Planned {
+    /// One line: valid count, time, best grasp, error profile.
+    pub(crate) fn summary(&self) -> String {
+        let s = &self.stats;
+        let best = &self.grasps[0];
+        format!(
+            "{} of {} samples valid (collision-free, every finger touching) in {:.0} ms; best: width {:.2} cm, \
+             fitting error {:.2} mm; mean error {:.2} -> {:.2} mm",
+            s.collision_free,
+            s.samples,
+            s.total_seconds * 1e3,
+            best.width * 100.0,
+            best.fitting_error * 1e3,
+            s.mean_error_before * 1e3,
+            s.mean_error_after * 1e3
+        )
+    }
+}
+
+/// Plans with `planner` (in the current rayon pool), attaches the quality when asked, and
+/// diagnoses a plan without valid grasps.
+pub(crate) fn plan_with(
+    planner: &Planner,
+    hand: &HandModel,
+    cloud: &PointCloud,
+    quality: bool,
+) -> anyhow::Result<Planned> {
+    let result = planner.plan().map_err(grasp_error)?;
+    let mut grasps = result.grasps;
+    if quality {
+        attach_quality(hand, cloud, &mut grasps)?;
+    }
+    let diagnosis = if result.stats.collision_free == 0 { Some(diagnose(planner, cloud, &grasps)?) } else { None };
+    Ok(Planned { grasps, stats: result.stats, diagnosis })
+}
+
+/// Why none of the `grasps` is valid, in one sentence.
+fn diagnose(planner: &Planner, cloud: &PointCloud, grasps: &[dexplan_grasp::Grasp]) -> anyhow::Result<String> {
+    let [lo, hi] = planner.hand().q_range();
+    let mut ws = dexplan_grasp::isf::IsfWorkspace::new(planner.hand());
+    let (wmin, wmax) = (planner.hand().width(lo, &mut ws)?, planner.hand().width(hi, &mut ws)?);
+    let smallest = cloud.aabb().map_or(0.0, |b| b.extent().min());
+    let colliding = grasps.iter().filter(|g| g.collision).count();
+    let idle = grasps.iter().filter(|g| !g.collision && !g.touches_every_finger()).count();
+    let why = if smallest > wmax {
+        format!(
+            "the object's smallest extent is {:.1} cm but the gripper opens at most {:.1} cm",
+            smallest * 100.0,
+            wmax * 100.0
+        )
+    } else if grasps.iter().all(|g| g.contacts.iter().all(|c| c.points.is_empty())) {
+        "no finger surface came within the correspondence distance of the object".to_string()
+    } else if colliding == grasps.len() {
+        format!(
+            "every fitted grasp penetrates the object or scene (width range {:.1}-{:.1} cm); \
+             try more --samples or another seed",
+            wmin * 100.0,
+            wmax * 100.0
+        )
+    } else {
+        format!(
+            "{colliding} fitted grasps penetrate the object or scene and {idle} leave a finger without contact; \
+             try more --samples or another seed"
+        )
+    };
+    Ok(format!("no valid grasp among {} samples ({colliding} colliding): {why}", grasps.len()))
+}
+
+/// Writes a `dexplan.grasps/1` file; each invalid grasp also gets its `rejected` reason, and a
+/// plan without valid grasps its `diagnosis` (readers of the schema ignore both).
+pub(crate) fn write_grasps(
+    path: &std::path::Path,
+    hand: &HandModel,
+    object: &str,
+    settings: &IsfSettings,
+    grasps: Vec<dexplan_grasp::Grasp>,
+    diagnosis: Option<&str>,
+) -> anyhow::Result<()> {
+    let reasons: Vec<Option<String>> = grasps.iter().map(dexplan_grasp::Grasp::rejection).collect();
+    let file = GraspFile { hand: hand.name().to_string(), object: object.to_string(), settings: *settings, grasps };
+    let mut doc: serde_json::Value = serde_json::from_str(&file.to_json())?;
+    if let Some(list) = doc["grasps"].as_array_mut() {
+        for (g, why) in list.iter_mut().zip(reasons) {
+            if let (Some(why), Some(g)) = (why, g.as_object_mut()) {
+                g.insert("rejected".into(), why.into());
+            }
+        }
+    }
+    if let (Some(why), Some(d)) = (diagnosis, doc.as_object_mut()) {
+        d.insert("diagnosis".into(), why.into());
+    }
+    std::fs::write(path, serde_json::to_string_pretty(&doc)? + "\n")
+        .map_err(|e| input_error(format!("{}: cannot write: {e}", path.display())))
 }
 
 /// Evaluates the ch. 6 quality of every valid grasp (in parallel, same values at any thread count).

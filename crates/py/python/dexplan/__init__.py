@@ -39,6 +39,7 @@ from dexplan._dexplan import (
     voxel_downsample,
     write_cloud,
     write_mesh,
+    view_html,
     __version__,
 )
 
@@ -75,5 +76,7 @@ __all__ = [
     "voxel_downsample",
     "write_cloud",
     "write_mesh",
+    "view_html",
     "__version__",
 ]
+

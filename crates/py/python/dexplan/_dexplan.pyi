@@ -1,7 +1,7 @@
 """Type stubs of the native core of dexplan (``dexplan._dexplan``)."""
 
 from os import PathLike
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Iterator, Optional, Sequence, SupportsIndex, Union, overload
 
 import numpy as np
 from typing_extensions import final
@@ -110,12 +110,22 @@ class Grasp:
 
 @final
 class PlanResult:
+    """A sequence of the ranked grasps: ``result[i]`` is a Grasp (negative ``i`` from the end),
+    ``result[a:b]`` a ``list[Grasp]``; ``valid`` and ``best(k)`` pick the valid ones."""
     @property
     def grasps(self) -> list[Grasp]: ...
     @property
     def stats(self) -> dict[str, Any]: ...
+    @property
+    def valid(self) -> list[Grasp]: ...
+    def best(self, k: int = 1, by: str = "fitting_error") -> list[Grasp]: ...
     def to_dict(self) -> dict[str, Any]: ...
     def __len__(self) -> int: ...
+    @overload
+    def __getitem__(self, key: SupportsIndex, /) -> Grasp: ...
+    @overload
+    def __getitem__(self, key: slice, /) -> list[Grasp]: ...
+    def __iter__(self) -> Iterator[Grasp]: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
 def plan(
@@ -235,3 +245,15 @@ def scan(
     noise: tuple[float, float] = ...,
     seed: int = 0,
 ) -> PointCloud: ...
+def view_html(
+    cloud: Union[PointCloud, _ArrayLike],
+    hand: Union[Hand, str],
+    grasps: Union[PlanResult, Sequence[Grasp]],
+    path: Optional[_Path] = None,
+    *,
+    lift: Optional[Sequence[Optional[LiftResult]]] = None,
+    scene: Optional[Union[PointCloud, _ArrayLike]] = None,
+    title: str = "dexplan view",
+    max_points: int = 20000,
+    force: bool = False,
+) -> str: ...
