@@ -170,9 +170,9 @@ fn plan_errors_are_clear() {
     // --help documents the exit codes.
     let help = dexplan(&["plan", "--help"], d);
     assert!(String::from_utf8_lossy(&help.stdout).contains("3 planned, but no valid grasp"));
-    let out = dexplan(&["plan", "--hand", "no-such-hand", "--cloud", "b.ply", "--out", "g.json"], d);
+    let out = dexplan(&["plan", "--hand", "no-such-hand", "--cloud", "b.ply", "--out", "g3.json"], d);
     assert_input_error(&out, "no-such-hand");
-    let out = dexplan(&["plan", "--hand", "barrett-bh8-282", "--cloud", "b.ply", "--out", "g.json"], d);
+    let out = dexplan(&["plan", "--hand", "barrett-bh8-282", "--cloud", "b.ply", "--out", "g3.json"], d);
     assert_input_error(&out, "1-DOF");
 }
 

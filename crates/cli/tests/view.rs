@@ -154,7 +154,7 @@ fn view_shows_every_grasp_with_its_lift_outcome() {
     assert_ok(&dexplan(&[&view[..], &["--force"]].concat(), d));
     assert_eq!(std::fs::read_to_string(d.join("view.html")).unwrap(), html);
     // Thinning: at most --max-points cloud points.
-    assert_ok(&dexplan(&[&view[..8], &["--out", "small.html", "--max-points", "500"]].concat(), d));
+    assert_ok(&dexplan(&[&view[..7], &["--out", "small.html", "--max-points", "500"]].concat(), d));
     let small = page_data(&std::fs::read_to_string(d.join("small.html")).unwrap());
     assert_eq!(small["cloud"].as_array().unwrap().len(), 3 * 500);
     assert!(small["notes"][0].as_str().unwrap().contains("500 of 1500"));
