@@ -153,7 +153,11 @@ fn plan_errors_are_clear() {
         d,
     );
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
-    assert!(stderr(&out).contains("opens at most 3.0 cm") && stderr(&out).contains("g.json"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("opens at most 3.0 cm") && stderr(&out).contains("g.json"),
+        "{}",
+        stderr(&out)
+    );
     let file: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("g.json")).unwrap()).unwrap();
     assert!(file["diagnosis"].as_str().unwrap().contains("no valid grasp among 6 samples"), "{file}");
@@ -161,9 +165,13 @@ fn plan_errors_are_clear() {
     assert_eq!(grasps.len(), 6);
     assert!(grasps.iter().all(|g| g["rejected"].as_str().is_some_and(|r| !r.is_empty())), "{file}");
     // It reads back like any grasps file (quality, verify, render, view take it).
-    let q = dexplan(&["quality", "--hand", "parallel-curved", "--cloud", "b.ply", "--grasps", "g.json", "--json"], d);
+    let q = dexplan(
+        &["quality", "--hand", "parallel-curved", "--cloud", "b.ply", "--grasps", "g.json", "--json"],
+        d,
+    );
     assert_ok(&q);
-    let render = ["plan", "--hand", "parallel-curved", "--cloud", "b.ply", "--samples", "6", "--out", "g2.json"];
+    let render =
+        ["plan", "--hand", "parallel-curved", "--cloud", "b.ply", "--samples", "6", "--out", "g2.json"];
     let out = dexplan(&[&render[..], &["--render", "rejected.png", "--top", "2"]].concat(), d);
     assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
     assert!(d.join("rejected.png").exists() && stderr(&out).contains("rejected samples"), "{}", stderr(&out));
@@ -262,13 +270,28 @@ fn plan_a_folder_of_clouds_in_parallel() {
     assert_eq!(progress.len(), 3, "{err}");
     assert!(progress.iter().any(|l| l.contains("a-cyl.ply: ") && l.contains("samples valid")), "{err}");
     assert!(progress.iter().any(|l| l.contains("b-ball.ply: no valid grasp")), "{err}");
-    assert!(progress.iter().any(|l| l.contains("c-broken.ply: failed: ") && l.contains("c-broken.ply")), "{err}");
+    assert!(
+        progress.iter().any(|l| l.contains("c-broken.ply: failed: ") && l.contains("c-broken.ply")),
+        "{err}"
+    );
     assert!(err.contains("1 with valid grasps, 1 without, 1 failed"), "{err}");
     let cyl = std::fs::read_to_string(d.join("out/a-cyl.json")).unwrap();
     assert!(d.join("out/b-ball.json").exists() && !d.join("out/c-broken.json").exists());
     // Each object's plan is the one of the file alone, at any thread count.
     assert_ok(&dexplan(
-        &["plan", "--hand", "parallel-curved", "--cloud", "clouds/a-cyl.ply", "--samples", "6", "--out", "one.json", "--threads", "1"],
+        &[
+            "plan",
+            "--hand",
+            "parallel-curved",
+            "--cloud",
+            "clouds/a-cyl.ply",
+            "--samples",
+            "6",
+            "--out",
+            "one.json",
+            "--threads",
+            "1",
+        ],
         d,
     ));
     let grasps = |text: &str| serde_json::from_str::<serde_json::Value>(text).unwrap()["grasps"].clone();

@@ -89,7 +89,10 @@ fn run_browser(browser: &Path, page: &Path, profile: &Path) -> BrowserRun {
 /// Loads `page` in headless Chromium and checks it: no errors, a drawn canvas, `grasps` list items.
 fn check_in_browser(page: &Path, grasps: usize) {
     let Some(browser) = find_browser() else {
-        eprintln!("skipping the browser check of {}: no chromium found (set DEXPLAN_CHROMIUM)", page.display());
+        eprintln!(
+            "skipping the browser check of {}: no chromium found (set DEXPLAN_CHROMIUM)",
+            page.display()
+        );
         return;
     };
     let profile = tempfile::tempdir().unwrap();
@@ -120,17 +123,32 @@ fn view_shows_every_grasp_with_its_lift_outcome() {
     let plan = ["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--samples", "10", "--quality"];
     assert_ok(&dexplan(&[&plan[..], &["--out", "g.json"]].concat(), d));
     let verify = dexplan(
-        &["verify", "--hand", "parallel-curved", "--object", "cyl.stl", "--grasps", "g.json", "--max-grasps", "2", "--json"],
+        &[
+            "verify",
+            "--hand",
+            "parallel-curved",
+            "--object",
+            "cyl.stl",
+            "--grasps",
+            "g.json",
+            "--max-grasps",
+            "2",
+            "--json",
+        ],
         d,
     );
     assert_ok(&verify);
     std::fs::write(d.join("v.json"), &verify.stdout).unwrap();
-    let view = ["view", "--cloud", "cyl.ply", "--grasps", "g.json", "--verify", "v.json", "--out", "view.html"];
+    let view =
+        ["view", "--cloud", "cyl.ply", "--grasps", "g.json", "--verify", "v.json", "--out", "view.html"];
     let out = dexplan(&view, d);
     assert_ok(&out);
     assert!(stderr(&out).contains("10 grasps, 2 of them lift-tested"), "{}", stderr(&out));
     let html = std::fs::read_to_string(d.join("view.html")).unwrap();
-    assert!(!html.contains("http://") && !html.contains("https://"), "the page loads nothing from the network");
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "the page loads nothing from the network"
+    );
     assert!(html.len() < 400_000, "{} bytes", html.len());
     let data = page_data(&html);
     let grasps = data["grasps"].as_array().unwrap();
@@ -170,14 +188,20 @@ fn view_refuses_bad_inputs_naming_the_file() {
         d,
     ));
     let view = |verify: &str| {
-        dexplan(&["view", "--cloud", "cyl.ply", "--grasps", "g.json", "--verify", verify, "--out", "v.html"], d)
+        dexplan(
+            &["view", "--cloud", "cyl.ply", "--grasps", "g.json", "--verify", verify, "--out", "v.html"],
+            d,
+        )
     };
     std::fs::write(d.join("wrong.json"), r#"{"schema": "dexplan.grasps/1"}"#).unwrap();
     assert_input_error(&view("wrong.json"), "wrong.json: schema");
     let far = r#"{"schema": "dexplan.verify/1", "results": [{"index": 7, "outcome": "held",
         "slip_distance": 0, "object_rise": 0.1, "peak_contact_force": 2}]}"#;
     std::fs::write(d.join("far.json"), far).unwrap();
-    assert_input_error(&view("far.json"), "far.json: result 0 is for grasp 7, but the grasps file has 3 grasps");
+    assert_input_error(
+        &view("far.json"),
+        "far.json: result 0 is for grasp 7, but the grasps file has 3 grasps",
+    );
     std::fs::write(d.join("junk.json"), "{").unwrap();
     assert_input_error(&view("junk.json"), "junk.json: not JSON");
     let other_hand = dexplan(

@@ -329,7 +329,8 @@ mod tests {
 
     #[test]
     fn rejection_names_the_collision_and_the_idle_fingers() {
-        let patch = |finger, n| ContactPatch { finger, points: vec![[0.0; 3]; n], normals: vec![[0.0; 3]; n] };
+        let patch =
+            |finger, n| ContactPatch { finger, points: vec![[0.0; 3]; n], normals: vec![[0.0; 3]; n] };
         let g = Grasp {
             config: HandConfig { palm: Isometry3::identity(), q: DVector::from_vec(vec![0.01]) },
             width: 0.02,
@@ -347,6 +348,9 @@ mod tests {
             idle.rejection().as_deref(),
             Some("penetrates the object or scene; finger 1 has 1 contact points (needs 3)")
         );
-        assert_eq!(Grasp { contacts: vec![], ..g }.rejection().as_deref(), Some("no finger touches the object"));
+        assert_eq!(
+            Grasp { contacts: vec![], ..g }.rejection().as_deref(),
+            Some("no finger touches the object")
+        );
     }
 }

@@ -6,8 +6,8 @@ use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
 use dexplan_grasp::{Grasp, GraspFile, Planner};
 use numpy::PyArray2;
-use pyo3::prelude::*;
 use pyo3::exceptions::{PyIndexError, PyTypeError};
+use pyo3::prelude::*;
 use pyo3::types::{PyDict, PySlice, PyTuple};
 
 use crate::cloud::PyPointCloud;
@@ -164,7 +164,10 @@ impl PyPlanResult {
             return Ok(picked.into_pyobject(py)?.into_any());
         }
         let i: isize = key.extract().map_err(|_| {
-            PyTypeError::new_err(format!("PlanResult indices must be integers or slices, not {}", key.get_type().name().map(|n| n.to_string()).unwrap_or_default()))
+            PyTypeError::new_err(format!(
+                "PlanResult indices must be integers or slices, not {}",
+                key.get_type().name().map(|n| n.to_string()).unwrap_or_default()
+            ))
         })?;
         let n = self.grasps.len() as isize;
         let k = if i < 0 { i + n } else { i };

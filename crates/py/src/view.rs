@@ -17,9 +17,9 @@ fn lift_of(item: &Bound<'_, PyAny>, i: usize) -> PyResult<Option<LiftSummary>> {
         return Ok(None);
     }
     let number = |name: &str| -> PyResult<f64> {
-        item.getattr(name)
-            .and_then(|v| v.extract())
-            .map_err(|_| invalid(format!("lift[{i}]: expected a LiftResult (or None), it has no number {name:?}")))
+        item.getattr(name).and_then(|v| v.extract()).map_err(|_| {
+            invalid(format!("lift[{i}]: expected a LiftResult (or None), it has no number {name:?}"))
+        })
     };
     let outcome: String = item
         .getattr("outcome")
@@ -56,14 +56,23 @@ pub(crate) fn view_html(
 ) -> PyResult<String> {
     let hand = match hand.cast::<PyHand>() {
         Ok(h) => h.get().inner.clone(),
-        Err(_) => PyHand::load(&hand.extract::<String>().map_err(|_| invalid("hand: a Hand or a name/path"))?)?,
+        Err(_) => {
+            PyHand::load(&hand.extract::<String>().map_err(|_| invalid("hand: a Hand or a name/path"))?)?
+        }
     };
     let list: Vec<Grasp> = match grasps.cast::<PyPlanResult>() {
         Ok(r) => r.get().grasps.iter().map(|g| g.inner.clone()).collect(),
         Err(_) => grasps
             .try_iter()
             .map_err(|_| invalid("grasps: a PlanResult or a list of Grasp"))?
-            .map(|g| Ok(g?.cast::<PyGrasp>().map_err(|_| invalid("grasps: every item must be a Grasp"))?.get().inner.clone()))
+            .map(|g| {
+                Ok(g?
+                    .cast::<PyGrasp>()
+                    .map_err(|_| invalid("grasps: every item must be a Grasp"))?
+                    .get()
+                    .inner
+                    .clone())
+            })
             .collect::<PyResult<_>>()?,
     };
     if let Some(g) = list.iter().find(|g| g.config.q.len() != hand.num_dofs()) {
@@ -76,8 +85,10 @@ pub(crate) fn view_html(
     }
     let lifts: Vec<Option<LiftSummary>> = match lift.filter(|l| !l.is_none()) {
         Some(l) => {
-            let items: Vec<Bound<'_, PyAny>> =
-                l.try_iter().map_err(|_| invalid("lift: a list of LiftResult or None"))?.collect::<PyResult<_>>()?;
+            let items: Vec<Bound<'_, PyAny>> = l
+                .try_iter()
+                .map_err(|_| invalid("lift: a list of LiftResult or None"))?
+                .collect::<PyResult<_>>()?;
             if items.len() > list.len() {
                 return Err(invalid(format!("lift has {} entries for {} grasps", items.len(), list.len())));
             }
@@ -94,18 +105,29 @@ pub(crate) fn view_html(
         && p.exists()
         && !force
     {
-        return Err(FileError::new_err(format!("{}: file exists; pass force=True to overwrite it", p.display())));
+        return Err(FileError::new_err(format!(
+            "{}: file exists; pass force=True to overwrite it",
+            p.display()
+        )));
     }
     let options = ViewOptions { max_cloud_points: max_points, ..Default::default() };
     let html = guard(|| {
         py.detach(|| {
-            let input = ViewInput { title, hand: &hand, cloud: &cloud, scene: scene.as_ref(), grasps: &list, lifts: &lifts };
+            let input = ViewInput {
+                title,
+                hand: &hand,
+                cloud: &cloud,
+                scene: scene.as_ref(),
+                grasps: &list,
+                lifts: &lifts,
+            };
             page(&input, &options)
         })
         .map_err(grasp_err)
     })?;
     if let Some(p) = &path {
-        std::fs::write(p, &html).map_err(|e| FileError::new_err(format!("{}: cannot write: {e}", p.display())))?;
+        std::fs::write(p, &html)
+            .map_err(|e| FileError::new_err(format!("{}: cannot write: {e}", p.display())))?;
     }
     Ok(html)
 }

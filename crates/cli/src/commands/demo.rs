@@ -184,7 +184,8 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
     match &a.out_dir {
         Some(dir) => {
             let pictures = Pictures { planner: &planner, hand: &hand, object: &object_cloud, lifts: &lifts };
-            std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create folder", dir.display()))?;
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("{}: cannot create folder", dir.display()))?;
             for f in PICTURES {
                 crate::output::check_writable(&dir.join(f), a.force, &[])?;
             }

@@ -11,7 +11,6 @@ use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
 use dexplan_grasp::{GraspError, GraspFile, Planner};
 
-
 use super::common::InputCloud;
 use crate::failure::{NothingValid, input_error};
 use crate::output::check_writable;
@@ -97,7 +96,8 @@ pub(crate) fn load(path: &std::path::Path, what: &str) -> anyhow::Result<(PointC
     if cloud.has_normals() {
         return Ok((cloud, Vec::new()));
     }
-    let note = format!("note: {what} {} has no normals; estimating them (k = 15, oriented outward)", path.display());
+    let note =
+        format!("note: {what} {} has no normals; estimating them (k = 15, oriented outward)", path.display());
     let cloud = estimate_normals(&cloud, 15, NormalOrientation::Outward)
         .map_err(|e| input_error(format!("{}: estimating normals failed: {e}", path.display())))?;
     Ok((cloud, vec![note]))
@@ -363,12 +363,17 @@ pub(crate) fn plan_with(
     if quality {
         attach_quality(hand, cloud, &mut grasps)?;
     }
-    let diagnosis = if result.stats.collision_free == 0 { Some(diagnose(planner, cloud, &grasps)?) } else { None };
+    let diagnosis =
+        if result.stats.collision_free == 0 { Some(diagnose(planner, cloud, &grasps)?) } else { None };
     Ok(Planned { grasps, stats: result.stats, diagnosis })
 }
 
 /// Why none of the `grasps` is valid, in one sentence.
-fn diagnose(planner: &Planner, cloud: &PointCloud, grasps: &[dexplan_grasp::Grasp]) -> anyhow::Result<String> {
+fn diagnose(
+    planner: &Planner,
+    cloud: &PointCloud,
+    grasps: &[dexplan_grasp::Grasp],
+) -> anyhow::Result<String> {
     let [lo, hi] = planner.hand().q_range();
     let mut ws = dexplan_grasp::isf::IsfWorkspace::new(planner.hand());
     let (wmin, wmax) = (planner.hand().width(lo, &mut ws)?, planner.hand().width(hi, &mut ws)?);
@@ -410,7 +415,8 @@ pub(crate) fn write_grasps(
     diagnosis: Option<&str>,
 ) -> anyhow::Result<()> {
     let reasons: Vec<Option<String>> = grasps.iter().map(dexplan_grasp::Grasp::rejection).collect();
-    let file = GraspFile { hand: hand.name().to_string(), object: object.to_string(), settings: *settings, grasps };
+    let file =
+        GraspFile { hand: hand.name().to_string(), object: object.to_string(), settings: *settings, grasps };
     let mut doc: serde_json::Value = serde_json::from_str(&file.to_json())?;
     if let Some(list) = doc["grasps"].as_array_mut() {
         for (g, why) in list.iter_mut().zip(reasons) {

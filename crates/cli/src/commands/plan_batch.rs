@@ -22,7 +22,8 @@ const CLOUD_EXTENSIONS: [&str; 7] = ["ply", "pcd", "xyz", "txt", "csv", "obj", "
 
 /// The cloud files of `dir`, sorted by name.
 fn list_clouds(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    let entries = std::fs::read_dir(dir).map_err(|e| input_error(format!("{}: cannot read folder: {e}", dir.display())))?;
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| input_error(format!("{}: cannot read folder: {e}", dir.display())))?;
     let mut clouds = Vec::new();
     for entry in entries {
         let path = entry.map_err(|e| input_error(format!("{}: {e}", dir.display())))?.path();
@@ -134,8 +135,11 @@ pub(crate) fn run(a: &PlanArgs, settings: &IsfSettings, hand: &HandModel) -> any
             })
             .collect()
     });
-    let failed: Vec<(&PathBuf, u8)> =
-        clouds.iter().zip(&results).filter_map(|(c, r)| r.as_ref().err().map(|e| (c, describe(e).0))).collect();
+    let failed: Vec<(&PathBuf, u8)> = clouds
+        .iter()
+        .zip(&results)
+        .filter_map(|(c, r)| r.as_ref().err().map(|e| (c, describe(e).0)))
+        .collect();
     let empty = results.iter().filter(|r| matches!(r, Ok(Outcome::NothingValid(_)))).count();
     let planned = n - failed.len() - empty;
     eprintln!(

@@ -110,7 +110,10 @@ pub(crate) fn run(a: ViewArgs) -> anyhow::Result<()> {
         None => Vec::new(),
     };
     let options = ViewOptions { max_cloud_points: a.max_points, ..Default::default() };
-    let title = a.cloud.file_name().map_or_else(|| a.cloud.display().to_string(), |n| n.to_string_lossy().into_owned());
+    let title = a
+        .cloud
+        .file_name()
+        .map_or_else(|| a.cloud.display().to_string(), |n| n.to_string_lossy().into_owned());
     let input = ViewInput {
         title: &title,
         hand: &hand,

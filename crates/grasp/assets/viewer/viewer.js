@@ -189,7 +189,7 @@
 
   // ---- camera ----
   // Frame the object and the part of the hand near it (3 cm around it, as the PNG render does).
-  var FOV = 0.8, framed = 1.1 * (radius + 0.03) / Math.tan(FOV / 2);
+  var FOV = 0.8, framed = 1.3 * (radius + 0.03) / Math.tan(FOV / 2);
   var camera = { target: centre.slice(), distance: framed, yaw: -0.9, pitch: 0.45 };
   function frame() { camera.target = centre.slice(); camera.distance = framed; }
   function eye() {
@@ -200,7 +200,7 @@
   }
 
   var selected = 0;
-  var showAll = true;
+  var showAll = false;
   function render() {
     if (!gl) return;
     var dpr = window.devicePixelRatio || 1;

@@ -94,7 +94,8 @@ fn flat(points: impl Iterator<Item = Point3<f64>>, digits: i32) -> Vec<f64> {
 fn thin(points: &[Point3<f64>], max: usize) -> (Vec<f64>, Option<String>) {
     let step = points.len().div_ceil(max.max(1)).max(1);
     let kept = flat(points.iter().step_by(step).copied(), 5);
-    let note = (step > 1).then(|| format!("{} of {} points shown (every {step}th)", kept.len() / 3, points.len()));
+    let note =
+        (step > 1).then(|| format!("{} of {} points shown (every {step}th)", kept.len() / 3, points.len()));
     (kept, note)
 }
 
@@ -105,7 +106,8 @@ fn pose12(p: &Isometry3<f64>) -> Vec<f64> {
 }
 
 fn centroid(points: &[Point3<f64>]) -> Option<Point3<f64>> {
-    (!points.is_empty()).then(|| Point3::from(points.iter().map(|p| p.coords).sum::<Vector3<f64>>() / points.len() as f64))
+    (!points.is_empty())
+        .then(|| Point3::from(points.iter().map(|p| p.coords).sum::<Vector3<f64>>() / points.len() as f64))
 }
 
 /// The page's data (everything the script draws), as JSON.
@@ -215,12 +217,19 @@ mod tests {
 
     fn grasp(x: f64) -> Grasp {
         Grasp {
-            config: HandConfig { palm: Isometry3::translation(x, 0.0, 0.0), q: DVector::from_vec(vec![0.01]) },
+            config: HandConfig {
+                palm: Isometry3::translation(x, 0.0, 0.0),
+                q: DVector::from_vec(vec![0.01]),
+            },
             width: 0.02,
             fitting_error: 1e-4,
             collision: false,
             width_feasible: true,
-            contacts: vec![ContactPatch { finger: 0, points: vec![[x, 0.0, 0.1]], normals: vec![[0.0, 0.0, 1.0]] }],
+            contacts: vec![ContactPatch {
+                finger: 0,
+                points: vec![[x, 0.0, 0.1]],
+                normals: vec![[0.0, 0.0, 1.0]],
+            }],
             iterations: 4,
             sample: Some(0),
             quality: None,
@@ -233,7 +242,12 @@ mod tests {
         let points: Vec<Point3<f64>> = (0..1000).map(|i| Point3::new(i as f64 * 1e-4, 0.0, 0.0)).collect();
         let cloud = PointCloud::new(points).unwrap();
         let grasps = [grasp(0.0), grasp(0.5)];
-        let lift = LiftSummary { outcome: "held".into(), slip_distance: 0.0, object_rise: 0.1, peak_contact_force: 3.0 };
+        let lift = LiftSummary {
+            outcome: "held".into(),
+            slip_distance: 0.0,
+            object_rise: 0.1,
+            peak_contact_force: 3.0,
+        };
         let input = ViewInput {
             title: "a </script> title",
             hand: &hand,
@@ -262,7 +276,10 @@ mod tests {
         let html = view_html(&input, &options).unwrap();
         assert!(!html.contains("__DATA__") && !html.contains("/*SCRIPT*/"));
         assert_eq!(html.matches("</script>").count(), SCRIPT_ELEMENTS, "the title cannot close a script");
-        assert!(!html.contains("http://") && !html.contains("https://"), "nothing is loaded from the network");
+        assert!(
+            !html.contains("http://") && !html.contains("https://"),
+            "nothing is loaded from the network"
+        );
     }
 
     /// `<script>` elements of the template (error capture, data, renderer).
