@@ -41,6 +41,7 @@ from dexplan._dexplan import (
     write_mesh,
     __version__,
 )
+from dexplan import batch
 
 __all__ = [
     "DexplanError",
@@ -76,4 +77,5 @@ __all__ = [
     "write_cloud",
     "write_mesh",
     "__version__",
+    "batch",
 ]
