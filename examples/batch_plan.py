@@ -2,8 +2,8 @@
 
     python examples/batch_plan.py [OBJECT_DIR] [--out OUT_DIR] [--workers 2] [--samples 30] [--lift 2]
 
-Without OBJECT_DIR it writes a few procedural objects (clouds and a mesh in millimetres) into a
-temporary folder. The dataset goes to OUT_DIR (default: a temporary folder): ``grasps.parquet``
+Without OBJECT_DIR it writes a few procedural objects (clouds and a mesh in millimetres) into
+OUT_DIR-objects (or a temporary folder). The dataset goes to OUT_DIR (default: a temporary folder): ``grasps.parquet``
 (one row per grasp), ``objects.parquet`` (one row per object) and ``grasps/<id>.json``
 (``dexplan.grasps/1``). Run it again with the same OUT_DIR and finished objects are skipped.
 Needs pyarrow (``pip install 'dexplan[batch]'``).
@@ -26,7 +26,8 @@ def write_demo_objects(folder: pathlib.Path) -> list[batch.BatchObject]:
     dexplan.write_cloud(
         folder / "marker.ply", dexplan.make_object("cylinder", radius=0.01, height=0.08).sample(1500, seed=2)
     )
-    dexplan.write_mesh(folder / "bar_mm.obj", dexplan.make_object("box", x=20.0, y=20.0, z=70.0))
+    bar = dexplan.make_object("box", x=0.02, y=0.02, z=0.07)
+    dexplan.write_mesh(folder / "bar_mm.obj", dexplan.Mesh(bar.vertices * 1000.0, bar.triangles))
     return [
         batch.BatchObject(folder / "ball.ply"),
         batch.BatchObject(folder / "marker.ply"),
@@ -50,7 +51,10 @@ def main(argv: list[str] | None = None) -> batch.BatchSummary:
 
     with tempfile.TemporaryDirectory() as tmp:
         if args.folder is None:
-            objects: list = write_demo_objects(pathlib.Path(tmp))
+            # Next to --out, so that a second run finds the same paths and resumes.
+            demo = args.out.with_name(args.out.name + "-objects") if args.out else pathlib.Path(tmp)
+            demo.mkdir(parents=True, exist_ok=True)
+            objects: list = write_demo_objects(demo)
         else:
             objects = sorted(str(p) for p in args.folder.iterdir() if p.suffix.lower() in SUFFIXES)
         out = args.out or pathlib.Path(tmp) / "dataset"

@@ -31,7 +31,8 @@ def objects(tmp_path_factory):
     d = tmp_path_factory.mktemp("objects")
     ball = d / "ball.ply"
     dexplan.write_cloud(ball, dexplan.make_object("sphere", radius=0.012).sample(600, seed=1))
-    bar_mm = dexplan.make_object("box", x=20.0, y=20.0, z=70.0)  # millimetres
+    bar = dexplan.make_object("box", x=0.02, y=0.02, z=0.07)
+    bar_mm = dexplan.Mesh(bar.vertices * 1000.0, bar.triangles)  # millimetres
     dexplan.write_mesh(d / "bar.obj", bar_mm)
     (d / "garbage.ply").write_bytes(b"ply\nformat ascii 1.0\nelement vertex 3\nend_header\n1 2\nnot numbers\n")
     marker = dexplan.make_object("cylinder", radius=0.01, height=0.08).sample(700, seed=2)
@@ -227,7 +228,9 @@ def test_a_worker_that_dies_fails_only_its_object(objects):
     assert [r.object_id for r in results] == ["ball", "crash", "marker"]
     assert results[1].error is not None and "worker process died" in results[1].error
     plain = list(batch.iter_batch([objects[0], objects[2]], HAND, seed=5, backend="inline", **FAST))
-    assert [r.rows for r in (results[0], results[2])] == [r.rows for r in plain]
+    assert {row["method"] for row in results[0].rows} == {"test_batch.crash_on_777_points"}
+    strip = [[{k: v for k, v in row.items() if k != "method"} for row in r.rows] for r in (results[0], results[2], *plain)]
+    assert strip[:2] == strip[2:]
 
 
 @pytest.mark.parametrize(

@@ -12,6 +12,7 @@ exists is complete)::
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import pathlib
@@ -21,7 +22,7 @@ from dexplan._batch_worker import ObjectResult, ObjectTask
 from dexplan._dexplan import FileError, InvalidInputError
 
 if TYPE_CHECKING:
-    import pyarrow as pa
+    import pyarrow as pa  # type: ignore[import-untyped]
 
 MANIFEST_SCHEMA = "dexplan.batch/1"
 ROW_META_KEY = b"dexplan.batch.object"
@@ -43,12 +44,17 @@ OBJECT_COLUMNS = (
 
 
 def require_pyarrow() -> Any:
+    """The `pyarrow` module (imported on first use: planning without a dataset does not need it)."""
     try:
-        import pyarrow
-        import pyarrow.parquet  # noqa: F401
+        importlib.import_module("pyarrow.parquet")
     except ImportError as err:
         raise ImportError("dexplan.batch writes Parquet with pyarrow: pip install 'dexplan[batch]'") from err
-    return pyarrow
+    return importlib.import_module("pyarrow")
+
+
+def _parquet() -> Any:
+    require_pyarrow()
+    return importlib.import_module("pyarrow.parquet")
 
 
 def grasp_schema() -> pa.Schema:
@@ -90,6 +96,11 @@ def _task_identity(task: ObjectTask) -> dict[str, Any]:
     return {"id": task.object_id, "path": obj.path, "scale": float(obj.scale), "seed": task.seed}
 
 
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays (and anything else) in batch.json."""
+    return value.tolist() if hasattr(value, "tolist") else str(value)
+
+
 def _atomic(path: pathlib.Path, write: Callable[[pathlib.Path], None]) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
@@ -101,12 +112,14 @@ def _atomic(path: pathlib.Path, write: Callable[[pathlib.Path], None]) -> None:
 
 
 def write_text(path: pathlib.Path, text: str) -> None:
-    _atomic(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
+    def write(tmp: pathlib.Path) -> None:
+        tmp.write_text(text, encoding="utf-8")
+
+    _atomic(path, write)
 
 
 def write_parquet(path: pathlib.Path, table: pa.Table) -> None:
-    import pyarrow.parquet as pq
-
+    pq = _parquet()
     _atomic(path, lambda tmp: pq.write_table(table, tmp))
 
 
@@ -117,7 +130,8 @@ class ResultsFolder:
     def __init__(self, root: os.PathLike[str] | str, manifest: dict[str, Any], resume: bool) -> None:
         require_pyarrow()
         self.root = pathlib.Path(root)
-        self.manifest = json.loads(json.dumps({"schema": MANIFEST_SCHEMA, **manifest}))
+        plain = json.dumps({"schema": MANIFEST_SCHEMA, **manifest}, default=_plain)
+        self.manifest = json.loads(plain)
         path = self.root / "batch.json"
         if self.root.exists() and not self.root.is_dir():
             raise FileError(f"{self.root}: exists and is not a folder")
@@ -148,8 +162,7 @@ class ResultsFolder:
     def load_done(self, task: ObjectTask) -> Optional[pa.Table]:
         """The stored rows of `task`'s object when its results are complete and were made from the
         same source, scale and seed; else ``None`` (the object is planned again)."""
-        import pyarrow.parquet as pq
-
+        pq = _parquet()
         rows, doc = self._rows_path(task.object_id), self._json_path(task.object_id)
         if not (rows.is_file() and doc.is_file()):
             return None

@@ -58,7 +58,7 @@ BACKENDS = ("process", "ray", "inline")
 _ID = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+=-]{0,199}")
 _DIED = "worker process died while planning this object (out of memory, or a crash)"
 
-ObjectLike = Union[Source, BatchObject, tuple]
+ObjectLike = Union[Source, BatchObject, tuple[Any, ...]]
 """An object of a batch: a :class:`BatchObject`, a source alone, ``(id, source)`` or ``(id, source, scale)``."""
 
 
@@ -229,7 +229,10 @@ def _run_ray(tasks: list[ObjectTask], window: Optional[int], address: Optional[s
             fill()
     finally:
         for _, ref in pending:
-            ray.cancel(ref)
+            try:
+                ray.cancel(ref)
+            except Exception:  # noqa: BLE001 - already finished or lost
+                pass
 
 
 def _run(
