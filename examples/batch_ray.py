@@ -22,8 +22,10 @@ def demo_objects(n: int) -> list[tuple[str, dexplan.PointCloud]]:
     objects = []
     for i in range(n):
         r = 0.010 + 0.0003 * i
-        shape = dexplan.make_object("sphere", radius=r) if i % 2 == 0 else dexplan.make_object("cylinder", radius=r, height=0.08)
-        objects.append((f"{'sphere' if i % 2 == 0 else 'cylinder'}-{i:03d}", shape.sample(1000, seed=i)))
+        kind = "sphere" if i % 2 == 0 else "cylinder"
+        size = {"radius": r} if kind == "sphere" else {"radius": r, "height": 0.08}
+        shape = dexplan.make_object(kind, **size)
+        objects.append((f"{kind}-{i:03d}", shape.sample(1000, seed=i)))
     return objects
 
 

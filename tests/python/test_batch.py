@@ -229,7 +229,8 @@ def test_a_worker_that_dies_fails_only_its_object(objects):
     assert results[1].error is not None and "worker process died" in results[1].error
     plain = list(batch.iter_batch([objects[0], objects[2]], HAND, seed=5, backend="inline", **FAST))
     assert {row["method"] for row in results[0].rows} == {"test_batch.crash_on_777_points"}
-    strip = [[{k: v for k, v in row.items() if k != "method"} for row in r.rows] for r in (results[0], results[2], *plain)]
+    both = (results[0], results[2], *plain)
+    strip = [[{k: v for k, v in row.items() if k != "method"} for row in r.rows] for r in both]
     assert strip[:2] == strip[2:]
 
 

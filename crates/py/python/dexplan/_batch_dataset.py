@@ -16,13 +16,10 @@ import importlib
 import json
 import os
 import pathlib
-from typing import TYPE_CHECKING, Any, Callable, Optional
+from typing import Any, Callable, Optional
 
 from dexplan._batch_worker import ObjectResult, ObjectTask
 from dexplan._dexplan import FileError, InvalidInputError
-
-if TYPE_CHECKING:
-    import pyarrow as pa  # type: ignore[import-untyped]
 
 MANIFEST_SCHEMA = "dexplan.batch/1"
 ROW_META_KEY = b"dexplan.batch.object"
@@ -57,7 +54,7 @@ def _parquet() -> Any:
     return importlib.import_module("pyarrow.parquet")
 
 
-def grasp_schema() -> pa.Schema:
+def grasp_schema() -> Any:
     pa = require_pyarrow()
     f64, b, s, i32 = pa.float64(), pa.bool_(), pa.string(), pa.int32()
     types = {
@@ -72,7 +69,7 @@ def grasp_schema() -> pa.Schema:
     return pa.schema([(c, types[c]) for c in GRASP_COLUMNS])
 
 
-def object_schema() -> pa.Schema:
+def object_schema() -> Any:
     pa = require_pyarrow()
     types = {
         "object_id": pa.string(), "object_path": pa.string(), "object_scale": pa.float64(),
@@ -82,7 +79,7 @@ def object_schema() -> pa.Schema:
     return pa.schema([(c, types[c]) for c in OBJECT_COLUMNS])
 
 
-def rows_table(rows: list[dict[str, Any]]) -> pa.Table:
+def rows_table(rows: list[dict[str, Any]]) -> Any:
     pa = require_pyarrow()
     return pa.Table.from_pylist(rows, schema=grasp_schema())
 
@@ -118,7 +115,7 @@ def write_text(path: pathlib.Path, text: str) -> None:
     _atomic(path, write)
 
 
-def write_parquet(path: pathlib.Path, table: pa.Table) -> None:
+def write_parquet(path: pathlib.Path, table: Any) -> None:
     pq = _parquet()
     _atomic(path, lambda tmp: pq.write_table(table, tmp))
 
@@ -159,7 +156,7 @@ class ResultsFolder:
     def _json_path(self, object_id: str) -> pathlib.Path:
         return self.root / "grasps" / f"{object_id}.json"
 
-    def load_done(self, task: ObjectTask) -> Optional[pa.Table]:
+    def load_done(self, task: ObjectTask) -> Optional[Any]:
         """The stored rows of `task`'s object when its results are complete and were made from the
         same source, scale and seed; else ``None`` (the object is planned again)."""
         pq = _parquet()
@@ -176,7 +173,7 @@ class ResultsFolder:
             return None
         return table.replace_schema_metadata(None)
 
-    def store(self, result: ObjectResult) -> pa.Table:
+    def store(self, result: ObjectResult) -> Any:
         """Writes a finished object's JSON, then its rows (the completion mark); returns the rows."""
         assert result.ok and result.grasps_json is not None
         write_text(self._json_path(result.object_id), result.grasps_json)
@@ -185,14 +182,14 @@ class ResultsFolder:
         write_parquet(self._rows_path(result.object_id), table.replace_schema_metadata(meta))
         return table
 
-    def write_tables(self, tables: list[pa.Table], objects: list[dict[str, Any]]) -> None:
+    def write_tables(self, tables: list[Any], objects: list[dict[str, Any]]) -> None:
         pa = require_pyarrow()
         grasps = pa.concat_tables(tables) if tables else grasp_schema().empty_table()
         write_parquet(self.root / "grasps.parquet", grasps)
         write_parquet(self.root / "objects.parquet", pa.Table.from_pylist(objects, schema=object_schema()))
 
 
-def object_row(task: ObjectTask, table: Optional[pa.Table], error: Optional[str]) -> dict[str, Any]:
+def object_row(task: ObjectTask, table: Optional[Any], error: Optional[str]) -> dict[str, Any]:
     """The `objects.parquet` row of an object from its grasp rows (or its error)."""
     obj = task.object
     row: dict[str, Any] = {"object_id": task.object_id, "object_path": obj.path, "object_scale": float(obj.scale)}
