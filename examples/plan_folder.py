@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as futures
+import multiprocessing
 import pathlib
 import tempfile
 
@@ -53,7 +54,10 @@ def main(argv: list[str] | None = None) -> list[tuple[str, dexplan.PlanResult]]:
         paths = sorted(str(p) for p in folder.iterdir() if p.suffix.lower() in CLOUD_SUFFIXES)
         if not paths:
             parser.error(f"{folder}: no point clouds ({', '.join(sorted(CLOUD_SUFFIXES))})")
-        with futures.ProcessPoolExecutor(max_workers=args.workers) as pool:
+        # "spawn": a forked worker would inherit dexplan's thread pool without its threads and hang
+        # when the parent has planned before.
+        spawn = multiprocessing.get_context("spawn")
+        with futures.ProcessPoolExecutor(max_workers=args.workers, mp_context=spawn) as pool:
             jobs = [pool.submit(plan_file, p, args.hand, args.samples, args.seed) for p in paths]
             results = [job.result() for job in jobs]
     for path, result in results:

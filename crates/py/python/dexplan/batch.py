@@ -10,6 +10,8 @@ the default), ``"ray"`` (Ray tasks on a local or existing cluster) and
 ``"inline"`` (the calling process). Each object's seed is derived from the batch
 seed and the object id, so the results are the same with any engine and worker
 count. A failing object gives a result with ``error`` set; the others go on.
+The process engine starts its workers with "spawn": a script that uses it needs
+the usual ``if __name__ == "__main__":`` guard.
 """
 
 from __future__ import annotations
