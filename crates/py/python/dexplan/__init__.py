@@ -42,6 +42,7 @@ from dexplan._dexplan import (
     view_html,
     __version__,
 )
+from dexplan import batch
 
 __all__ = [
     "DexplanError",
@@ -78,5 +79,6 @@ __all__ = [
     "write_mesh",
     "view_html",
     "__version__",
+    "batch",
 ]
 
