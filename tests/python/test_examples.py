@@ -14,7 +14,13 @@ def test_plan_folder_in_parallel_processes(capsys, monkeypatch):
     results = plan_folder.main(["--samples", "6", "--workers", "2"])
     assert [pathlib.Path(p).name for p, _ in results] == ["ball.ply", "bar.ply", "marker.ply"]
     assert all(len(r) == 6 for _, r in results)
-    assert "valid" in capsys.readouterr().out
+    printed = capsys.readouterr().out.splitlines()
+    # One line per object with its own valid count; every demo object is graspable.
+    for (path, result), line in zip(results, printed):
+        valid = sum(g.valid for g in result.grasps)
+        assert valid >= 1, f"{path}: no valid grasp"
+        assert line.startswith(pathlib.Path(path).name) and f"{valid:>3}/6 valid" in line, line
+        assert "no valid grasp" not in line
     sys.modules.pop("plan_folder", None)
 
 
@@ -28,5 +34,12 @@ def test_readme_python_block_runs(tmp_path, monkeypatch):
     exec(compile(code, "README.md", "exec"), scope)
     assert (tmp_path / "cloud.ply").exists()
     assert scope["result"].grasps[0].valid
-    assert scope["icp"]["rmse"] < 1e-6 and scope["icp"]["converged"]
-    assert isinstance(scope["lift"].held, bool)
+    import numpy as np
+
+    icp = scope["icp"]
+    assert icp["converged"] and icp["rmse"] < 1e-6
+    # ICP undid the README's known motion (0.1 rad, a few mm), not a no-op on an aligned pair.
+    assert not np.allclose(scope["move"], np.eye(4))
+    assert np.allclose(np.asarray(icp["transform"]) @ scope["move"], np.eye(4), atol=1e-6)
+    # The best grasp on the README's 2 cm marker holds in the lift test.
+    assert scope["lift"].held is True
