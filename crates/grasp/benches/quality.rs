@@ -1,5 +1,6 @@
 //! Criterion benches of the grasp-quality metrics (targets: epsilon for 4 contacts
 //! x 8 cone edges <= 0.3 ms; Q_gsp of a typical grasp <= 50 us; the L-infinity epsilon, optional).
+//! `--features qhull` adds Qhull on the same wrench set.
 use criterion::{Criterion, criterion_group, criterion_main};
 use dexplan_grasp::quality::hull::is_full_dimensional;
 use dexplan_grasp::quality::{
@@ -7,7 +8,7 @@ use dexplan_grasp::quality::{
     ferrari_canny_epsilon_inf_with, gsp_quality, is_force_closure, is_force_closure_exact,
     is_force_closure_lp,
 };
-use dexplan_grasp::quality::{Hull6, WrenchHull, primitive_wrenches};
+use dexplan_grasp::quality::{Hull6, primitive_wrenches};
 use nalgebra::{Point3, Vector3};
 use std::hint::black_box;
 
@@ -37,7 +38,8 @@ fn bench(c: &mut Criterion) {
     assert!(is_force_closure(&four, &settings).unwrap(), "the 4x8 bench grasp is in force closure");
     c.bench_function("hull6_build_4x8", |b| b.iter(|| ws.build(black_box(&w))));
     c.bench_function("hull6_depth_4x8", |b| b.iter(|| ws.build_depth_only(black_box(&w))));
-    c.bench_function("qhull_4x8", |b| b.iter(|| WrenchHull::qhull(black_box(&w))));
+    #[cfg(feature = "qhull")]
+    c.bench_function("qhull_4x8", |b| b.iter(|| dexplan_grasp::quality::WrenchHull::qhull(black_box(&w))));
     c.bench_function("full_dim_4x8", |b| b.iter(|| is_full_dimensional(black_box(&w))));
     c.bench_function("epsilon_4x8", |b| {
         b.iter(|| ferrari_canny_epsilon(black_box(&four), &settings).unwrap())

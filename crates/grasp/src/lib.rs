@@ -5,7 +5,7 @@
 //! `Q_vol`, isotropy, `Q_o`, `Q_h`, `Q_gsp` with contact extraction, robust
 //! quality; thesis ch. 4, 6, 9), [`isf`] and [`sampling`] (ch. 2: iterative
 //! surface fitting for customised grippers with guided sampling) and the
-//! [`grasp`] result type. Planned (see `DESIGN.md`): `explorer` (ch. 3),
+//! [`grasp`] result type. Planned (see `docs/architecture.md`): `explorer` (ch. 3),
 //! `splitting` (ch. 4), `precision` (ch. 5), `mdisf`, `gto` and `pipeline` (ch. 6).
 #![warn(missing_docs)]
 

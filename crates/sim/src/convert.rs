@@ -1,5 +1,5 @@
 //! The one adapter between dexplan's nalgebra types and the glam types of
-//! rapier 0.36 / parry 0.31 (DESIGN.md: "convert only at that boundary").
+//! rapier 0.36 / parry 0.31 (docs/architecture.md: "converted only at that boundary").
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Pose, Rotation, Vector};

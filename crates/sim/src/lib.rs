@@ -1,5 +1,5 @@
 //! dexplan-sim: physics verification and manipulation environments on
-//! rapier3d-f64 (the thesis used MuJoCo; see DESIGN.md).
+//! rapier3d-f64 (the thesis used MuJoCo; see docs/architecture.md).
 //!
 //! * [`World`]: a deterministic fixed-step world (default 1 ms) with the
 //!   contact settings measured for grasping, ground, tables, bins and free

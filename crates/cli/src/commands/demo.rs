@@ -1,6 +1,6 @@
 //! `dexplan demo`: the main job on an embedded default object, no arguments needed.
 //!
-//! It runs the pipeline of DESIGN.md: a procedural cylinder on a table, a simulated
+//! It runs the pipeline of docs/architecture.md: a procedural cylinder on a table, a simulated
 //! depth scan, table removal by RANSAC, object clustering by DBSCAN, normal
 //! estimation, downsampling, the k-means sampling centres of thesis ch. 2
 //! (Alg. 3), ISF grasp planning with the `parallel-curved` gripper (the table

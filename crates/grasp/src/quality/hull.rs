@@ -1,18 +1,23 @@
 //! 6-D convex hulls of wrench sets (the grasp wrench space, thesis ch. 6 "GWS").
 //!
-//! The hull is computed by the specialised 6-D Quickhull of [`super::hull6`];
-//! if one of its precision checks fails, by Qhull (Barber, Dobkin & Huhdanpaa
-//! 1996) through the `qhull` crate with triangulated output (`Qt`), retried once
-//! with joggled input (`QJ`); a second failure is reported as flat. Either way
-//! every facet is a 5-simplex with an outward unit normal `a` and offset `b`
-//! (`a . x + b = 0` on the facet, `< 0` inside). Before either hull code runs the
-//! affine rank of the input is checked from the eigenvalues of its centred 6x6
-//! scatter matrix: a set spanning fewer than 6 dimensions (one contact,
-//! collinear or coplanar contacts without torsion, zero friction, ...) has no
-//! interior, so it is reported as flat (`None`).
+//! The hull is computed by the specialised 6-D Quickhull of [`super::hull6`]
+//! (with its joggled retry on degenerate input). Every facet is a 5-simplex with
+//! an outward unit normal `a` and offset `b` (`a . x + b = 0` on the facet, `< 0`
+//! inside). Before the hull runs, the affine rank of the input is checked from
+//! the eigenvalues of its centred 6x6 scatter matrix: a set spanning fewer than 6
+//! dimensions (one contact, collinear or coplanar contacts without torsion, zero
+//! friction, ...) has no interior, so it is reported as flat (`None`): epsilon 0,
+//! volume 0, no force closure. The same holds for the rare sets that pass the
+//! rank test but are thinner than `1e-10 S` in some direction (`S` the largest
+//! coordinate sum; [`Hull6Status::Flat`]) or defeat every joggle
+//! ([`Hull6Status::Failed`], never seen): no force closure is claimed that the
+//! hull cannot certify.
+//!
+//! With the cargo feature `qhull` (off by default: it needs libclang to build),
+//! [`WrenchHull::qhull`] computes the same hull with Qhull (Barber, Dobkin &
+//! Huhdanpaa 1996) as a test reference.
 
 use nalgebra::{Matrix6, SymmetricEigen, Vector6};
-use qhull::Qh;
 
 use super::hull6::{Hull6, Hull6Status};
 
@@ -66,43 +71,91 @@ pub fn is_full_dimensional(points: &[[f64; 6]]) -> bool {
 }
 
 impl WrenchHull {
-    /// Hull of `points`, or `None` when they do not span 6 dimensions (no interior).
-    /// Uses the specialised 6-D hull ([`Hull6`]) and falls back to Qhull when its
-    /// precision checks fail; see [`WrenchHull::build_with`] to reuse buffers.
+    /// Hull of `points`, or `None` when they have no interior (see the module
+    /// docs); see [`WrenchHull::build_with`] to reuse buffers.
     pub fn build(points: &[[f64; 6]]) -> Option<WrenchHull> {
         Self::build_with(points, &mut Hull6::new())
     }
 
     /// [`WrenchHull::build`] with a caller-owned workspace.
     pub fn build_with(points: &[[f64; 6]], ws: &mut Hull6) -> Option<WrenchHull> {
-        match summarize(points, ws)? {
-            HullView::Fast(h) => {
-                let mut facets = Vec::with_capacity(h.num_facets());
-                let mut facet_vertices = Vec::with_capacity(6 * h.num_facets());
-                for (normal, offset, v) in h.facets() {
-                    facets.push(HullFacet { normal: *normal, offset });
-                    facet_vertices.extend_from_slice(v);
-                }
-                let vertices = (0..points.len()).filter(|&i| h.is_vertex(i)).collect();
-                Some(WrenchHull { facets, facet_vertices, vertices, joggled: false, volume: h.volume() })
-            }
-            HullView::Qhull(h) => Some(h),
+        let h = summarize(points, ws)?;
+        let mut facets = Vec::with_capacity(h.num_facets());
+        let mut facet_vertices = Vec::with_capacity(6 * h.num_facets());
+        for (normal, offset, v) in h.facets() {
+            facets.push(HullFacet { normal: *normal, offset });
+            facet_vertices.extend_from_slice(v);
         }
+        let vertices = (0..points.len()).filter(|&i| h.is_vertex(i)).collect();
+        Some(WrenchHull { facets, facet_vertices, vertices, joggled: h.joggle() > 0.0, volume: h.volume() })
     }
 
-    /// Hull of `points` computed by Qhull (`Qt`, retried with `QJ` on a precision
-    /// error), the reference implementation and the fallback of [`WrenchHull::build`].
-    pub fn qhull(points: &[[f64; 6]]) -> Option<WrenchHull> {
-        if !is_full_dimensional(points) {
-            return None;
+    /// The facets.
+    pub fn facets(&self) -> &[HullFacet] {
+        &self.facets
+    }
+
+    /// Six input-point indices per facet (`u32::MAX` for a non-simplicial Qhull facet).
+    pub fn facet_vertices(&self) -> &[u32] {
+        &self.facet_vertices
+    }
+
+    /// Input-point indices of the hull vertices (ascending).
+    pub fn vertices(&self) -> &[usize] {
+        &self.vertices
+    }
+
+    /// True if the hull had to be computed from joggled input ([`Hull6::joggle`],
+    /// or Qhull's `QJ`); offsets are then within about `1e-11 S` of the exact ones.
+    pub fn joggled(&self) -> bool {
+        self.joggled
+    }
+
+    /// Largest signed facet offset: the negated distance from the origin to the
+    /// boundary when the origin is inside (negative), positive when it is outside.
+    pub fn max_offset(&self) -> f64 {
+        self.facets.iter().map(|f| f.offset).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// True if the origin is inside with margin: every facet offset `< -tol`.
+    pub fn contains_origin(&self, tol: f64) -> bool {
+        self.max_offset() < -tol
+    }
+
+    /// Distance from the origin to the hull boundary if the origin is inside
+    /// (`min_f -offset_f`), else 0 (the Ferrari-Canny epsilon of the hull).
+    pub fn origin_depth(&self) -> f64 {
+        (-self.max_offset()).max(0.0)
+    }
+
+    /// 6-D volume of the hull.
+    pub fn volume(&self) -> f64 {
+        self.volume
+    }
+}
+
+#[cfg(feature = "qhull")]
+mod reference {
+    use nalgebra::{Matrix6, Vector6};
+    use qhull::Qh;
+
+    use super::{HullFacet, WrenchHull, is_full_dimensional};
+
+    impl WrenchHull {
+        /// Hull of `points` computed by Qhull (`Qt`, retried with `QJ` on a precision
+        /// error): the test reference of [`WrenchHull::build`] (feature `qhull`).
+        pub fn qhull(points: &[[f64; 6]]) -> Option<WrenchHull> {
+            if !is_full_dimensional(points) {
+                return None;
+            }
+            let mut coords: Vec<f64> = points.iter().flatten().copied().collect();
+            if let Some(h) = run_qhull(&mut coords, points, "Qt", false) {
+                return Some(h);
+            }
+            coords.clear();
+            coords.extend(points.iter().flatten());
+            run_qhull(&mut coords, points, "QJ", true)
         }
-        let mut coords: Vec<f64> = points.iter().flatten().copied().collect();
-        if let Some(h) = Self::run_qhull(&mut coords, points, "Qt", false) {
-            return Some(h);
-        }
-        coords.clear();
-        coords.extend(points.iter().flatten());
-        Self::run_qhull(&mut coords, points, "QJ", true)
     }
 
     fn run_qhull(coords: &mut [f64], points: &[[f64; 6]], option: &str, joggled: bool) -> Option<WrenchHull> {
@@ -145,121 +198,45 @@ impl WrenchHull {
         Some(WrenchHull { facets, facet_vertices, vertices, joggled, volume })
     }
 
-    /// The facets.
-    pub fn facets(&self) -> &[HullFacet] {
-        &self.facets
-    }
-
-    /// Input-point indices of the hull vertices (ascending).
-    pub fn vertices(&self) -> &[usize] {
-        &self.vertices
-    }
-
-    /// True if the hull had to be computed from joggled input (`QJ`); facet
-    /// planes are then accurate to about 1e-11 relative only.
-    pub fn joggled(&self) -> bool {
-        self.joggled
-    }
-
-    /// Largest signed facet offset: the negated distance from the origin to the
-    /// boundary when the origin is inside (negative), positive when it is outside.
-    pub fn max_offset(&self) -> f64 {
-        self.facets.iter().map(|f| f.offset).fold(f64::NEG_INFINITY, f64::max)
-    }
-
-    /// True if the origin is inside with margin: every facet offset `< -tol`.
-    pub fn contains_origin(&self, tol: f64) -> bool {
-        self.max_offset() < -tol
-    }
-
-    /// Distance from the origin to the hull boundary if the origin is inside
-    /// (`min_f -offset_f`), else 0 (the Ferrari-Canny epsilon of the hull).
-    pub fn origin_depth(&self) -> f64 {
-        (-self.max_offset()).max(0.0)
-    }
-
-    /// 6-D volume of the hull.
-    pub fn volume(&self) -> f64 {
-        self.volume
+    /// `sum |det(v_1 - c, ..., v_6 - c)| / 6!` over the simplicial facets, with `c`
+    /// the centroid of the hull vertices.
+    fn simplex_volume(points: &[[f64; 6]], facet_vertices: &[u32], vertices: &[usize]) -> f64 {
+        let mut c = Vector6::zeros();
+        for &i in vertices {
+            c += Vector6::from_column_slice(&points[i]);
+        }
+        c /= vertices.len().max(1) as f64;
+        let mut total = 0.0;
+        for simplex in facet_vertices.chunks_exact(6) {
+            if simplex[0] == u32::MAX {
+                continue;
+            }
+            let m = Matrix6::from_fn(|r, k| points[simplex[k] as usize][r] - c[r]);
+            total += m.determinant().abs();
+        }
+        total / 720.0
     }
 }
 
-/// `sum |det(v_1 - c, ..., v_6 - c)| / 6!` over the simplicial facets, with `c`
-/// the centroid of the hull vertices.
-fn simplex_volume(points: &[[f64; 6]], facet_vertices: &[u32], vertices: &[usize]) -> f64 {
-    let mut c = Vector6::zeros();
-    for &i in vertices {
-        c += Vector6::from_column_slice(&points[i]);
-    }
-    c /= vertices.len().max(1) as f64;
-    let mut total = 0.0;
-    for simplex in facet_vertices.chunks_exact(6) {
-        if simplex[0] == u32::MAX {
-            continue;
-        }
-        let m = Matrix6::from_fn(|r, k| points[simplex[k] as usize][r] - c[r]);
-        total += m.determinant().abs();
-    }
-    total / 720.0
-}
-
-/// A hull as the metrics see it: the specialised workspace or a Qhull fallback.
-#[derive(Debug)]
-pub enum HullView<'a> {
-    /// Built by [`Hull6`].
-    Fast(&'a Hull6),
-    /// Built by Qhull after [`Hull6`] gave up.
-    Qhull(WrenchHull),
-}
-
-impl HullView<'_> {
-    /// See [`WrenchHull::max_offset`].
-    pub fn max_offset(&self) -> f64 {
-        match self {
-            HullView::Fast(h) => h.max_offset(),
-            HullView::Qhull(h) => h.max_offset(),
-        }
-    }
-
-    /// See [`WrenchHull::volume`].
-    pub fn volume(&self) -> f64 {
-        match self {
-            HullView::Fast(h) => h.volume(),
-            HullView::Qhull(h) => h.volume(),
-        }
-    }
-
-    /// Whether input point `i` is a hull vertex.
-    pub fn is_vertex(&self, i: usize) -> bool {
-        match self {
-            HullView::Fast(h) => h.is_vertex(i),
-            HullView::Qhull(h) => h.vertices.binary_search(&i).is_ok(),
-        }
-    }
-}
-
-/// The hull of `points` without materialising its facets: `None` when flat (see
-/// [`is_full_dimensional`]), else the [`Hull6`] result or, if its precision checks
-/// failed, the Qhull one. Allocation-free on the fast path once `ws` has grown.
-pub fn summarize<'a>(points: &[[f64; 6]], ws: &'a mut Hull6) -> Option<HullView<'a>> {
+/// The hull of `points` without materialising its facets: `None` when it has no
+/// interior (see the module docs), else the built [`Hull6`] workspace.
+/// Allocation-free once `ws` has grown.
+pub fn summarize<'a>(points: &[[f64; 6]], ws: &'a mut Hull6) -> Option<&'a Hull6> {
     summarize_impl(points, ws, true)
 }
 
-/// [`summarize`] for [`HullView::max_offset`] only (see [`Hull6::build_depth_only`]):
-/// volume and vertices of a fast result are not meaningful.
-pub fn summarize_depth<'a>(points: &[[f64; 6]], ws: &'a mut Hull6) -> Option<HullView<'a>> {
+/// [`summarize`] for [`Hull6::max_offset`] only (see [`Hull6::build_depth_only`]):
+/// volume and vertices of the result are not meaningful.
+pub fn summarize_depth<'a>(points: &[[f64; 6]], ws: &'a mut Hull6) -> Option<&'a Hull6> {
     summarize_impl(points, ws, false)
 }
 
-fn summarize_impl<'a>(points: &[[f64; 6]], ws: &'a mut Hull6, full: bool) -> Option<HullView<'a>> {
+fn summarize_impl<'a>(points: &[[f64; 6]], ws: &'a mut Hull6, full: bool) -> Option<&'a Hull6> {
     if !is_full_dimensional(points) {
         return None;
     }
     let status = if full { ws.build(points) } else { ws.build_depth_only(points) };
-    match status {
-        Hull6Status::Full => Some(HullView::Fast(ws)),
-        Hull6Status::Flat | Hull6Status::Failed => WrenchHull::qhull(points).map(HullView::Qhull),
-    }
+    (status == Hull6Status::Full).then_some(&*ws)
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 //! - [`grasp_map`]: grasp map `G`, hand Jacobian `J_h`, `Q_vol = sqrt(det G G^T)`
 //!   and isotropy (thesis ch. 4 Fig. 4.9, ch. 7 eq. 7.2);
 //! - [`hull6`], [`hull`], [`epsilon`]: the 6-D grasp wrench space (a dedicated
-//!   6-D Quickhull with a Qhull fallback) and the
+//!   6-D Quickhull, joggled on degenerate input) and the
 //!   Ferrari-Canny epsilon (ref. [30]); [`linf`]: its L-infinity variant;
 //! - [`force_closure`]: force closure by the hull and, independently, by an LP;
 //! - [`exact_cone`]: force closure with the exact (Coulomb; soft fingers add the torsion bound)

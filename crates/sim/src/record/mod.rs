@@ -1,5 +1,5 @@
 //! MCAP recording with Foxglove's JSON schemas, so Foxglove Studio opens a
-//! run as-is (DESIGN.md "Outputs"; issue 6 "MCAP recording of any run").
+//! run as-is (docs/architecture.md "Conventions"; issue 6 "MCAP recording of any run").
 //!
 //! [`McapRecorder`] writes an uncompressed, chunked and indexed MCAP file:
 //! one schema per Foxglove message type (`foxglove.FrameTransforms`,

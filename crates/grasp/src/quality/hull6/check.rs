@@ -25,8 +25,7 @@
 //!    point equally often, so it suffices that the centroid of the largest facet lies
 //!    in no other facet's simplex (only facets coplanar with it can contain it).
 //!
-//! A failure makes the build report [`super::Hull6Status::Failed`], and the caller
-//! falls back to Qhull.
+//! A failure makes the exact build fail, and [`super::Hull6`] retries on joggled input.
 
 use nalgebra::{Matrix6, Vector6};
 
@@ -201,7 +200,7 @@ mod soft_tests {
     use nalgebra::{Point3, Vector3};
 
     /// Regression: the three-soft-finger bench grasp (flat faces from the torsion pairs)
-    /// must pass the complex check, not fall back to qhull.
+    /// must pass the complex check exactly, without a joggled retry.
     #[test]
     fn soft_finger_hulls_pass_the_check() {
         let model = ContactModel::SoftFinger { mu: 0.5, torsional_mu: 0.005 };
@@ -218,6 +217,7 @@ mod soft_tests {
             primitive_wrenches(&contacts, &s, &mut w).unwrap();
             let mut h = Hull6::new();
             assert_eq!(h.build(&w), Hull6Status::Full, "{edges} edges");
+            assert_eq!(h.joggle(), 0.0, "{edges} edges");
             assert!(h.num_facets() > 100);
         }
     }

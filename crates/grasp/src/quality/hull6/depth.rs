@@ -45,8 +45,8 @@ impl Hull6 {
     /// Depth-only finish: exact planes only for the candidate facets, whose
     /// build-time offset is within `DEPTH_MARGIN S` of the largest one, and the
     /// certificate for those facets only (every input point below each). The
-    /// build-time planes of the other facets stay. False (the caller falls back to
-    /// Qhull) if a candidate plane is degenerate, a point lies above one, or a
+    /// build-time planes of the other facets stay. False (the caller retries on
+    /// joggled input) if a candidate plane is degenerate, a point lies above one, or a
     /// candidate's build-time plane was off by more than a quarter of the margin
     /// (the margin might then not cover the other facets' errors).
     pub(super) fn finish_depth(&mut self, points: &[[f64; D]], scale: f64) -> bool {

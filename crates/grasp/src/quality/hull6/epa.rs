@@ -33,7 +33,8 @@ impl Hull6 {
         scale: f64,
         mut support: impl FnMut(&[f64; D]) -> [f64; D],
     ) -> std::result::Result<f64, Hull6Status> {
-        match self.build_depth_only(seeds) {
+        self.joggle = 0.0;
+        match self.build_exact(seeds, false) {
             Hull6Status::Full => {}
             other => return Err(other),
         }

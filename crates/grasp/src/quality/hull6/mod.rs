@@ -1,5 +1,5 @@
 //! A dedicated convex hull in six dimensions (the grasp wrench space, thesis ch. 4
-//! Fig. 4.9(d) and ch. 6 eq. 6.13), replacing the general Qhull call on the hot path.
+//! Fig. 4.9(d) and ch. 6 eq. 6.13), the only hull code of the project.
 //!
 //! Algorithm: Quickhull (Barber, Dobkin & Huhdanpaa 1996) specialised to `d = 6`
 //! and simplicial facets. An initial 6-simplex is chosen greedily (each vertex
@@ -34,9 +34,9 @@
 //! every input point against every exact facet plane (at most `1e-12 S` above):
 //! every facet plane supports the hull, and the complex is checked to tile its
 //! boundary exactly once (ridge pairing, no folds, covering degree one; see
-//! `check`). If any check fails the build
-//! reports [`Hull6Status::Failed`] and the caller falls back to Qhull (with its
-//! joggle retry), see [`super::hull`].
+//! `check`). If any check fails, the build is repeated on joggled input (see
+//! `joggle`, as Qhull's `QJ`); [`Hull6Status::Failed`] only if every joggle fails
+//! too (never seen on grasp wrench sets).
 //!
 //! Depth-only builds (epsilon, force closure: only the facet nearest the origin
 //! matters) run in expanding-polytope order (the EPA of collision detection): the
@@ -50,13 +50,14 @@
 //! its distance (with the origin outside, it separates: only the sign of the
 //! offset is then meaningful). The build-time planes of the non-candidates are
 //! accurate to about `1e-14 S`; if a candidate's build-time plane is off by more
-//! than a quarter of the margin, the build reports [`Hull6Status::Failed`]. For 4 contacts x 8
+//! than a quarter of the margin, the build counts as failed (and is joggled). For 4 contacts x 8
 //! edges this adds few points and is about 20x faster than the full build. All buffers live in [`Hull6`] and are
 //! reused, so repeated builds do not allocate once they have grown.
 
 mod check;
 mod depth;
 mod epa;
+mod joggle;
 mod vertices;
 
 use super::facet_plane::{D, dot, plane};
@@ -133,7 +134,7 @@ pub enum Hull6Status {
     Full,
     /// The points do not span six dimensions (or fewer than seven were given).
     Flat,
-    /// A precision check failed; use a general hull code instead.
+    /// A precision check failed on the exact and on every joggled input.
     Failed,
 }
 
@@ -160,6 +161,9 @@ pub struct Hull6 {
     epoch: u32,
     interior: [f64; D],
     eps: f64,
+    /// Joggled copy of the input (see `joggle`) and the joggle size of the last build.
+    jog: Vec<[f64; D]>,
+    joggle: f64,
 }
 
 #[inline]
@@ -177,7 +181,7 @@ impl Hull6 {
     /// areas of every facet and the hull vertices. Non-finite input is reported
     /// as [`Hull6Status::Flat`].
     pub fn build(&mut self, points: &[[f64; D]]) -> Hull6Status {
-        self.build_impl(points, true)
+        self.build_robust(points, true)
     }
 
     /// Like [`Hull6::build`], but only for [`Hull6::max_offset`] (epsilon and
@@ -186,10 +190,17 @@ impl Hull6 {
     /// [`Hull6::facets`] and [`Hull6::is_vertex`] are then not meaningful, and a
     /// positive [`Hull6::max_offset`] (origin outside) only certifies its sign.
     pub fn build_depth_only(&mut self, points: &[[f64; D]]) -> Hull6Status {
-        self.build_impl(points, false)
+        self.build_robust(points, false)
     }
 
-    fn build_impl(&mut self, points: &[[f64; D]], full: bool) -> Hull6Status {
+    /// Largest coordinate change of the joggled retry that produced the last hull
+    /// (0 when the exact build succeeded; see the module docs).
+    pub fn joggle(&self) -> f64 {
+        self.joggle
+    }
+
+    /// One build without joggling: `Failed` when a precision check fails.
+    fn build_exact(&mut self, points: &[[f64; D]], full: bool) -> Hull6Status {
         self.facets.clear();
         self.free.clear();
         self.pending.clear();

@@ -1,0 +1,10 @@
+//! Integration tests of the ISF planner (thesis ch. 2): one test binary (one link)
+//! for every ISF module.
+
+mod fit;
+mod guided;
+mod plan;
+mod register;
+mod repair;
+mod revolute;
+mod trace;

@@ -1,0 +1,6 @@
+//! Integration tests of the simulator: one test binary (one link) for bin scenes, the
+//! lift test and the moving palm frame.
+
+mod bin_scene;
+mod lift;
+mod palm_frame;
