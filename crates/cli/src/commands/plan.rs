@@ -382,7 +382,9 @@ fn diagnose(
 ) -> anyhow::Result<String> {
     let [lo, hi] = planner.hand().q_range();
     let mut ws = dexplan_grasp::isf::IsfWorkspace::new(planner.hand());
-    let (wmin, wmax) = (planner.hand().width(lo, &mut ws)?, planner.hand().width(hi, &mut ws)?);
+    let (w_lo, w_hi) = (planner.hand().width(lo, &mut ws)?, planner.hand().width(hi, &mut ws)?);
+    // q = 0 may be the open end (linkage grippers): order the widths, not the DOF limits.
+    let (wmin, wmax) = (w_lo.min(w_hi), w_lo.max(w_hi));
     let smallest = cloud.aabb().map_or(0.0, |b| b.extent().min());
     let colliding = grasps.iter().filter(|g| g.collision).count();
     let idle = grasps.iter().filter(|g| !g.collision && !g.touches_every_finger()).count();
