@@ -38,14 +38,18 @@ def test_planned_grasp_on_a_sphere_holds(ball_plan) -> None:
     assert again.peak_total_force == r.peak_total_force
 
 
-def test_closing_on_air_drops_and_results_pickle() -> None:
-    box = dexplan.Mesh(
+def _box() -> dexplan.Mesh:
+    return dexplan.Mesh(
         np.array([[x, y, z] for x in (-0.015, 0.015) for y in (-0.015, 0.015) for z in (-0.03, 0.03)]),
         np.array(
             [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
              [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
         ),
     )
+
+
+def test_closing_on_air_drops_and_results_pickle() -> None:
+    box = _box()
     held = dexplan.lift_test("parallel-jaw", _palm_above(0.035), box, q=[0.015])
     assert held.held, held
     # The approach the test chose: checked, clear, within the 4 cm / 35% ladder.
@@ -65,6 +69,22 @@ def test_closing_on_air_drops_and_results_pickle() -> None:
             r.outcome, r.slip_distance, r.peak_total_force, r.steps)
         assert (back.approach_distance, back.approach_open_fraction, back.approach_clear) == (
             r.approach_distance, r.approach_open_fraction, r.approach_clear)
+        assert back.pre_contact_motion == r.pre_contact_motion
+
+
+def test_on_a_table_the_box_is_held_and_an_empty_grasp_leaves_it() -> None:
+    box = _box()
+    held = dexplan.lift_test("parallel-jaw", _palm_above(0.035), box, q=[0.015], support="table")
+    assert held.held and held.object_rise > 0.09, held
+    # Resting under gravity, the box does not move before the jaws touch it.
+    assert held.pre_contact_motion < 2e-4, held.pre_contact_motion
+    away = _palm_above(0.035)
+    away[0, 3] = 0.12
+    empty = dexplan.lift_test("parallel-jaw", away, box, q=[0.015], support="table")
+    assert empty.dropped and abs(empty.object_rise) < 1e-3, empty
+    # Rigid point contacts hold a flat-faced box too (its face contacts resist twisting).
+    point = dexplan.lift_test("parallel-jaw", _palm_above(0.035), box, q=[0.015], contacts="point")
+    assert point.held, point
 
 
 def test_lift_test_releases_the_gil(ball_plan, assert_releases_gil) -> None:
@@ -84,6 +104,7 @@ def test_lift_test_releases_the_gil(ball_plan, assert_releases_gil) -> None:
         ({"q": [0.015], "mass": -1.0}, dexplan.InvalidInputError, "object_mass"),
         ({"q": [0.015], "friction": float("nan")}, dexplan.InvalidInputError, "friction"),
         ({"q": [0.015], "decomposition": "voxels"}, dexplan.InvalidInputError, "decomposition"),
+        ({"q": [0.015], "contacts": "sticky"}, dexplan.InvalidInputError, "contacts"),
     ],
 )
 def test_bad_input_raises(kwargs, exc, needle) -> None:

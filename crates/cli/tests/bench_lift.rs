@@ -19,6 +19,10 @@ fn bench_lift_json_counts_add_up_and_sphere_grasps_hold() {
     assert_eq!(r["lift"]["lift_height_m"], 0.1);
     assert_eq!(r["lift"]["hold_seconds"], 2.0);
     assert_eq!(r["lift"]["strategy"], "position");
+    assert_eq!(r["lift"]["support"], serde_json::json!(["floating", "table"]));
+    assert_eq!(r["lift"]["contacts"], "soft");
+    assert_eq!(r["lift"]["grip_force_n"], serde_json::json!([40.0]));
+    assert!((r["lift"]["friction"].as_f64().unwrap() - 0.9).abs() < 1e-12);
     let rows = r["objects"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
     let (mut tested_sum, mut held_sum) = (0, 0);
@@ -34,7 +38,16 @@ fn bench_lift_json_counts_add_up_and_sphere_grasps_hold() {
             Some(f) => assert!((f * n("tested") as f64 - n("held") as f64).abs() < 1e-9, "{o}"),
             None => assert_eq!(n("tested"), 0),
         }
-        assert!(o["sim_seconds"].as_f64().unwrap() >= 0.0 && o["convex_pieces"].as_u64().unwrap() >= 1);
+        // Lift tests take time; the tennis ball is one convex hull, the soup can too.
+        assert_eq!(o["sim_seconds"].as_f64().unwrap() > 0.0, n("tested") > 0, "{o}");
+        assert_eq!(o["convex_pieces"].as_u64().unwrap(), 1, "{o}");
+        // The floating protocol's counts are also the top-level ones; the table protocol tests the
+        // same grasps.
+        assert_eq!(o["floating"]["outcomes"], o["outcomes"], "{o}");
+        let t = &o["table"];
+        let tn = |k: &str| t[k].as_u64().unwrap_or_else(|| panic!("table {k}: {o}"));
+        assert_eq!(tn("tested"), n("tested"));
+        assert_eq!(tn("held") + tn("slipped") + tn("dropped"), tn("tested"), "{o}");
         tested_sum += n("tested");
         held_sum += n("held");
     }
@@ -47,6 +60,9 @@ fn bench_lift_json_counts_add_up_and_sphere_grasps_hold() {
     assert_eq!(s["held"].as_u64().unwrap(), held_sum);
     assert!((s["held_fraction"].as_f64().unwrap() - held_sum as f64 / tested_sum as f64).abs() < 1e-12);
     assert_eq!(s["meets_target"].as_bool().unwrap(), held_sum as f64 / tested_sum as f64 >= 0.85);
+    assert_eq!(s, &r["summary_by_support"]["floating"]);
+    let table_held: u64 = rows.iter().map(|o| o["table"]["held"].as_u64().unwrap()).sum();
+    assert_eq!(r["summary_by_support"]["table"]["held"].as_u64().unwrap(), table_held);
     // The thread count does not change the outcomes.
     let one = dexplan(&[&args[..], &["--threads", "1"]].concat(), d);
     assert_ok(&one);
@@ -61,13 +77,24 @@ fn bench_lift_json_counts_add_up_and_sphere_grasps_hold() {
 fn bench_lift_table_and_bad_input() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let out =
-        dexplan(&["bench", "lift", "--samples", "2", "--objects", "tennis_ball", "--strategy", "torque"], d);
+    let args = ["bench", "lift", "--samples", "2", "--objects", "tennis_ball", "--strategy", "torque"];
+    let out = dexplan(&[&args[..], &["--support", "table", "--contacts", "point"]].concat(), d);
     assert_ok(&out);
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("tennis_ball") && !text.contains("dumbbell"), "{text}");
-    assert!(text.contains("torque closing"), "{text}");
-    assert!(text.contains("target >= 85.0%"), "{text}");
+    // The header states the protocol.
+    for needle in [
+        "torque closing",
+        "table (object resting under gravity",
+        "object 0.1 kg, friction 0.9",
+        "grip force [40.0] N",
+        "point contacts",
+        "lift 10 cm in 0.5 s, hold 2 s",
+    ] {
+        assert!(text.contains(needle), "{needle:?} not in {text}");
+    }
+    assert!(!text.contains("floating ("), "{text}");
+    assert!(text.contains("total table:") && text.contains("target >= 85.0%"), "{text}");
     for (args, needle) in [
         (vec!["bench", "lift", "--samples", "0"], "--samples"),
         (vec!["bench", "lift", "--threads", "0"], "--threads"),
@@ -83,4 +110,7 @@ fn bench_lift_table_and_bad_input() {
     let out = dexplan(&["bench", "lift", "--strategy", "squeeze"], d);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("--strategy"), "{}", stderr(&out));
+    let out = dexplan(&["bench", "lift", "--support", "shelf"], d);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--support"), "{}", stderr(&out));
 }

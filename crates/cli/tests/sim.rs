@@ -135,3 +135,49 @@ fn verify_records_the_lift_tests_to_mcap() {
     // An existing recording is not overwritten without --force.
     assert_input_error(&dexplan(&with_log, d), "run.mcap");
 }
+
+#[test]
+fn verify_on_a_table_reports_the_grip_and_exports_the_colliders() {
+    let tmp = planned_cylinder();
+    let d = tmp.path();
+    let table = ["--support", "table", "--export-colliders", "pieces.obj", "--lift-seconds", "1"];
+    let args = [&VERIFY_CYLINDER[..], &["--max-grasps", "3", "--valid-only", "--json"], &table[..]].concat();
+    let out = dexplan(&args, d);
+    assert_ok(&out);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let results = json["results"].as_array().unwrap();
+    assert_eq!(results.len(), 3);
+    let weight = 0.1 * 9.81;
+    for r in results {
+        let f = |k: &str| r[k].as_f64().unwrap_or_else(|| panic!("{k}: {r}"));
+        // The upright cylinder rests on the table: nothing moves it before the fingers touch it.
+        assert!(f("pre_contact_motion") < 1e-3, "{r}");
+        // 1 s lift + 2 s hold after the approach and the 0.3 s close.
+        assert!(f("sim_time") > 3.3 && f("wall_time") > 0.0, "{r}");
+        if r["outcome"] == "held" {
+            let g = &r["grip"];
+            assert!(g["contacts"].as_u64().unwrap() >= 2 && g["normal_force"].as_f64().unwrap() > 5.0, "{r}");
+            // At rest in the hand: the hand's net force on the cylinder is its weight, upwards.
+            let fz = g["force_on_object"][2].as_f64().unwrap();
+            assert!((fz - weight).abs() < 0.1 * weight, "{r}");
+        }
+    }
+    assert!(json["held"].as_u64().unwrap() >= 1, "{json}");
+    // The exported colliders: convex pieces inside the 2 cm x 6 cm cylinder.
+    let obj = std::fs::read_to_string(d.join("pieces.obj")).unwrap();
+    assert!(obj.lines().filter(|l| l.starts_with("o piece_")).count() >= 1, "{obj}");
+    let verts: Vec<Vec<f64>> = obj
+        .lines()
+        .filter(|l| l.starts_with("v "))
+        .map(|l| l.split_whitespace().skip(1).map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(verts.len() >= 8);
+    for v in &verts {
+        assert!(v[0].hypot(v[1]) < 0.0101 && v[2].abs() < 0.0301, "{v:?}");
+    }
+    assert!(obj.lines().any(|l| l.starts_with("f ")));
+    // Not overwritten without --force; a bad lift duration is an input error.
+    assert_input_error(&dexplan(&args, d), "pieces.obj");
+    let bad = [&VERIFY_CYLINDER[..], &["--lift-seconds", "0"]].concat();
+    assert_input_error(&dexplan(&bad, d), "--lift-seconds");
+}

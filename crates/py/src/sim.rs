@@ -5,8 +5,8 @@
 
 use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_sim::{
-    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, Shake,
-    SimError, Support, lift_test as sim_lift_test,
+    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, PadSettings,
+    Shake, SimError, Support, lift_test as sim_lift_test,
 };
 use nalgebra::{DVector, Isometry3};
 use pyo3::prelude::*;
@@ -53,6 +53,7 @@ pub(crate) struct PyLiftResult {
     sim_time: f64,
     wall_time: f64,
     approach: (f64, f64, bool),
+    pre_contact_motion: f64,
 }
 
 impl From<&LiftReport> for PyLiftResult {
@@ -68,11 +69,12 @@ impl From<&LiftReport> for PyLiftResult {
             sim_time: r.sim_time,
             wall_time: r.wall_time,
             approach: (r.approach.distance, r.approach.open_fraction, r.approach.clear),
+            pre_contact_motion: r.pre_contact_motion,
         }
     }
 }
 
-type ResultState = (String, f64, f64, f64, f64, usize, u64, f64, f64, (f64, f64, bool));
+type ResultState = (String, f64, f64, f64, f64, usize, u64, f64, f64, (f64, f64, bool), f64);
 
 #[pymethods]
 impl PyLiftResult {
@@ -151,6 +153,12 @@ impl PyLiftResult {
     fn approach_clear(&self) -> bool {
         self.approach.2
     }
+    /// Largest displacement of the object before the hand first touched it (m; on a table: how far
+    /// it settled or was pushed by the table).
+    #[getter]
+    fn pre_contact_motion(&self) -> f64 {
+        self.pre_contact_motion
+    }
     fn __repr__(&self) -> String {
         format!(
             "LiftResult(outcome={:?}, slip_distance={:.5}, object_rise={:.4}, peak_total_force={:.2})",
@@ -171,6 +179,7 @@ impl PyLiftResult {
             r.sim_time,
             r.wall_time,
             r.approach,
+            r.pre_contact_motion,
         );
         let ctor = py.import("dexplan._dexplan")?.getattr("_lift_result_from_state")?;
         Ok((ctor, (state,).into_pyobject(py)?))
@@ -191,6 +200,7 @@ pub(crate) fn _lift_result_from_state(state: ResultState) -> PyResult<PyLiftResu
         sim,
         wall,
         approach,
+        pre_contact_motion,
     ) = state;
     if !["held", "slipped", "dropped"].contains(&outcome.as_str()) {
         return Err(invalid(format!("lift result: unknown outcome {outcome:?}")));
@@ -206,6 +216,7 @@ pub(crate) fn _lift_result_from_state(state: ResultState) -> PyResult<PyLiftResu
         sim_time: sim,
         wall_time: wall,
         approach,
+        pre_contact_motion,
     })
 }
 
@@ -273,11 +284,13 @@ fn object_arg(object: &Bound<'_, PyAny>, decomposition: &str) -> PyResult<Object
 /// the approach axis with the fingers opened (shortened until the straight approach is
 /// collision-free), approach, close (`strategy` "position": targets beyond the
 /// plan, or "torque": half the effort limits), lift 10 cm, hold 2 s (with `shake`: 5 mm at 3 Hz for
-/// 1 s). `support` "floating" holds the object still until the lift; "table" puts a table under it.
+/// 1 s). `support` "floating" holds the object still (gravity off) until the fingers have closed;
+/// "table" rests it on a table under gravity while the hand approaches and closes. `contacts` "soft":
+/// the pads' Hertz contact patches resist twisting (soft-finger); "point": rigid point contacts.
 /// `clear_approach=False` skips the approach check and always starts 4 cm back, 35% open.
 /// Deterministic; releases the GIL.
 #[pyfunction]
-#[pyo3(signature = (hand, grasp, object, q=None, mass=0.1, friction=0.8, strategy="position", support="floating", shake=false, decomposition="auto", clear_approach=true))]
+#[pyo3(signature = (hand, grasp, object, q=None, mass=0.1, friction=0.8, strategy="position", support="floating", shake=false, decomposition="auto", clear_approach=true, contacts="soft"))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn lift_test(
     py: Python<'_>,
@@ -292,6 +305,7 @@ pub(crate) fn lift_test(
     shake: bool,
     decomposition: &str,
     clear_approach: bool,
+    contacts: &str,
 ) -> PyResult<PyLiftResult> {
     let hand = hand_arg(hand)?;
     let config = config_arg(&hand, grasp, q)?;
@@ -316,6 +330,11 @@ pub(crate) fn lift_test(
         ..LiftSettings::default()
     };
     settings.object_material.friction = friction;
+    match contacts {
+        "soft" => {}
+        "point" => settings.hand.pads = PadSettings { modulus: None },
+        other => return Err(invalid(format!("contacts must be 'soft' or 'point', got {other:?}"))),
+    }
     let object = LiftObject { name: "object".into(), shape, pose: Isometry3::identity() };
     let report =
         guard(|| py.detach(|| sim_lift_test(&hand, &config, &object, &settings, None)).map_err(sim_err))?;

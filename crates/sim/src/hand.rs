@@ -44,6 +44,8 @@ pub struct HandSimSettings {
     pub arm_hz: f64,
     /// Force limit (N) of each arm axis.
     pub arm_max_force: f64,
+    /// Pad compliance of the soft-finger contacts of the lift test ([`crate::pad`]).
+    pub pads: crate::pad::PadSettings,
 }
 
 impl Default for HandSimSettings {
@@ -55,6 +57,7 @@ impl Default for HandSimSettings {
             default_effort: 10.0,
             arm_hz: 20.0,
             arm_max_force: 1000.0,
+            pads: crate::pad::PadSettings::default(),
         }
     }
 }
@@ -93,6 +96,8 @@ pub struct SimHand {
     /// Leader joint (index into `joints`) of every DOF.
     pub(crate) dof_leader: Vec<usize>,
     pub(crate) collider_link: HashMap<ColliderHandle, usize>,
+    /// Curvature radius of every hand collider ([`crate::pad::pad_radius`]).
+    pub(crate) collider_radius: HashMap<ColliderHandle, f64>,
     pub(crate) world_from_anchor: Isometry3<f64>,
     pub(crate) commands: Vec<JointCommand>,
     pub(crate) servos: Vec<crate::control::Servo>,
@@ -209,6 +214,7 @@ impl SimHand {
             with_arm.then(|| phys.bodies.insert(RigidBodyBuilder::fixed().pose(iso_to(&world_from_anchor))));
         let mut body_of = vec![None; n];
         let mut collider_link = HashMap::new();
+        let mut collider_radius = HashMap::new();
         for l in 0..n {
             if owner[l] != l {
                 continue;
@@ -224,15 +230,16 @@ impl SimHand {
             for &m in &members {
                 for g in &robot.links()[m].collisions {
                     let (shape, geometry_from_shape) = shape_collider(&g.shape, &robot.links()[m].name)?;
-                    parts.push((m, shape, body_from_link[m] * g.link_from_geometry * geometry_from_shape));
+                    let rho = crate::pad::pad_radius(&g.shape);
+                    parts.push((m, shape, body_from_link[m] * g.link_from_geometry * geometry_from_shape, rho));
                 }
             }
-            let volume: f64 = parts.iter().map(|(_, s, _)| s.mass_properties(1.0).mass()).sum();
+            let volume: f64 = parts.iter().map(|(_, s, _, _)| s.mass_properties(1.0).mass()).sum();
             let urdf_mass: f64 =
                 members.iter().filter_map(|&m| robot.links()[m].inertial.map(|i| i.mass)).sum();
             let has_inertial = members.iter().any(|&m| robot.links()[m].inertial.is_some());
             let density = if has_inertial && volume > 0.0 { urdf_mass / volume } else { settings.density };
-            for (m, shape, pose) in parts {
+            for (m, shape, pose, rho) in parts {
                 let col = ColliderBuilder::new(shape)
                     .position(iso_to(&pose))
                     .density(density)
@@ -240,6 +247,7 @@ impl SimHand {
                     .restitution(settings.material.restitution);
                 let h = phys.colliders.insert_with_parent(col, body, &mut phys.bodies);
                 collider_link.insert(h, m);
+                collider_radius.insert(h, rho);
             }
             if volume <= 0.0 {
                 // No collider: a point-like mass at the URDF centre of mass.
@@ -375,6 +383,7 @@ impl SimHand {
             joints,
             dof_leader,
             collider_link,
+            collider_radius,
             world_from_anchor,
             commands,
             servos: Vec::new(),
@@ -392,6 +401,11 @@ impl SimHand {
     /// URDF link owning a collider, if it belongs to this hand.
     pub fn collider_link(&self, collider: ColliderHandle) -> Option<usize> {
         self.collider_link.get(&collider).copied()
+    }
+
+    /// Curvature radius (m) of a hand collider for the soft-finger model (0 for unknown colliders).
+    pub(crate) fn collider_pad_radius(&self, collider: ColliderHandle) -> f64 {
+        self.collider_radius.get(&collider).copied().unwrap_or(0.0)
     }
 
     /// `world_from_link` of every URDF link, from the simulated bodies.

@@ -27,9 +27,11 @@ pub mod control;
 mod convert;
 pub mod env;
 pub mod error;
+pub mod grip;
 pub mod hand;
 pub mod lift;
 mod link_mesh;
+pub mod pad;
 pub mod object;
 pub mod palm_frame;
 pub mod record;
@@ -45,11 +47,13 @@ pub use bin_scene::{
 pub use camera::{RayCloud, SurfaceId, ray_cast_cloud};
 pub use control::{JointCommand, ServoGains};
 pub use error::{Result, SimError};
+pub use grip::GripReading;
 pub use hand::{HandSimSettings, SimHand};
 pub use lift::{
     CloseStrategy, LiftObject, LiftOutcome, LiftReport, LiftSettings, PalmMotion, Shake, Support, lift_test,
 };
 pub use object::{Decomposition, ObjectShape};
+pub use pad::PadSettings;
 pub use sensors::{Contactee, SensorNoise, TactileContact, Wrench};
 pub use snapshot::SimSnapshot;
 pub use world::{Material, ObjectId, World, WorldSettings};

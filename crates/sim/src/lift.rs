@@ -26,6 +26,8 @@ use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::approach::{Approach, ApproachQuery, HandColliders, choose_approach};
 use crate::error::{Result, SimError};
+use crate::grip::GripReading;
+use crate::pad::PadFriction;
 use crate::hand::{HandSimSettings, SimHand};
 use crate::palm_frame::PalmFrame;
 use crate::sensors::{Contactee, TactileContact, tactile_contacts};
@@ -56,7 +58,8 @@ pub enum Support {
     /// closed, so grasps from any direction can be tested.
     Floating,
     /// A table plane under the object's lowest point (collides with the
-    /// hand); the object feels gravity from the start of the lift.
+    /// hand); the object rests on it under gravity from the start while the
+    /// hand approaches from the pre-grasp and closes.
     Table,
 }
 
@@ -207,6 +210,11 @@ pub struct LiftReport {
     pub wall_time: f64,
     /// The pre-grasp the test started from.
     pub approach: Approach,
+    /// Hand-object contact forces and the hand's wrench on the object at the end.
+    pub grip: GripReading,
+    /// Largest displacement (m) of the object from its start before the hand
+    /// first touched it (on a table: how far it settled or was pushed by the table).
+    pub pre_contact_motion: f64,
 }
 
 fn pos(v: f64, what: &str) -> Result<()> {
@@ -332,18 +340,14 @@ pub fn lift_test(
         });
     }
     let approach_world = config.palm.rotation * hand.approach_axis().into_inner();
+    // The table top touches the object's lowest vertex (tight, also for a rotated object).
     let table = (settings.support == Support::Table).then(|| {
-        let (bmin, bmax) = object.shape.local_bounds();
-        let mut zmin = f64::INFINITY;
-        for i in 0..8 {
-            let p = Point3::new(
-                if i & 1 == 0 { bmin.x } else { bmax.x },
-                if i & 2 == 0 { bmin.y } else { bmax.y },
-                if i & 4 == 0 { bmin.z } else { bmax.z },
-            );
-            zmin = zmin.min((object.pose * p).z);
-        }
-        zmin
+        object
+            .shape
+            .convex_pieces()
+            .iter()
+            .flat_map(|(v, _)| v.iter().map(|p| (object.pose * p).z))
+            .fold(f64::INFINITY, f64::min)
     });
     let query = ApproachQuery {
         hand,
@@ -373,6 +377,7 @@ pub fn lift_test(
     };
     let scene = build_scene(hand, &pre, object, settings, table)?;
     let Scene { mut world, hand: mut sim, obj, mut frame } = scene;
+    let mut pads = PadFriction::new(&settings.hand.pads);
     let dt = settings.world.dt;
     let ctrl_every = ((settings.control_period / dt).round() as u64).max(1);
     let link_names: Vec<String> = robot.links().iter().map(|l| l.name.clone()).collect();
@@ -390,20 +395,35 @@ pub fn lift_test(
 
     let approach_time = approach.distance / settings.approach_speed;
     let t_close = approach_time;
+    let vmax: Vec<f64> = (0..n).map(|d| robot.joints()[robot.dofs()[d].joint].velocity.max(0.0)).collect();
     let t_lift = t_close + settings.close_time;
     let t_hold = t_lift + settings.lift_time;
     let t_end = t_hold + settings.hold_time;
     let total_steps = (t_end / dt).ceil() as u64;
     let mut closed = false;
+    let (mut touched, mut pre_contact_motion) = (false, 0.0f64);
     let mut lift_start: Option<(Isometry3<f64>, Isometry3<f64>)> = None;
     for step in 0..total_steps {
         let t = step as f64 * dt;
         if step % ctrl_every == 0 {
             if t >= t_close && !closed {
-                for (d, c) in close_cmd.iter().enumerate() {
-                    sim.set_command(&mut world, d, *c)?;
-                }
+                // Position targets move from the opening to the closing target at the
+                // joint's velocity limit (a servo gripper closes no faster); torques apply at once.
+                let elapsed = t - t_close + settings.control_period;
                 closed = true;
+                for (d, c) in close_cmd.iter().enumerate() {
+                    let cmd = match (*c, vmax[d]) {
+                        (JointCommand::Position(goal), v) if v > 0.0 => {
+                            let from = pre.q[d];
+                            let span = goal - from;
+                            let moved = (v * elapsed).min(span.abs());
+                            closed &= moved >= span.abs();
+                            JointCommand::Position(from + span.signum() * moved)
+                        }
+                        (cmd, _) => cmd,
+                    };
+                    sim.set_command(&mut world, d, cmd)?;
+                }
             }
             let mut target = if t < t_close {
                 pre_palm + approach_world * (settings.approach_speed * t).min(approach.distance)
@@ -433,6 +453,9 @@ pub fn lift_test(
         if let Some(f) = frame.as_mut() {
             f.before_step(&mut world);
         }
+        if let Some(p) = pads.as_mut() {
+            p.before_step(&mut world, &sim, obj);
+        }
         world.step();
         let observe = observer.is_some() && world.steps() % settings.observe_every == 0;
         if step % ctrl_every == 0 || observe {
@@ -443,6 +466,12 @@ pub fn lift_test(
                 total += c.normal_force;
             }
             peak_total = peak_total.max(total);
+            if !touched {
+                touched = total > 0.0;
+                let p = world.object_pose(obj).ok_or_else(|| SimError::invalid("object vanished"))?;
+                let moved = (to_world(&frame, p).translation.vector - object.pose.translation.vector).norm();
+                pre_contact_motion = pre_contact_motion.max(moved);
+            }
         }
         if let Some(obs) = observer.as_mut().filter(|_| observe) {
             sim.link_poses(&world, &mut link_poses)?;
@@ -479,6 +508,12 @@ pub fn lift_test(
     let palm_end = to_world(&frame, sim.palm_pose(&world));
     let obj_end =
         to_world(&frame, world.object_pose(obj).ok_or_else(|| SimError::invalid("object vanished"))?);
+    let com = world.object_center_of_mass(obj).ok_or_else(|| SimError::invalid("object vanished"))?;
+    let mut grip = GripReading::from_contacts(&contacts, obj, &com);
+    if let Some(p) = &pads {
+        let t = Vector3::from(grip.torque_on_object) + p.torque_on_object();
+        grip.torque_on_object = t.into();
+    }
     let (slip, rise) = match lift_start {
         Some((palm0, obj0)) => {
             let rel0 = palm0.inverse_transform_point(&Point3::from(obj0.translation.vector));
@@ -505,6 +540,8 @@ pub fn lift_test(
         sim_time: world.time(),
         wall_time: start.elapsed().as_secs_f64(),
         approach,
+        grip,
+        pre_contact_motion,
     })
 }
 
@@ -540,10 +577,10 @@ fn build_scene(
         settings.object_mass,
         settings.object_material,
     )?;
-    // Gravity acts on the object from the start of the lift: until then it
-    // stays where it was planned (floating, or resting on the table; convex
-    // hulls with many-sided bases can topple on a rapier box, see the crate docs).
-    world.set_object_gravity(obj, false)?;
+    // Floating: gravity acts on the object from the start of the lift, until
+    // then it stays where it was planned. On a table it rests under gravity
+    // from the start, and the hand approaches and closes around it.
+    world.set_object_gravity(obj, table.is_some())?;
     if table.is_some() || settings.palm_motion == PalmMotion::Arm {
         let sim = SimHand::build(&mut world, hand, pre, &settings.hand)?;
         return Ok(Scene { world, hand: sim, obj, frame: None });

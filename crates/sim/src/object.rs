@@ -205,6 +205,26 @@ impl ObjectShape {
         &self.shape
     }
 
+    /// The convex pieces as triangle meshes in the object frame (vertices,
+    /// triangles), e.g. to hand the same colliders to another simulator;
+    /// a cuboid or ball is tessellated by parry.
+    pub fn convex_pieces(&self) -> Vec<(Vec<Point3<f64>>, Vec<[u32; 3]>)> {
+        let one = |pose: &Pose, s: &dyn Shape| -> Option<(Vec<Point3<f64>>, Vec<[u32; 3]>)> {
+            let (v, t) = if let Some(c) = s.as_convex_polyhedron() {
+                c.to_trimesh()
+            } else if let Some(b) = s.as_cuboid() {
+                b.to_trimesh()
+            } else {
+                s.as_ball()?.to_trimesh(16, 16)
+            };
+            Some((v.iter().map(|p| crate::convert::point_from(pose * *p)).collect(), t))
+        };
+        match self.shape.as_compound() {
+            Some(c) => c.shapes().iter().filter_map(|(pose, s)| one(pose, s.as_ref())).collect(),
+            None => one(&Pose::IDENTITY, self.shape.as_ref()).into_iter().collect(),
+        }
+    }
+
     pub(crate) fn parts(&self) -> std::iter::Once<&SharedShape> {
         std::iter::once(&self.shape)
     }

@@ -278,6 +278,11 @@ impl World {
         Some((crate::convert::point_from(aabb.mins), crate::convert::point_from(aabb.maxs)))
     }
 
+    /// World position of an object's centre of mass.
+    pub fn object_center_of_mass(&self, id: ObjectId) -> Option<nalgebra::Point3<f64>> {
+        self.physics.bodies.get(id.0).map(|b| crate::convert::point_from(b.center_of_mass()))
+    }
+
     /// Mass of an object (kg).
     pub fn object_mass(&self, id: ObjectId) -> Option<f64> {
         self.physics.bodies.get(id.0).map(|b| b.mass())

@@ -297,3 +297,73 @@ fn the_approach_backs_off_only_as_far_as_it_is_clear() {
     // The palm starts 2.7 cm deep in the bar and drags the object along.
     assert!(push > 1e-3, "the blind approach through the bar moved the object by only {push} m");
 }
+
+#[test]
+fn on_a_table_the_box_rests_until_touched_is_held_and_an_empty_grasp_leaves_it() {
+    let (hand, config, object) = jaw_grasp(Vector3::zeros());
+    let settings = LiftSettings { support: Support::Table, ..LiftSettings::default() };
+    let r = lift_test(&hand, &config, &object, &settings, None).unwrap();
+    assert_eq!(r.outcome, LiftOutcome::Held, "{r:?}");
+    assert!(r.object_rise > 0.09 && r.slip_distance < 0.003, "{r:?}");
+    // Resting on the table under gravity, the box has not moved before the jaws touch it.
+    assert!(r.pre_contact_motion < 2e-4, "the table moved the box by {} m", r.pre_contact_motion);
+    // The jaws carry the weight: the hand's net force on the box is its weight, upwards.
+    let weight = settings.object_mass * 9.81;
+    assert!((r.grip.force_on_object[2] - weight).abs() < 0.05 * weight, "{:?}", r.grip);
+    assert!(r.grip.normal_force > 20.0 && r.grip.contacts >= 2, "{:?}", r.grip);
+
+    // Closing 12 cm beside the box: nothing is lifted and the box stays on the table.
+    let (hand, away, object) = jaw_grasp(Vector3::new(0.12, 0.0, 0.0));
+    let mut last = None;
+    let mut observe = |s: &SimSnapshot<'_>| last = Some(s.object_poses[0]);
+    let r = lift_test(&hand, &away, &object, &settings, Some(&mut observe)).unwrap();
+    assert_eq!(r.outcome, LiftOutcome::Dropped, "{r:?}");
+    assert!(r.object_rise.abs() < 1e-3, "{r:?}");
+    let end = last.unwrap().translation.vector;
+    assert!(end.norm() < 1e-3, "the untouched box moved to {end:?}");
+}
+
+/// A ball (1.2 cm) with a bar sticking out sideways: its centre of mass lies
+/// 1.3 cm off the axis through the ball's centre, so a two-pad grasp of the
+/// ball carries a gravity torque about its grasp axis.
+fn ball_with_a_bar() -> LiftObject {
+    let mut points = Vec::new();
+    let mut labels = Vec::new();
+    for i in 0..20 {
+        for j in 0..=10 {
+            let (a, b) = (std::f64::consts::TAU * i as f64 / 20.0, std::f64::consts::PI * j as f64 / 10.0);
+            points.push(Point3::new(b.sin() * a.cos(), b.sin() * a.sin(), b.cos()) * 0.012);
+            labels.push(0);
+        }
+    }
+    for k in 0..8 {
+        let pick = |bit: usize, lo: f64, hi: f64| if k >> bit & 1 == 0 { lo } else { hi };
+        points.push(Point3::new(pick(0, 0.011, 0.05), pick(1, -0.005, 0.005), pick(2, -0.005, 0.005)));
+        labels.push(1);
+    }
+    let cloud = dexplan_geometry::cloud::PointCloud::new(points).unwrap();
+    let shape = ObjectShape::from_cloud(&cloud, Some(&labels), "ball with a bar").unwrap();
+    LiftObject { name: "ball with a bar".into(), shape, pose: Isometry3::identity() }
+}
+
+#[test]
+fn soft_pads_resist_the_twist_that_point_contacts_let_pivot() {
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    // Palm 4 cm above the ball's centre (the pad axes' height), approach down; jaws at the radius.
+    let palm = Isometry3::from_parts(
+        Vector3::new(0.0, 0.0, 0.04).into(),
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+    );
+    let config = HandConfig { palm, q: DVector::from_element(1, 0.012) };
+    let object = ball_with_a_bar();
+    let soft = LiftSettings::default();
+    let r = lift_test(&hand, &config, &object, &soft, None).unwrap();
+    assert_eq!(r.outcome, LiftOutcome::Held, "soft pads: {r:?}");
+    // The pads hold the gravity torque m g x_com (about 12 mN m) about the grasp axis.
+    let t = Vector3::from(r.grip.torque_on_object);
+    assert!(t.norm() > 5e-3, "pad torque {t:?}");
+    let mut point = LiftSettings::default();
+    point.hand.pads = PadSettings { modulus: None };
+    let r = lift_test(&hand, &config, &object, &point, None).unwrap();
+    assert_ne!(r.outcome, LiftOutcome::Held, "point contacts pivot: {r:?}");
+}

@@ -22,7 +22,10 @@ use clap::Args;
 use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_grasp::Planner;
 use dexplan_grasp::isf::IsfSettings;
-use dexplan_sim::{CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftSettings, ObjectShape};
+use dexplan_sim::{
+    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, PadSettings,
+    Support,
+};
 use nalgebra::Isometry3;
 use serde_json::{Value, json};
 
@@ -48,6 +51,14 @@ pub(crate) struct LiftBenchArgs {
     /// or "torque" (half of each effort limit), as in `dexplan verify`.
     #[arg(long, default_value = "position", value_parser = ["position", "torque"])]
     strategy: String,
+    /// Lift protocols: "floating" (gravity off until the fingers have closed), "table" (the object
+    /// rests on a table under gravity while the hand approaches and closes) or "both".
+    #[arg(long, default_value = "both", value_parser = ["both", "floating", "table"])]
+    support: String,
+    /// Contact model: "soft" (soft-finger pads: Hertz patches resist twisting, `dexplan-sim::pad`)
+    /// or "point" (rigid point contacts).
+    #[arg(long, default_value = "soft", value_parser = ["soft", "point"])]
+    contacts: String,
     /// Worker threads for planning and lift tests (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
@@ -65,18 +76,27 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
         "torque" => CloseStrategy::Torque { fraction: 0.5 },
         _ => CloseStrategy::Position { squeeze: 0.3 },
     };
-    let lift = LiftSettings { strategy, ..LiftSettings::default() };
+    let mut lift = LiftSettings { strategy, ..LiftSettings::default() };
+    if a.contacts == "point" {
+        lift.hand.pads = PadSettings { modulus: None };
+    }
+    let protocols: Vec<Support> = match a.support.as_str() {
+        "floating" => vec![Support::Floating],
+        "table" => vec![Support::Table],
+        _ => vec![Support::Floating, Support::Table],
+    };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     let progress = crate::progress::Progress::new(chosen.len() as u64, "bench lift");
     let start = Instant::now();
     let mut rows = Vec::new();
     for e in chosen {
         progress.set_label(e.name);
-        rows.push(pool.install(|| bench_object(e, a.suite.seed, &hand, &isf, &lift))?);
+        rows.push(pool.install(|| bench_object(e, a.suite.seed, &hand, &isf, &lift, &protocols))?);
         progress.inc(1);
     }
     progress.finish();
-    let report = json!({
+    let wall = start.elapsed().as_secs_f64();
+    let mut report = json!({
         "schema": LIFT_SCHEMA,
         "hand": hand.name(),
         "samples": a.suite.samples,
@@ -84,14 +104,25 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
         "planner": a.suite.variant(),
         "threads": pool.current_num_threads(),
         "lift": {
-            "lift_height_m": lift.lift_height, "hold_seconds": lift.hold_time, "object_mass_kg": lift.object_mass,
-            "object_friction": lift.object_material.friction, "slip_tolerance_m": lift.slip_tolerance,
-            "strategy": a.strategy, "support": "floating",
+            "lift_height_m": lift.lift_height, "lift_seconds": lift.lift_time, "hold_seconds": lift.hold_time,
+            "object_mass_kg": lift.object_mass, "object_friction": lift.object_material.friction,
+            "hand_friction": lift.hand.material.friction,
+            "friction": 0.5 * (lift.object_material.friction + lift.hand.material.friction),
+            "grip_force_n": grip_forces(&hand), "slip_tolerance_m": lift.slip_tolerance,
+            "strategy": a.strategy, "contacts": a.contacts,
+            "pad_modulus_pa": lift.hand.pads.modulus,
+            "support": protocols.iter().map(|p| support_name(*p)).collect::<Vec<_>>(),
+            "approach": "straight along the approach axis from a collision-free pre-grasp (at most 4 cm back, 35% open)",
         },
         "objects": rows,
-        "summary": summary(&rows, start.elapsed().as_secs_f64()),
         "targets": { "held_fraction": TARGET_HELD_FRACTION },
     });
+    for p in &protocols {
+        let key = support_name(*p);
+        report["summary_by_support"][key] = summary(&report["objects"], key, wall);
+    }
+    // The headline summary is the first protocol's (floating unless only the table was asked).
+    report["summary"] = report["summary_by_support"][support_name(protocols[0])].clone();
     a.suite.emit(&report, print_table)
 }
 
@@ -108,6 +139,7 @@ fn bench_object(
     hand: &HandModel,
     isf: &IsfSettings,
     lift: &LiftSettings,
+    protocols: &[Support],
 ) -> anyhow::Result<Value> {
     let cloud = make_cloud(e, seed)?;
     let t = Instant::now();
@@ -118,13 +150,7 @@ fn bench_object(
     let object = LiftObject { name: e.name.to_string(), shape, pose: Isometry3::identity() };
     let valid: Vec<_> = result.grasps.iter().filter(|g| g.is_valid()).collect();
     let configs: Vec<HandConfig> = valid.iter().map(|g| g.config.clone()).collect();
-    let t = Instant::now();
-    let reports = verify_all(hand, &configs, &object, lift)?;
-    let sim_seconds = t.elapsed().as_secs_f64();
-    let count = |o: LiftOutcome| reports.iter().filter(|r| r.outcome == o).count();
-    let held = count(LiftOutcome::Held);
-    let slips: Vec<f64> = reports.iter().map(|r| r.slip_distance).collect();
-    Ok(json!({
+    let mut row = json!({
         "name": e.name,
         "object": e.object,
         "source": match e.source { Source::Sampled(_) => "sampled", Source::Scan(_) => "scan" },
@@ -132,38 +158,80 @@ fn bench_object(
         "convex_pieces": pieces,
         "planned": result.grasps.len(),
         "collision_free": result.stats.collision_free,
+        "plan_seconds": plan_seconds,
+        "fitting_errors_mm": valid.iter().map(|g| g.fitting_error * 1e3).collect::<Vec<_>>(),
+    });
+    for (k, p) in protocols.iter().enumerate() {
+        let settings = LiftSettings { support: *p, ..lift.clone() };
+        let t = Instant::now();
+        let reports = verify_all(hand, &configs, &object, &settings)?;
+        let outcome = protocol_outcome(&reports, t.elapsed().as_secs_f64());
+        if k == 0 {
+            // The first protocol's counts also at the top level (the headline numbers).
+            for (key, v) in outcome.as_object().into_iter().flatten() {
+                row[key] = v.clone();
+            }
+        }
+        row[support_name(*p)] = outcome;
+    }
+    Ok(row)
+}
+
+/// Counts, slips and approaches of one protocol's lift tests of an object.
+fn protocol_outcome(reports: &[LiftReport], sim_seconds: f64) -> Value {
+    let count = |o: LiftOutcome| reports.iter().filter(|r| r.outcome == o).count();
+    let held = count(LiftOutcome::Held);
+    let slips: Vec<f64> = reports.iter().map(|r| r.slip_distance).collect();
+    let moved: Vec<f64> = reports.iter().map(|r| r.pre_contact_motion).collect();
+    json!({
         "tested": reports.len(),
         "held": held,
         "slipped": count(LiftOutcome::Slipped),
         "dropped": count(LiftOutcome::Dropped),
         "held_fraction": (!reports.is_empty()).then(|| held as f64 / reports.len() as f64),
         "median_slip_mm": median(&slips).map(|s| s * 1e3),
-        "plan_seconds": plan_seconds,
+        "median_pre_contact_motion_mm": median(&moved).map(|s| s * 1e3),
         "sim_seconds": sim_seconds,
         "outcomes": reports.iter().map(|r| r.outcome).collect::<Vec<_>>(),
-        "fitting_errors_mm": valid.iter().map(|g| g.fitting_error * 1e3).collect::<Vec<_>>(),
         "approaches": reports.iter().map(|r| &r.approach).collect::<Vec<_>>(),
         "clear_approaches": reports.iter().filter(|r| r.approach.clear).count(),
-    }))
+    })
 }
 
-fn summary(rows: &[Value], wall: f64) -> Value {
+fn support_name(s: Support) -> &'static str {
+    match s {
+        Support::Floating => "floating",
+        Support::Table => "table",
+    }
+}
+
+/// Largest grip force (N or N m) of every DOF: the effort limit of its driving URDF joint.
+fn grip_forces(hand: &HandModel) -> Vec<f64> {
+    let robot = hand.robot();
+    robot.dofs().iter().map(|d| robot.joints()[d.joint].effort).collect()
+}
+
+fn summary(all: &Value, key: &str, wall: f64) -> Value {
+    let all: Vec<&Value> = all.as_array().into_iter().flatten().collect();
+    let top = |k: &str| all.iter().filter_map(|r| r[k].as_f64()).sum::<f64>();
+    let rows: Vec<&Value> = all.iter().map(|r| &r[key]).collect();
     let total = |k: &str| rows.iter().filter_map(|r| r[k].as_f64()).sum::<f64>();
     let count = |k: &str| rows.iter().filter_map(|r| r[k].as_u64()).sum::<u64>();
     let (tested, held) = (count("tested"), count("held"));
     let fraction = (tested > 0).then(|| held as f64 / tested as f64);
     let sim = total("sim_seconds");
     json!({
+        "support": key,
         "objects": rows.len(),
-        "planned": count("planned"),
-        "collision_free": count("collision_free"),
+        "planned": top("planned") as u64,
+        "collision_free": top("collision_free") as u64,
+        "plan_seconds": top("plan_seconds"),
         "tested": tested,
         "held": held,
         "slipped": count("slipped"),
         "dropped": count("dropped"),
         "held_fraction": fraction,
         "meets_target": fraction.is_some_and(|f| f >= TARGET_HELD_FRACTION),
-        "plan_seconds": total("plan_seconds"),
         "sim_seconds": sim,
         "sim_seconds_per_test": (tested > 0).then(|| sim / tested as f64),
         "wall_seconds": wall,
@@ -173,53 +241,78 @@ fn summary(rows: &[Value], wall: f64) -> Value {
 fn print_table(r: &Value) {
     let pct = |v: &Value| v.as_f64().map_or_else(|| "-".to_string(), |x| format!("{:.1}%", x * 100.0));
     let secs = |v: &Value| v.as_f64().map_or_else(|| "-".to_string(), |x| format!("{x:.2}"));
+    let l = &r["lift"];
+    let supports: Vec<&str> = l["support"].as_array().into_iter().flatten().filter_map(|v| v.as_str()).collect();
     println!(
-        "lift test of ISF grasps ({}, K_s = {}, seed {}, {} thread(s)): {} closing, lift 10 cm, hold 2 s",
+        "lift test of ISF grasps ({}, planner {}, K_s = {}, seed {}, {} thread(s))",
         r["hand"].as_str().unwrap_or(""),
+        r["planner"].as_str().unwrap_or(""),
         r["samples"],
         r["seed"],
         r["threads"],
-        r["lift"]["strategy"].as_str().unwrap_or("")
     );
     println!(
-        "{:<14} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7}",
-        "object",
-        "source",
-        "planned",
-        "free",
-        "tested",
-        "held",
-        "slipped",
-        "dropped",
-        "held%",
-        "plan s",
-        "sim s"
+        "protocol: {}; {}; object {} kg, friction {} (hand {}, object {}); {} closing, grip force {} N \
+         (URDF effort per DOF); {} contacts; lift {} cm in {} s, hold {} s; held = moved < {} mm in the hand",
+        supports
+            .iter()
+            .map(|s| match *s {
+                "table" => "table (object resting under gravity, hand approaches and closes)",
+                _ => "floating (gravity off until the fingers have closed)",
+            })
+            .collect::<Vec<_>>()
+            .join(" | "),
+        l["approach"].as_str().unwrap_or(""),
+        l["object_mass_kg"],
+        l["friction"],
+        l["hand_friction"],
+        l["object_friction"],
+        l["strategy"].as_str().unwrap_or(""),
+        l["grip_force_n"],
+        l["contacts"].as_str().unwrap_or(""),
+        l["lift_height_m"].as_f64().unwrap_or(0.0) * 100.0,
+        l["lift_seconds"],
+        l["hold_seconds"],
+        l["slip_tolerance_m"].as_f64().unwrap_or(0.0) * 1e3,
     );
+    print!("{:<14} {:>7} {:>7} {:>6} {:>7}", "object", "source", "planned", "free", "plan s");
+    for s in &supports {
+        let t = &s[..1];
+        print!(" {:>7} {:>7} {:>7} {:>7}", format!("{t}:test"), format!("{t}:held"), format!("{t}:held%"), format!("{t}:sim s"));
+    }
+    println!();
     for o in r["objects"].as_array().into_iter().flatten() {
-        println!(
-            "{:<14} {:>7} {:>7} {:>6} {:>6} {:>6} {:>7} {:>7} {:>7} {:>7} {:>7}",
+        print!(
+            "{:<14} {:>7} {:>7} {:>6} {:>7}",
             o["name"].as_str().unwrap_or(""),
             o["source"].as_str().unwrap_or(""),
             o["planned"].to_string(),
             o["collision_free"].to_string(),
-            o["tested"].to_string(),
-            o["held"].to_string(),
-            o["slipped"].to_string(),
-            o["dropped"].to_string(),
-            pct(&o["held_fraction"]),
             secs(&o["plan_seconds"]),
-            secs(&o["sim_seconds"]),
+        );
+        for s in &supports {
+            let p = &o[*s];
+            print!(
+                " {:>7} {:>7} {:>7} {:>7}",
+                p["tested"].to_string(),
+                p["held"].to_string(),
+                pct(&p["held_fraction"]),
+                secs(&p["sim_seconds"])
+            );
+        }
+        println!();
+    }
+    for s in &supports {
+        let m = &r["summary_by_support"][*s];
+        println!(
+            "total {s}: {} of {} tested grasps held ({}, target >= {}), {} slipped, {} dropped; {} s wall",
+            m["held"],
+            m["tested"],
+            pct(&m["held_fraction"]),
+            pct(&r["targets"]["held_fraction"]),
+            m["slipped"],
+            m["dropped"],
+            secs(&m["wall_seconds"]),
         );
     }
-    let s = &r["summary"];
-    println!(
-        "total: {} of {} tested grasps held ({}, target >= {}), {} slipped, {} dropped; {} s wall",
-        s["held"],
-        s["tested"],
-        pct(&s["held_fraction"]),
-        pct(&r["targets"]["held_fraction"]),
-        s["slipped"],
-        s["dropped"],
-        secs(&s["wall_seconds"]),
-    );
 }

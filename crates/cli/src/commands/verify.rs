@@ -11,8 +11,8 @@ use dexplan_geometry::io;
 use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_sim::record::{McapRecorder, RunRecording, write_run};
 use dexplan_sim::{
-    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, Shake,
-    SimError, Support, lift_test,
+    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, PadSettings,
+    Shake, SimError, Support, lift_test,
 };
 use nalgebra::Isometry3;
 use rayon::prelude::*;
@@ -50,6 +50,16 @@ pub(crate) struct VerifyArgs {
     /// How a mesh becomes convex colliders.
     #[arg(long, value_enum, default_value = "auto")]
     decomposition: DecompositionArg,
+    /// Contact model of the hand's pads.
+    #[arg(long, value_enum, default_value = "soft")]
+    contacts: ContactsArg,
+    /// Duration of the 10 cm lift (s).
+    #[arg(long, default_value_t = 0.5)]
+    lift_seconds: f64,
+    /// Write the object's convex colliders (the pieces the simulator uses) to this OBJ file, one
+    /// `o piece_<k>` group per convex piece (e.g. to give another simulator the same geometry).
+    #[arg(long, value_name = "FILE")]
+    export_colliders: Option<PathBuf>,
     /// Shake the palm (5 mm, 3 Hz, 1 s) during the hold.
     #[arg(long)]
     shake: bool,
@@ -88,6 +98,14 @@ enum SupportArg {
     Floating,
     /// A table plane under the object's lowest point.
     Table,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum ContactsArg {
+    /// Soft-finger pads: Hertz contact patches of the pad rubber resist twisting (dexplan-sim `pad`).
+    Soft,
+    /// Rigid point contacts (nothing resists twisting about a single contact normal).
+    Point,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -196,9 +214,12 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
     if !(a.friction.is_finite() && a.friction >= 0.0) {
         return Err(input_error(format!("--friction must be >= 0, got {}", a.friction)));
     }
+    if !(a.lift_seconds.is_finite() && a.lift_seconds > 0.0) {
+        return Err(input_error(format!("--lift-seconds must be positive, got {}", a.lift_seconds)));
+    }
     let hand = HandSpec { hand: a.hand.clone(), package_paths: Vec::new() }.load()?;
     let file = super::common::read_grasp_file(&a.grasps)?;
-    if let Some(path) = &a.mcap {
+    for path in a.mcap.iter().chain(&a.export_colliders) {
         check_writable(path, a.force, &[&a.grasps, &a.object])?;
     }
     if let Some((i, g)) = file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs()) {
@@ -216,6 +237,9 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
         DecompositionArg::Vhacd => Decomposition::Vhacd { resolution: 32 },
     };
     let shape = load_object(&a.object, decomposition)?;
+    if let Some(path) = &a.export_colliders {
+        write_colliders(path, &shape)?;
+    }
     let object = LiftObject { name: a.object.display().to_string(), shape, pose: Isometry3::identity() };
     let mut settings = LiftSettings {
         object_mass: a.mass,
@@ -227,10 +251,14 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
             SupportArg::Floating => Support::Floating,
             SupportArg::Table => Support::Table,
         },
+        lift_time: a.lift_seconds,
         shake: a.shake.then_some(Shake { amplitude: 0.005, frequency: 3.0, duration: 1.0 }),
         ..LiftSettings::default()
     };
     settings.object_material.friction = a.friction;
+    if matches!(a.contacts, ContactsArg::Point) {
+        settings.hand.pads = PadSettings { modulus: None };
+    }
     let chosen: Vec<(usize, &dexplan_grasp::Grasp)> = file
         .grasps
         .iter()
@@ -263,7 +291,8 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
                     "slip_distance": r.slip_distance, "object_rise": r.object_rise,
                     "peak_contact_force": r.peak_contact_force, "peak_total_force": r.peak_total_force,
                     "links_in_contact": r.links_in_contact, "steps": r.steps, "sim_time": r.sim_time,
-                    "approach": r.approach,
+                    "wall_time": r.wall_time, "approach": r.approach, "grip": r.grip,
+                    "pre_contact_motion": r.pre_contact_motion,
                 })
             })
             .collect();
@@ -303,6 +332,24 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
     println!("held {held}/{} ({})", reports.len(), pct(rate(held, reports.len())));
     println!("collision-free grasps held {free_held}/{free_n} ({})", pct(rate(free_held, free_n)));
     Ok(())
+}
+
+/// Writes the convex pieces of `shape` as one OBJ group each.
+fn write_colliders(path: &Path, shape: &ObjectShape) -> anyhow::Result<()> {
+    use std::fmt::Write as _;
+    let mut text = String::from("# dexplan verify --export-colliders: one group per convex piece (m)\n");
+    let mut base = 1;
+    for (k, (verts, tris)) in shape.convex_pieces().iter().enumerate() {
+        let _ = writeln!(text, "o piece_{k}");
+        for v in verts {
+            let _ = writeln!(text, "v {} {} {}", v.x, v.y, v.z);
+        }
+        for t in tris {
+            let _ = writeln!(text, "f {} {} {}", t[0] as usize + base, t[1] as usize + base, t[2] as usize + base);
+        }
+        base += verts.len();
+    }
+    std::fs::write(path, text).map_err(|e| input_error(format!("{}: {e}", path.display())))
 }
 
 /// The approach column: back-off in mm, `!` when no clear approach was found.

@@ -158,6 +158,8 @@ class LiftResult:
     def approach_open_fraction(self) -> float: ...
     @property
     def approach_clear(self) -> bool: ...
+    @property
+    def pre_contact_motion(self) -> float: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
 def lift_test(
@@ -172,9 +174,10 @@ def lift_test(
     shake: bool = False,
     decomposition: str = "auto",
     clear_approach: bool = True,
+    contacts: str = "soft",
 ) -> LiftResult: ...
 def _lift_result_from_state(
-    state: tuple[str, float, float, float, float, int, int, float, float, tuple[float, float, bool]],
+    state: tuple[str, float, float, float, float, int, int, float, float, tuple[float, float, bool], float],
 ) -> LiftResult: ...
 def register(
     source: Union[PointCloud, _ArrayLike],
