@@ -5,8 +5,8 @@
 
 use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_sim::{
-    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, PadSettings,
-    Shake, SimError, Support, lift_test as sim_lift_test,
+    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape,
+    PadSettings, Shake, SimError, Support, lift_test as sim_lift_test,
 };
 use nalgebra::{DVector, Isometry3};
 use pyo3::prelude::*;

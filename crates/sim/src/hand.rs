@@ -231,7 +231,12 @@ impl SimHand {
                 for g in &robot.links()[m].collisions {
                     let (shape, geometry_from_shape) = shape_collider(&g.shape, &robot.links()[m].name)?;
                     let rho = crate::pad::pad_radius(&g.shape);
-                    parts.push((m, shape, body_from_link[m] * g.link_from_geometry * geometry_from_shape, rho));
+                    parts.push((
+                        m,
+                        shape,
+                        body_from_link[m] * g.link_from_geometry * geometry_from_shape,
+                        rho,
+                    ));
                 }
             }
             let volume: f64 = parts.iter().map(|(_, s, _, _)| s.mass_properties(1.0).mass()).sum();

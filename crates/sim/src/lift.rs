@@ -27,8 +27,8 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use crate::approach::{Approach, ApproachQuery, HandColliders, choose_approach};
 use crate::error::{Result, SimError};
 use crate::grip::GripReading;
-use crate::pad::PadFriction;
 use crate::hand::{HandSimSettings, SimHand};
+use crate::pad::PadFriction;
 use crate::palm_frame::PalmFrame;
 use crate::sensors::{Contactee, TactileContact, tactile_contacts};
 use crate::snapshot::{Observer, SimSnapshot};
@@ -135,6 +135,11 @@ pub struct LiftSettings {
     pub observe_every: u64,
     /// How the palm is moved.
     pub palm_motion: PalmMotion,
+    /// Position targets of the closing fingers move at each joint's URDF
+    /// velocity limit (a servo gripper closes no faster) instead of jumping
+    /// to the closing target, for the DOFs whose limit gets there within
+    /// `close_time`.
+    pub close_at_velocity_limit: bool,
 }
 
 impl Default for LiftSettings {
@@ -159,6 +164,7 @@ impl Default for LiftSettings {
             slip_tolerance: 0.005,
             observe_every: 10,
             palm_motion: PalmMotion::MovingFrame,
+            close_at_velocity_limit: true,
         }
     }
 }
@@ -395,7 +401,18 @@ pub fn lift_test(
 
     let approach_time = approach.distance / settings.approach_speed;
     let t_close = approach_time;
-    let vmax: Vec<f64> = (0..n).map(|d| robot.joints()[robot.dofs()[d].joint].velocity.max(0.0)).collect();
+    // Velocity-limited closing for DOFs whose limit reaches the target within the close phase;
+    // slower DOFs (the BarrettHand's 1 rad/s over 0.9 rad) jump to it as the phase is too short.
+    let vmax: Vec<f64> = (0..n)
+        .map(|d| {
+            let v = robot.joints()[robot.dofs()[d].joint].velocity.max(0.0);
+            let span = match close_cmd[d] {
+                JointCommand::Position(goal) => (goal - pre.q[d]).abs(),
+                _ => f64::INFINITY,
+            };
+            if settings.close_at_velocity_limit && v * settings.close_time >= span { v } else { 0.0 }
+        })
+        .collect();
     let t_lift = t_close + settings.close_time;
     let t_hold = t_lift + settings.lift_time;
     let t_end = t_hold + settings.hold_time;

@@ -93,7 +93,12 @@ impl PadFriction {
     /// `None` for rigid point contacts.
     pub(crate) fn new(settings: &PadSettings) -> Option<Self> {
         let modulus = settings.modulus.filter(|m| m.is_finite() && *m > 0.0)?;
-        Some(Self { modulus, twists: HashMap::new(), torqued: Vec::new(), torque_on_object: Vector3::zeros() })
+        Some(Self {
+            modulus,
+            twists: HashMap::new(),
+            torqued: Vec::new(),
+            torque_on_object: Vector3::zeros(),
+        })
     }
 
     /// Total pad torque on the object at the last step (N m, world frame).
@@ -117,8 +122,14 @@ impl PadFriction {
         let w_obj = vec_from(object.angvel());
         let inv_inertia = object.mass_properties().effective_world_inv_inertia;
         // Pad contacts: (key, link body, normal, torque limit, relative twist rate, object inertia about n).
-        let mut found: Vec<((ColliderHandle, ColliderHandle, usize), RigidBodyHandle, Vector3<f64>, f64, f64, f64)> =
-            Vec::new();
+        let mut found: Vec<(
+            (ColliderHandle, ColliderHandle, usize),
+            RigidBodyHandle,
+            Vector3<f64>,
+            f64,
+            f64,
+            f64,
+        )> = Vec::new();
         for pair in phys.narrow_phase.contact_pairs() {
             let pad = match (hand.collider_link(pair.collider1), hand.collider_link(pair.collider2)) {
                 (Some(_), None) => pair.collider1,
@@ -200,11 +211,16 @@ mod tests {
     #[test]
     fn the_patch_grows_with_the_cube_root_of_the_load_and_is_capped_by_the_pad() {
         let (a1, t1) = patch(0.006, 20.0, 0.9, 2.7e6);
-        let (a8, t8) = patch(0.006, 160.0, 0.9, 2.7e6);
         // Hertz: a = (3 N rho / 4 E*)^(1/3) = (3 * 20 * 0.006 / 1.08e7)^(1/3) = 3.22 mm.
         assert!((a1 - 3.2183e-3).abs() < 1e-6, "{a1}");
-        assert!((a8 / a1 - 2.0).abs() < 1e-9);
-        assert!((t8 / t1 - 16.0).abs() < 1e-9, "torque goes with a N");
+        // An eight times softer pad: twice the patch, twice the torque at the same load.
+        let (a_hard, t_hard) = patch(0.02, 20.0, 0.9, 2.7e6);
+        let (a_soft, t_soft) = patch(0.02, 20.0, 0.9, 2.7e6 / 8.0);
+        assert!((a_soft / a_hard - 2.0).abs() < 1e-9 && (t_soft / t_hard - 2.0).abs() < 1e-9);
+        // Eight times the load on a large pad: twice the patch, sixteen times the torque.
+        let (a_big, t_big) = patch(0.1, 20.0, 0.9, 2.7e6);
+        let (a_big8, t_big8) = patch(0.1, 160.0, 0.9, 2.7e6);
+        assert!((a_big8 / a_big - 2.0).abs() < 1e-9 && (t_big8 / t_big - 16.0).abs() < 1e-9);
         assert!((t1 - 3.0 * std::f64::consts::PI / 16.0 * 0.9 * a1 * 20.0).abs() < 1e-12);
         let (capped, _) = patch(0.001, 1e4, 0.9, 2.7e6);
         assert_eq!(capped, 0.001);

@@ -347,7 +347,7 @@ fn ball_with_a_bar() -> LiftObject {
 }
 
 #[test]
-fn soft_pads_resist_the_twist_that_point_contacts_let_pivot() {
+fn an_off_centre_load_is_held_in_twist_equilibrium_with_soft_and_with_rigid_pads() {
     let hand = HandModel::builtin("parallel-curved").unwrap();
     // Palm 4 cm above the ball's centre (the pad axes' height), approach down; jaws at the radius.
     let palm = Isometry3::from_parts(
@@ -359,11 +359,17 @@ fn soft_pads_resist_the_twist_that_point_contacts_let_pivot() {
     let soft = LiftSettings::default();
     let r = lift_test(&hand, &config, &object, &soft, None).unwrap();
     assert_eq!(r.outcome, LiftOutcome::Held, "soft pads: {r:?}");
-    // The pads hold the gravity torque m g x_com (about 12 mN m) about the grasp axis.
+    // At rest in the hand: the contact forces and the pads' twist torques balance the weight, so
+    // the hand's net torque about the centre of mass vanishes (without the pad torques it would be
+    // m g x_com, about 12 mN m) and its net force is the weight.
     let t = Vector3::from(r.grip.torque_on_object);
-    assert!(t.norm() > 5e-3, "pad torque {t:?}");
+    assert!(t.norm() < 2e-3, "net torque about the centre of mass {t:?}");
+    assert!((r.grip.force_on_object[2] - 0.981).abs() < 0.05, "{:?}", r.grip);
+    // The hull of the sampled ball touches each 24-sided pad prism with two points, and that
+    // rigid manifold alone resists the twist here too.
     let mut point = LiftSettings::default();
     point.hand.pads = PadSettings { modulus: None };
     let r = lift_test(&hand, &config, &object, &point, None).unwrap();
-    assert_ne!(r.outcome, LiftOutcome::Held, "point contacts pivot: {r:?}");
+    assert_eq!(r.outcome, LiftOutcome::Held, "rigid pads: {r:?}");
+    assert!(r.grip.contacts >= 4, "{:?}", r.grip);
 }

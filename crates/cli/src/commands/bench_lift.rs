@@ -23,8 +23,8 @@ use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_grasp::Planner;
 use dexplan_grasp::isf::IsfSettings;
 use dexplan_sim::{
-    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, PadSettings,
-    Support,
+    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape,
+    PadSettings, Support,
 };
 use nalgebra::Isometry3;
 use serde_json::{Value, json};
@@ -242,7 +242,8 @@ fn print_table(r: &Value) {
     let pct = |v: &Value| v.as_f64().map_or_else(|| "-".to_string(), |x| format!("{:.1}%", x * 100.0));
     let secs = |v: &Value| v.as_f64().map_or_else(|| "-".to_string(), |x| format!("{x:.2}"));
     let l = &r["lift"];
-    let supports: Vec<&str> = l["support"].as_array().into_iter().flatten().filter_map(|v| v.as_str()).collect();
+    let supports: Vec<&str> =
+        l["support"].as_array().into_iter().flatten().filter_map(|v| v.as_str()).collect();
     println!(
         "lift test of ISF grasps ({}, planner {}, K_s = {}, seed {}, {} thread(s))",
         r["hand"].as_str().unwrap_or(""),
@@ -278,7 +279,13 @@ fn print_table(r: &Value) {
     print!("{:<14} {:>7} {:>7} {:>6} {:>7}", "object", "source", "planned", "free", "plan s");
     for s in &supports {
         let t = &s[..1];
-        print!(" {:>7} {:>7} {:>7} {:>7}", format!("{t}:test"), format!("{t}:held"), format!("{t}:held%"), format!("{t}:sim s"));
+        print!(
+            " {:>7} {:>7} {:>7} {:>7}",
+            format!("{t}:test"),
+            format!("{t}:held"),
+            format!("{t}:held%"),
+            format!("{t}:sim s")
+        );
     }
     println!();
     for o in r["objects"].as_array().into_iter().flatten() {

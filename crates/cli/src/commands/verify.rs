@@ -11,8 +11,8 @@ use dexplan_geometry::io;
 use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_sim::record::{McapRecorder, RunRecording, write_run};
 use dexplan_sim::{
-    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape, PadSettings,
-    Shake, SimError, Support, lift_test,
+    CloseStrategy, Decomposition, LiftObject, LiftOutcome, LiftReport, LiftSettings, ObjectShape,
+    PadSettings, Shake, SimError, Support, lift_test,
 };
 use nalgebra::Isometry3;
 use rayon::prelude::*;
@@ -345,7 +345,13 @@ fn write_colliders(path: &Path, shape: &ObjectShape) -> anyhow::Result<()> {
             let _ = writeln!(text, "v {} {} {}", v.x, v.y, v.z);
         }
         for t in tris {
-            let _ = writeln!(text, "f {} {} {}", t[0] as usize + base, t[1] as usize + base, t[2] as usize + base);
+            let _ = writeln!(
+                text,
+                "f {} {} {}",
+                t[0] as usize + base,
+                t[1] as usize + base,
+                t[2] as usize + base
+            );
         }
         base += verts.len();
     }
