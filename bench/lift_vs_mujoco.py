@@ -24,8 +24,8 @@ lift-tested by `dexplan verify --json` and by MuJoCo on the same scene and proto
 Prints the held counts, the agreement with each MuJoCo setting (overall, per object, per outcome
 pair), a table of the grasps where dexplan and MuJoCo soft-finger disagree (slip, normal force,
 torque of the hand on the object about its centre of mass, at the end of the hold), and the speed
-of both (physics steps per second on one core: dexplan's whole lift test incl. scene building,
-MuJoCo's mj_step calls alone).
+of both (physics steps per second on one core: dexplan's whole `verify` process incl. start-up,
+object loading and scene building, MuJoCo's mj_step calls alone).
 
 Usage: python3 bench/lift_vs_mujoco.py [--hands parallel-curved,parallel-jaw] [--grasps 10]
        [--objects NAME:P=V;P=V,...] [--mimic equality|servo] [--dexplan target/release/dexplan]
@@ -127,10 +127,16 @@ def prepare(dexplan, hand, spec, work, grasps, lift_seconds, samples, contacts):
     run([dexplan, "plan", "--hand", hand, "--cloud", work / f"{tag}.ply", "--seed", "1",
          "--samples", str(samples), "--out", plan, "--force"])
     pieces = work / f"{tag}-pieces.obj"
-    verify = {c: json.loads(run([
-        dexplan, "verify", "--hand", hand, "--object", mesh, "--grasps", plan, "--valid-only",
-        "--max-grasps", str(grasps), "--json", "--threads", "1", "--lift-seconds", str(lift_seconds),
-        "--contacts", c, "--export-colliders", pieces, "--force"])) for c in contacts}
+    verify, wall = {}, {}
+    for c in contacts:
+        t0 = time.perf_counter()
+        verify[c] = json.loads(run([
+            dexplan, "verify", "--hand", hand, "--object", mesh, "--grasps", plan, "--valid-only",
+            "--max-grasps", str(grasps), "--json", "--threads", "1", "--lift-seconds", str(lift_seconds),
+            "--contacts", c, "--export-colliders", pieces, "--force"]))
+        # The whole `dexplan verify` process: start-up, object loading, every lift test.
+        wall[c] = time.perf_counter() - t0
+    verify["wall_seconds"] = wall
     planned = json.loads(plan.read_text())["grasps"]
     return name, verify, planned, read_obj_pieces(pieces)
 
@@ -347,12 +353,12 @@ def main():
             name, verify, planned, pieces = prepare(a.dexplan, hand, spec, work, a.grasps,
                                                     a.lift_seconds, a.samples, CONTACTS)
             models = {c: build(hand, pieces, c, a.mimic) for c in (6, 3)}
+            ours_wall += verify["wall_seconds"]["soft"]
             for k, r in enumerate(verify["soft"]["results"]):
                 grasp = planned[r["index"]]
                 ours = {c: verify[c]["results"][k] for c in CONTACTS}
                 row = {"object": spec, "index": r["index"], "ours": ours, "mujoco": {}}
                 ours_steps += r["steps"]
-                ours_wall += r["wall_time"]
                 for c, (m, driven, leaders, velocity) in models.items():
                     mj = mujoco_lift(m, driven, leaders, velocity, grasp, r["approach"], a.lift_seconds)
                     row["mujoco"][c] = mj

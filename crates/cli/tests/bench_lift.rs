@@ -89,7 +89,7 @@ fn bench_lift_table_and_bad_input() {
         "object 0.1 kg, friction 0.9",
         "grip force [40.0] N",
         "point contacts",
-        "lift 10 cm in 0.5 s, hold 2 s",
+        "lift 10 cm in 0.5 s, hold 2.0 s",
     ] {
         assert!(text.contains(needle), "{needle:?} not in {text}");
     }

@@ -247,7 +247,7 @@ fn print_table(r: &Value) {
     println!(
         "lift test of ISF grasps ({}, planner {}, K_s = {}, seed {}, {} thread(s))",
         r["hand"].as_str().unwrap_or(""),
-        r["planner"].as_str().unwrap_or(""),
+        r["planner"],
         r["samples"],
         r["seed"],
         r["threads"],

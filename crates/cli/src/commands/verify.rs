@@ -291,7 +291,7 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
                     "slip_distance": r.slip_distance, "object_rise": r.object_rise,
                     "peak_contact_force": r.peak_contact_force, "peak_total_force": r.peak_total_force,
                     "links_in_contact": r.links_in_contact, "steps": r.steps, "sim_time": r.sim_time,
-                    "wall_time": r.wall_time, "approach": r.approach, "grip": r.grip,
+                    "approach": r.approach, "grip": r.grip,
                     "pre_contact_motion": r.pre_contact_motion,
                 })
             })
