@@ -33,6 +33,9 @@ pub enum Decomposition {
     },
 }
 
+/// A convex piece as a triangle mesh: vertices (object frame) and triangles.
+pub type ConvexPiece = (Vec<Point3<f64>>, Vec<[u32; 3]>);
+
 /// The collision shape of a free object, in the object frame.
 #[derive(Clone)]
 pub struct ObjectShape {
@@ -208,8 +211,8 @@ impl ObjectShape {
     /// The convex pieces as triangle meshes in the object frame (vertices,
     /// triangles), e.g. to hand the same colliders to another simulator;
     /// a cuboid or ball is tessellated by parry.
-    pub fn convex_pieces(&self) -> Vec<(Vec<Point3<f64>>, Vec<[u32; 3]>)> {
-        let one = |pose: &Pose, s: &dyn Shape| -> Option<(Vec<Point3<f64>>, Vec<[u32; 3]>)> {
+    pub fn convex_pieces(&self) -> Vec<ConvexPiece> {
+        let one = |pose: &Pose, s: &dyn Shape| -> Option<ConvexPiece> {
             let (v, t) = if let Some(c) = s.as_convex_polyhedron() {
                 c.to_trimesh()
             } else if let Some(b) = s.as_cuboid() {

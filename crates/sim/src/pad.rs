@@ -71,6 +71,10 @@ pub fn patch(rho: f64, normal_force: f64, mu: f64, modulus: f64) -> (f64, f64) {
     (a, 3.0 * std::f64::consts::PI / 16.0 * mu * a * normal_force)
 }
 
+/// A pad contact of this step: key, link body, normal, torque limit, relative
+/// twist rate, object inertia about the normal.
+type Found = ((ColliderHandle, ColliderHandle, usize), RigidBodyHandle, Vector3<f64>, f64, f64, f64);
+
 /// One sticking pad contact: its twist (rad) since it last slipped.
 #[derive(Debug, Clone, Copy)]
 struct Twist {
@@ -122,14 +126,7 @@ impl PadFriction {
         let w_obj = vec_from(object.angvel());
         let inv_inertia = object.mass_properties().effective_world_inv_inertia;
         // Pad contacts: (key, link body, normal, torque limit, relative twist rate, object inertia about n).
-        let mut found: Vec<(
-            (ColliderHandle, ColliderHandle, usize),
-            RigidBodyHandle,
-            Vector3<f64>,
-            f64,
-            f64,
-            f64,
-        )> = Vec::new();
+        let mut found: Vec<Found> = Vec::new();
         for pair in phys.narrow_phase.contact_pairs() {
             let pad = match (hand.collider_link(pair.collider1), hand.collider_link(pair.collider2)) {
                 (Some(_), None) => pair.collider1,
