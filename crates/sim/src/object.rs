@@ -33,6 +33,9 @@ pub enum Decomposition {
     },
 }
 
+/// A convex piece as a triangle mesh: vertices (object frame) and triangles.
+pub type ConvexPiece = (Vec<Point3<f64>>, Vec<[u32; 3]>);
+
 /// The collision shape of a free object, in the object frame.
 #[derive(Clone)]
 pub struct ObjectShape {
@@ -203,6 +206,26 @@ impl ObjectShape {
     /// The collision shape (a compound for decompositions).
     pub(crate) fn shared(&self) -> &SharedShape {
         &self.shape
+    }
+
+    /// The convex pieces as triangle meshes in the object frame (vertices,
+    /// triangles), e.g. to hand the same colliders to another simulator;
+    /// a cuboid or ball is tessellated by parry.
+    pub fn convex_pieces(&self) -> Vec<ConvexPiece> {
+        let one = |pose: &Pose, s: &dyn Shape| -> Option<ConvexPiece> {
+            let (v, t) = if let Some(c) = s.as_convex_polyhedron() {
+                c.to_trimesh()
+            } else if let Some(b) = s.as_cuboid() {
+                b.to_trimesh()
+            } else {
+                s.as_ball()?.to_trimesh(16, 16)
+            };
+            Some((v.iter().map(|p| crate::convert::point_from(pose * *p)).collect(), t))
+        };
+        match self.shape.as_compound() {
+            Some(c) => c.shapes().iter().filter_map(|(pose, s)| one(pose, s.as_ref())).collect(),
+            None => one(&Pose::IDENTITY, self.shape.as_ref()).into_iter().collect(),
+        }
     }
 
     pub(crate) fn parts(&self) -> std::iter::Once<&SharedShape> {
