@@ -35,7 +35,7 @@ fn assert_close(name: &str, got: f64, want: f64, rel: f64) {
 
 #[test]
 fn every_named_shape_with_defaults_is_closed_and_centred() {
-    assert_eq!(ShapeSpec::names().len(), 15);
+    assert_eq!(ShapeSpec::names().len(), 16);
     for name in ShapeSpec::names() {
         let spec = ShapeSpec::from_name_and_params(name, &[]).unwrap();
         assert_eq!(spec.name(), *name);

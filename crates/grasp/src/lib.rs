@@ -13,6 +13,7 @@ pub mod error;
 pub mod grasp;
 pub mod isf;
 pub mod quality;
+pub mod ranking;
 pub mod sampling;
 
 pub use error::{GraspError, Result};

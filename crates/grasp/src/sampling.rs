@@ -49,8 +49,9 @@ use crate::isf::fit::finish;
 use crate::isf::pregrasp::{PreGrasp, antipodal_axes};
 use crate::isf::repair::repair_collision;
 use crate::isf::{
-    IsfHand, IsfObject, IsfSettings, IsfTrace, IsfWorkspace, gripper_collision, isf, isf_observed,
+    IsfHand, IsfObject, IsfSettings, IsfTrace, IsfWorkspace, NoTrace, gripper_collision, isf_from,
 };
+use dexplan_geometry::robot::HandConfig;
 
 /// One evaluated sample.
 struct SampleOut {
@@ -120,6 +121,8 @@ pub struct Planner {
     opening: Option<Unit<Vector3<f64>>>,
     /// Jaw widths at `q_min` and `q_max`.
     widths: [f64; 2],
+    /// Jaw width at `d0`.
+    d0_width: f64,
     settings: IsfSettings,
 }
 
@@ -141,6 +144,8 @@ impl Planner {
         let [lo, hi] = isf_hand.q_range();
         let opening = isf_hand.opening_axis(isf_hand.q0(), &mut ws)?;
         let widths = [isf_hand.width(lo, &mut ws)?, isf_hand.width(hi, &mut ws)?];
+        let d0_width = isf_hand.width(isf_hand.q0(), &mut ws)?;
+        let settings = &settings.scaled_to_opening(widths[0].max(widths[1]));
         let pregrasps = if settings.surface_orientation && opening.is_some() {
             let [w_lo, w_hi] = widths;
             km.centres.iter().map(|c| antipodal_axes(obj.tree(), c, w_lo.min(w_hi), w_lo.max(w_hi))).collect()
@@ -155,8 +160,14 @@ impl Planner {
             pregrasps,
             opening,
             widths,
+            d0_width,
             settings: *settings,
         })
+    }
+
+    /// The settings in use (after [`IsfSettings::scaled_to_opening`]).
+    pub fn settings(&self) -> &IsfSettings {
+        &self.settings
     }
 
     /// The prepared hand.
@@ -248,8 +259,8 @@ impl Planner {
         let mut ws = IsfWorkspace::new(&self.hand);
         let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws)?;
         let start = self.start_pose(index as u64, arm, &centre, &mut ws)?;
-        let mut trace = IsfTrace::new(index, start);
-        let mut fit = isf_observed(&self.hand, &self.object, &start, &self.settings, &mut ws, &mut trace)?;
+        let mut trace = IsfTrace::new(index, start.palm);
+        let mut fit = isf_from(&self.hand, &self.object, start, &self.settings, &mut ws, &mut trace)?;
         let iterations = fit.level_iterations.iter().sum();
         let grasp = self.grasp_from(&fit.config, fit.error, iterations, &fit.contacts, &mut ws)?;
         if let Some((fixed, error, contacts)) = self.repair(&grasp, &mut ws)? {
@@ -284,21 +295,26 @@ impl Planner {
     /// penetrating points with the jaws closed to the axis' width (a cheap
     /// predictor of the fitted grasp, which mostly collides where a pad's
     /// box corners dig into a surface curving across it), ties to the first.
-    /// The start pose itself keeps the DOF at `d0`.
+    /// The start configuration keeps the DOF at `d0`, except that with
+    /// [`IsfSettings::object_opening`] a `d0` wider than the axis' width plus
+    /// the correspondence distance is narrowed to that width (each pad starts
+    /// half the correspondence distance off the surface, within reach of it).
     fn start_pose(
         &self,
         index: u64,
         arm: usize,
         grasp_centre: &Point3<f64>,
         ws: &mut IsfWorkspace,
-    ) -> Result<Isometry3<f64>> {
+    ) -> Result<HandConfig> {
+        let q0 = self.hand.q0();
+        let at_d0 = |palm: Isometry3<f64>| HandConfig { palm, q: nalgebra::DVector::from_element(1, q0) };
         let mut rng = rng_for_item(self.settings.seed, index);
         let place = |rot: UnitQuaternion<f64>, at: &Point3<f64>| {
             Isometry3::from_parts(Translation3::from(at.coords - rot * grasp_centre.coords), rot)
         };
         let axes = &self.pregrasps[arm];
         let Some(opening) = self.opening.filter(|_| !axes.is_empty()) else {
-            return Ok(place(random_rotation(&mut rng), &self.centres[arm]));
+            return Ok(at_d0(place(random_rotation(&mut rng), &self.centres[arm])));
         };
         let pick = &axes[rng.random_range(0..axes.len())];
         let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
@@ -315,20 +331,23 @@ impl Planner {
         let mut best: Option<(usize, Isometry3<f64>)> = None;
         let [lo, hi] = self.hand.q_range();
         let [w_lo, w_hi] = self.widths;
-        let closed = if (w_hi - w_lo).abs() > 1e-12 {
-            (lo + (pick.width - w_lo) / (w_hi - w_lo) * (hi - lo)).clamp(lo.min(hi), lo.max(hi))
-        } else {
-            self.hand.q0()
+        let q_at = |width: f64| {
+            if (w_hi - w_lo).abs() > 1e-12 {
+                (lo + (width - w_lo) / (w_hi - w_lo) * (hi - lo)).clamp(lo.min(hi), lo.max(hi))
+            } else {
+                q0
+            }
         };
-        let mut config = dexplan_geometry::robot::HandConfig {
-            palm: Isometry3::identity(),
-            q: nalgebra::DVector::from_element(1, closed),
-        };
+        let closed = q_at(pick.width);
+        let reach = pick.width + self.settings.max_correspondence_distance;
+        let start_q = if self.settings.object_opening && self.d0_width > reach { q_at(reach) } else { q0 };
+        let start = |palm: Isometry3<f64>| HandConfig { palm, q: nalgebra::DVector::from_element(1, start_q) };
+        let mut config = HandConfig { palm: Isometry3::identity(), q: nalgebra::DVector::from_element(1, closed) };
         for _ in 0..self.settings.roll_candidates {
             let roll = UnitQuaternion::from_axis_angle(&axis, rng.random_range(0.0..std::f64::consts::TAU));
             config.palm = place(roll * align, &pick.centre);
             if self.settings.roll_candidates == 1 {
-                return Ok(config.palm);
+                return Ok(start(config.palm));
             }
             let inside = gripper_collision(
                 &self.hand,
@@ -345,7 +364,7 @@ impl Planner {
                 break;
             }
         }
-        Ok(best.map_or(config.palm, |(_, p)| p))
+        Ok(start(best.map_or(config.palm, |(_, p)| p)))
     }
 
     /// One sample: random orientation about the centre, ISF, collision check.
@@ -357,7 +376,7 @@ impl Planner {
         ws: &mut IsfWorkspace,
     ) -> Result<SampleOut> {
         let start = self.start_pose(index, arm, grasp_centre, ws)?;
-        let fit = isf(&self.hand, &self.object, &start, &self.settings, ws)?;
+        let fit = isf_from(&self.hand, &self.object, start, &self.settings, ws, &mut NoTrace)?;
         let mut out = self.evaluate(fit, ws)?;
         if let Some((grasp, _, _)) = self.repair(&out.grasp, ws)? {
             out.grasp = grasp;

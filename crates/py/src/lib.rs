@@ -8,6 +8,7 @@ mod errors;
 mod geometry_fns;
 mod hand;
 mod plan;
+mod ranking;
 mod pose;
 mod quality;
 mod register;
@@ -29,6 +30,8 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::PyGrasp>()?;
     m.add_class::<plan::PyPlanResult>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(ranking::rank_grasps, m)?)?;
+    m.add_function(wrap_pyfunction!(ranking::centre_of_mass, m)?)?;
     m.add_function(wrap_pyfunction!(register::register, m)?)?;
     m.add_function(wrap_pyfunction!(plan::_grasp_from_json, m)?)?;
     m.add_function(wrap_pyfunction!(plan::_plan_result_from_json, m)?)?;

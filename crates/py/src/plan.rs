@@ -23,7 +23,7 @@ const NORMAL_K: usize = 15;
 #[pyclass(name = "Grasp", module = "dexplan", frozen)]
 #[derive(Clone)]
 pub(crate) struct PyGrasp {
-    inner: Grasp,
+    pub(crate) inner: Grasp,
 }
 
 #[pymethods]

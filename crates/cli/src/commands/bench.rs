@@ -42,6 +42,8 @@ use crate::output::print_json;
 
 #[path = "bench_lift.rs"]
 mod lift;
+#[path = "bench_grasp.rs"]
+mod grasp;
 
 /// Schema tag of `dexplan bench isf --json`.
 pub(crate) const ISF_SCHEMA: &str = "dexplan.bench.isf/1";
@@ -59,6 +61,8 @@ enum Suite {
     Isf(IsfBenchArgs),
     /// Issue 6: lift-test the valid ISF grasps of every object; held fraction.
     Lift(lift::LiftBenchArgs),
+    /// Issue 25: plan and lift-test every gripper of the zoo on seeded irregular objects.
+    Grasp(grasp::GraspBenchArgs),
 }
 
 /// Options every suite shares.
@@ -231,6 +235,7 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
     match a.suite {
         Suite::Isf(a) => run_isf(a),
         Suite::Lift(a) => lift::run_lift(a),
+        Suite::Grasp(a) => grasp::run_grasp(a),
     }
 }
 

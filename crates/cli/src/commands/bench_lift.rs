@@ -61,11 +61,7 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
     let chosen = a.suite.chosen()?;
     let hand = HandModel::builtin(&a.hand).map_err(|e| input_error(format!("--hand: {e}")))?;
     let isf = a.suite.isf_settings();
-    let strategy = match a.strategy.as_str() {
-        "torque" => CloseStrategy::Torque { fraction: 0.5 },
-        _ => CloseStrategy::Position { squeeze: 0.3 },
-    };
-    let lift = LiftSettings { strategy, ..LiftSettings::default() };
+    let lift = lift_settings(&a.strategy);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     let progress = crate::progress::Progress::new(chosen.len() as u64, "bench lift");
     let start = Instant::now();
@@ -83,11 +79,7 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
         "seed": a.suite.seed,
         "planner": a.suite.variant(),
         "threads": pool.current_num_threads(),
-        "lift": {
-            "lift_height_m": lift.lift_height, "hold_seconds": lift.hold_time, "object_mass_kg": lift.object_mass,
-            "object_friction": lift.object_material.friction, "slip_tolerance_m": lift.slip_tolerance,
-            "strategy": a.strategy, "support": "floating",
-        },
+        "lift": lift_protocol(&lift, &a.strategy),
         "objects": rows,
         "summary": summary(&rows, start.elapsed().as_secs_f64()),
         "targets": { "held_fraction": TARGET_HELD_FRACTION },
@@ -95,11 +87,33 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
     a.suite.emit(&report, print_table)
 }
 
+/// The lift protocol of the benches: `strategy` "position" (targets 30% of the range beyond the plan,
+/// effort-limited) or "torque" (half of each effort limit), otherwise [`LiftSettings::default`].
+pub(crate) fn lift_settings(strategy: &str) -> LiftSettings {
+    let strategy = match strategy {
+        "torque" => CloseStrategy::Torque { fraction: 0.5 },
+        _ => CloseStrategy::Position { squeeze: 0.3 },
+    };
+    LiftSettings { strategy, ..LiftSettings::default() }
+}
+
+/// The lift protocol's parameters as recorded in the benches' JSON reports.
+pub(crate) fn lift_protocol(lift: &LiftSettings, strategy: &str) -> Value {
+    json!({
+        "lift_height_m": lift.lift_height, "hold_seconds": lift.hold_time, "object_mass_kg": lift.object_mass,
+        "object_friction": lift.object_material.friction, "slip_tolerance_m": lift.slip_tolerance,
+        "strategy": strategy, "support": "floating",
+    })
+}
+
+/// The simulated object of a benchmark mesh (hull when convex, VHACD otherwise), in the cloud's frame.
+pub(crate) fn mesh_shape(mesh: &dexplan_geometry::Mesh, name: &str) -> anyhow::Result<ObjectShape> {
+    ObjectShape::from_mesh(mesh, Decomposition::Auto { resolution: 64 }, name).map_err(|err| sim_error(name, err))
+}
+
 /// The simulated object of `e`: its scaled benchmark mesh in the cloud's frame.
 fn object_shape(e: &Entry) -> anyhow::Result<ObjectShape> {
-    let mesh = scaled_mesh(e)?;
-    ObjectShape::from_mesh(&mesh, Decomposition::Auto { resolution: 64 }, e.name)
-        .map_err(|err| sim_error(e.name, err))
+    mesh_shape(&scaled_mesh(e)?, e.name)
 }
 
 fn bench_object(

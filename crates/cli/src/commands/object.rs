@@ -29,6 +29,9 @@ struct GenArgs {
     /// Shape parameter NAME=VALUE in metres (or radians / exponents); repeatable.
     #[arg(long = "param", short = 'p', value_name = "NAME=VALUE")]
     params: Vec<String>,
+    /// Seed of the `random` shape (the same as `--param seed=N`).
+    #[arg(long)]
+    seed: Option<u32>,
     #[command(flatten)]
     out: OutputFile,
 }
@@ -47,7 +50,13 @@ pub(crate) fn run(args: ObjectArgs) -> anyhow::Result<()> {
 }
 
 fn generate(a: GenArgs) -> anyhow::Result<()> {
-    let params = a.params.iter().map(|p| parse_param(p)).collect::<anyhow::Result<Vec<_>>>()?;
+    let mut params = a.params.iter().map(|p| parse_param(p)).collect::<anyhow::Result<Vec<_>>>()?;
+    if let Some(seed) = a.seed {
+        if a.shape != "random" {
+            return Err(input_error(format!("--seed: only the 'random' shape has a seed, not '{}'", a.shape)));
+        }
+        params.push(("seed".to_string(), f64::from(seed)));
+    }
     let spec = ShapeSpec::from_name_and_params(&a.shape, &params)?;
     let mesh = spec.mesh()?;
     let format = MeshFormat::from_path(&a.out.out)?;

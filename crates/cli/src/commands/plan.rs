@@ -183,7 +183,7 @@ fn settings(a: &PlanArgs) -> anyhow::Result<IsfSettings> {
 }
 
 /// Reads an `IsfSettings` TOML file; unknown keys are errors (a typo would otherwise be ignored).
-fn read_settings(path: &std::path::Path) -> anyhow::Result<IsfSettings> {
+pub(crate) fn read_settings(path: &std::path::Path) -> anyhow::Result<IsfSettings> {
     let named = |m: String| input_error(format!("{}: {m}", path.display()));
     let text = std::fs::read_to_string(path).map_err(|e| named(format!("cannot read: {e}")))?;
     let line_of = |e: &toml::de::Error| {

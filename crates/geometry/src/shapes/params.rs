@@ -578,3 +578,32 @@ impl StarParams {
         Ok(())
     }
 }
+
+shape_params! {
+    /// A seeded irregular object ([`super::irregular`]): its family is `seed mod 7`
+    /// (blob, union, blend, thin, flat, long, hollow), its shape and size drawn from the seed.
+    RandomParams = "random" {
+        /// The object's seed.
+        seed: usize = 1,
+        /// Longest bounding-box side (m); 0: the drawn size (log-uniform in 2-15 cm).
+        size: f64 = 0.0,
+        /// Grid cells along the longest side of the marching-tetrahedra mesher.
+        resolution: usize = 40,
+    }
+}
+
+impl RandomParams {
+    /// Checks the size (0 or a length) and the resolution (8-200 cells).
+    pub fn validate(&self) -> Result<()> {
+        if self.size != 0.0 {
+            length(Self::SHAPE, "size", self.size)?;
+        }
+        if !(8..=200).contains(&self.resolution) {
+            return Err(GeometryError::invalid(format!(
+                "random.resolution must be 8 to 200 cells, got {}",
+                self.resolution
+            )));
+        }
+        Ok(())
+    }
+}

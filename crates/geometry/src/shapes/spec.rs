@@ -55,6 +55,8 @@ pub enum ShapeSpec {
     Cross(CrossParams),
     /// See [`StarParams`].
     Star(StarParams),
+    /// See [`RandomParams`].
+    Random(RandomParams),
 }
 
 /// Shape names in the order of [`ShapeSpec`]'s variants.
@@ -74,6 +76,7 @@ const NAMES: &[&str] = &[
     UBlockParams::SHAPE,
     CrossParams::SHAPE,
     StarParams::SHAPE,
+    RandomParams::SHAPE,
 ];
 
 /// Applies `(name, value)` pairs to a default parameter set and validates it.
@@ -112,6 +115,7 @@ impl ShapeSpec {
             Self::UBlock(_) => UBlockParams::SHAPE,
             Self::Cross(_) => CrossParams::SHAPE,
             Self::Star(_) => StarParams::SHAPE,
+            Self::Random(_) => RandomParams::SHAPE,
         }
     }
 
@@ -133,6 +137,7 @@ impl ShapeSpec {
             UBlockParams::SHAPE => UBlockParams::FIELDS,
             CrossParams::SHAPE => CrossParams::FIELDS,
             StarParams::SHAPE => StarParams::FIELDS,
+            RandomParams::SHAPE => RandomParams::FIELDS,
             _ => return None,
         })
     }
@@ -161,6 +166,7 @@ impl ShapeSpec {
             UBlockParams::SHAPE => with_params!(UBlock, UBlockParams, params),
             CrossParams::SHAPE => with_params!(Cross, CrossParams, params),
             StarParams::SHAPE => with_params!(Star, StarParams, params),
+            RandomParams::SHAPE => with_params!(Random, RandomParams, params),
             _ => {
                 return Err(GeometryError::invalid(format!(
                     "unknown shape '{name}'; valid shapes: {}",
@@ -188,6 +194,7 @@ impl ShapeSpec {
             Self::UBlock(p) => p.validate(),
             Self::Cross(p) => p.validate(),
             Self::Star(p) => p.validate(),
+            Self::Random(p) => p.validate(),
         }
     }
 
@@ -210,6 +217,7 @@ impl ShapeSpec {
             Self::UBlock(p) => u_block(p),
             Self::Cross(p) => cross(p),
             Self::Star(p) => star(p),
+            Self::Random(p) => super::irregular::random_object(p),
         }
     }
 }

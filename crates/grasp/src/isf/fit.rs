@@ -341,7 +341,25 @@ pub fn isf_observed<O: IsfObserver>(
     ws: &mut IsfWorkspace,
     observer: &mut O,
 ) -> Result<IsfFit> {
-    let mut config = HandConfig { palm: *start, q: nalgebra::DVector::from_element(1, hand.q0) };
+    let config = HandConfig { palm: *start, q: nalgebra::DVector::from_element(1, hand.q0) };
+    isf_from(hand, object, config, settings, ws, observer)
+}
+
+/// [`isf_observed`] from a start configuration whose DOF need not be `d0`
+/// (the sampler's object-sized opening, [`IsfSettings::object_opening`]).
+pub fn isf_from<O: IsfObserver>(
+    hand: &IsfHand,
+    object: &IsfObject,
+    start: HandConfig,
+    settings: &IsfSettings,
+    ws: &mut IsfWorkspace,
+    observer: &mut O,
+) -> Result<IsfFit> {
+    let mut config = start;
+    if config.q.len() != 1 {
+        return Err(GraspError::invalid(format!("ISF start configuration has {} DOFs, expected 1", config.q.len())));
+    }
+    config.q[0] = config.q[0].clamp(hand.q_range[0], hand.q_range[1]);
     let filter = correspondence_filter(settings);
     let levels = settings.levels;
     let mut level_iterations = vec![0; levels];

@@ -26,7 +26,7 @@ pub mod settings;
 pub mod trace;
 
 pub use collision::gripper_collision;
-pub use fit::{ContactPair, IsfFit, IsfHand, IsfObject, IsfWorkspace, isf, isf_observed};
+pub use fit::{ContactPair, IsfFit, IsfHand, IsfObject, IsfWorkspace, isf, isf_from, isf_observed};
 pub use ipfo::{DEFAULT_DAMPING, FitPair, Ipfo, IpfoParams, IpfoResult};
 pub use register::{PARALLEL_MIN_POINTS, RegisterSettings, Registration, register};
 pub use repair::repair_collision;

@@ -75,6 +75,16 @@ pub struct IsfSettings {
     /// the opening axis on an antipodal axis of the k-means centre, random
     /// roll) instead of the thesis' uniformly random rotation (`false`).
     pub surface_orientation: bool,
+    /// With [`Self::surface_orientation`], start a sample whose `d0` is wider
+    /// than its antipodal axis' width `w` plus the correspondence distance
+    /// `d_c` at the width `w + d_c` instead (not in the thesis): each pad then
+    /// starts `d_c / 2` off the surface, within the correspondence distance.
+    /// Derived from the hand and the object, never changes the thesis
+    /// gripper (its `d0` = 2 cm is within `w + 1 cm` of every axis its 1-3 cm
+    /// opening accepts), and lets a wide gripper start near a small object
+    /// (an 8.5 cm jaw opened fully starts 2.25 cm from a 4 cm object, beyond
+    /// the 1 cm correspondence distance: no correspondence, no fit).
+    pub object_opening: bool,
     /// Random rolls tried per sample with [`Self::surface_orientation`]; the
     /// start pose with the fewest penetrating points is kept (1: no choice).
     pub roll_candidates: usize,
@@ -125,6 +135,9 @@ pub struct IsfSettings {
     /// bounding box reaches into the object sits across a curving surface or
     /// rolled on a face, and moving it out does not make that a good grasp.
     pub repair_fingers: bool,
+    /// Scale the distances above with the gripper ([`Self::scaled_to_opening`],
+    /// not in the thesis; `false`: the values as given, the thesis gripper's).
+    pub hand_scaling: bool,
     /// Random seed (orientations, k-means, surface sampling).
     pub seed: u64,
 }
@@ -151,18 +164,50 @@ impl Default for IsfSettings {
             gamma: 0.2,
             surface_orientation: true,
             roll_candidates: 4,
+            object_opening: true,
             batch_size: 1,
             collision_tolerance: 0.001,
             exact_collision: false,
             close_to_contact: true,
             repair_distance: 0.01,
             repair_fingers: false,
+            hand_scaling: true,
             seed: 1,
         }
     }
 }
 
+/// Largest jaw width of the thesis gripper (ch. 2: width 1-3 cm), for which
+/// the distances of [`IsfSettings::default`] were set.
+pub const THESIS_MAX_WIDTH: f64 = 0.03;
+
 impl IsfSettings {
+    /// The settings for a gripper whose jaws open to `max_width` (m), when
+    /// [`Self::hand_scaling`] is set (else `self` unchanged).
+    ///
+    /// The correspondence distance `d_c` (1 cm for the thesis' 1-3 cm
+    /// gripper, a third of its largest width) bounds how far a finger point
+    /// may be from the surface point it is matched to, and with it the reach
+    /// of one IPFO step. It is scaled by `s = max(1, max_width / 3 cm)`:
+    /// a wider gripper has larger pads whose far ends sit farther from a
+    /// curved surface when the pad centre touches it (a flat pad of half-length
+    /// `a` tangent to a sphere of radius `R` is `a^2 / 2R` off at its ends) and
+    /// starts farther from the object (see [`Self::object_opening`]).
+    /// The contact distance (2 mm) is a physical tolerance (pad compliance and
+    /// sensing), not a size, and is not scaled: a flat pad touching a convex
+    /// surface of radius `R` has every point within `sqrt(2 R delta)` of the
+    /// touching point within `delta`, 6-9 mm for `R` = 1-2 cm, which holds
+    /// [`crate::grasp::MIN_FINGER_CONTACTS`] pad samples at the pads' sampling density
+    /// ([`Self::contact_points`] over both pads). The thesis gripper gets `s = 1`:
+    /// its settings are the thesis' (Table 2.1, `dexplan bench isf`).
+    pub fn scaled_to_opening(&self, max_width: f64) -> IsfSettings {
+        if !self.hand_scaling || !(max_width.is_finite() && max_width > THESIS_MAX_WIDTH) {
+            return *self;
+        }
+        let s = max_width / THESIS_MAX_WIDTH;
+        IsfSettings { max_correspondence_distance: self.max_correspondence_distance * s, ..*self }
+    }
+
     /// Checks every field; the message names the offending one.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: &str| Err(GraspError::invalid(format!("ISF settings: {m}")));

@@ -20,6 +20,7 @@ from dexplan._dexplan import (
     PlanResult,
     PointCloud,
     UnsupportedFormatError,
+    centre_of_mass,
     dbscan,
     estimate_normals,
     evaluate_grasps,
@@ -30,6 +31,7 @@ from dexplan._dexplan import (
     make_object,
     object_names,
     plan,
+    rank_grasps,
     read_cloud,
     read_mesh,
     register,
@@ -56,6 +58,7 @@ __all__ = [
     "PlanResult",
     "PointCloud",
     "UnsupportedFormatError",
+    "centre_of_mass",
     "dbscan",
     "estimate_normals",
     "evaluate_grasps",
@@ -66,6 +69,8 @@ __all__ = [
     "make_object",
     "object_names",
     "plan",
+    "random_object",
+    "rank_grasps",
     "read_cloud",
     "read_mesh",
     "register",
@@ -77,3 +82,12 @@ __all__ = [
     "write_mesh",
     "__version__",
 ]
+
+
+def random_object(seed: int, size: float = 0.0, resolution: int = 40) -> Mesh:
+    """The seeded irregular object ``seed`` (``make_object("random", seed=...)``).
+
+    Its family is ``seed % 7`` (blob, union, blend, thin, flat, long, hollow); ``size`` is the
+    longest side in metres (0: the drawn 2-15 cm); the mesh is closed and outward-wound.
+    """
+    return make_object("random", seed=seed, size=size, resolution=resolution)

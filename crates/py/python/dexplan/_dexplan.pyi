@@ -126,6 +126,13 @@ def plan(
     quality: bool = False,
     **settings: Any,
 ) -> PlanResult: ...
+def rank_grasps(
+    grasps: Union[PlanResult, Sequence[Grasp]],
+    cloud: Union[PointCloud, _ArrayLike],
+    mu: float = 0.5,
+    gravity: tuple[float, float, float] = ...,
+) -> list[tuple[Grasp, Optional[dict[str, float]]]]: ...
+def centre_of_mass(cloud: Union[PointCloud, _ArrayLike]) -> _F64: ...
 @final
 class LiftResult:
     @property
