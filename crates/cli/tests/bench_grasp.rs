@@ -6,8 +6,20 @@ use common::{assert_ok, dexplan, stderr};
 
 /// A reduced bench: the flat-jaw gripper on the first objects of set 2 (not the set the
 /// planner's parameters were chosen on, see CHANGELOG), 30 samples.
-const REDUCED: [&str; 12] =
-    ["bench", "grasp", "--json", "--objects", "14", "--seed", "2", "--samples", "30", "--hands", "parallel-jaw", "--points"];
+const REDUCED: [&str; 12] = [
+    "bench",
+    "grasp",
+    "--json",
+    "--objects",
+    "14",
+    "--seed",
+    "2",
+    "--samples",
+    "30",
+    "--hands",
+    "parallel-jaw",
+    "--points",
+];
 
 #[test]
 fn bench_grasp_reduced_run_counts_add_up_and_grasps_hold() {
@@ -16,7 +28,8 @@ fn bench_grasp_reduced_run_counts_add_up_and_grasps_hold() {
     let out = dexplan(&[&REDUCED[..], &["1500", "--threads", "2", "--out", "g.json"]].concat(), d);
     assert_ok(&out);
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let file: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("g.json")).unwrap()).unwrap();
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("g.json")).unwrap()).unwrap();
     assert_eq!(r, file);
     assert_eq!(r["schema"], "dexplan.bench.grasp/1");
     let p = &r["protocol"];
@@ -76,12 +89,26 @@ fn bench_grasp_table_and_bad_input() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let out = dexplan(
-        &["bench", "grasp", "--objects", "3", "--samples", "6", "--points", "800", "--hands", "parallel-curved"],
+        &[
+            "bench",
+            "grasp",
+            "--objects",
+            "3",
+            "--samples",
+            "6",
+            "--points",
+            "800",
+            "--hands",
+            "parallel-curved",
+        ],
         d,
     );
     assert_ok(&out);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("parallel-curved") && text.contains("top-1") && text.contains("seeds 10000..10002"), "{text}");
+    assert!(
+        text.contains("parallel-curved") && text.contains("top-1") && text.contains("seeds 10000..10002"),
+        "{text}"
+    );
     for (args, needle) in [
         (vec!["bench", "grasp", "--objects", "0"], "--objects"),
         (vec!["bench", "grasp", "--threads", "0"], "--threads"),

@@ -83,8 +83,12 @@ fn a_seed_gives_the_same_object_and_different_seeds_differ() {
 fn a_given_size_is_the_longest_side_and_bad_parameters_are_refused() {
     let m = random_object(&RandomParams { seed: 4, size: 0.05, ..Default::default() }).unwrap();
     assert!((m.aabb().unwrap().extent().max() - 0.05).abs() < 1e-12);
-    for (name, value) in [("size", 5.0), ("size", -0.01), ("resolution", 2.0), ("seed", -1.0), ("sides", 3.0)] {
-        assert!(ShapeSpec::from_name_and_params("random", &[(name.into(), value)]).is_err(), "{name}={value}");
+    for (name, value) in [("size", 5.0), ("size", -0.01), ("resolution", 2.0), ("seed", -1.0), ("sides", 3.0)]
+    {
+        assert!(
+            ShapeSpec::from_name_and_params("random", &[(name.into(), value)]).is_err(),
+            "{name}={value}"
+        );
     }
 }
 

@@ -92,10 +92,11 @@ pub fn centre_of_mass(cloud: &PointCloud) -> Point3<f64> {
         return Point3::from(mean);
     }
     let c = mean + moment / volume;
-    let (lo, hi) = pts.iter().fold(
-        (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)),
-        |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)),
-    );
+    let (lo, hi) = pts
+        .iter()
+        .fold((Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY)), |(lo, hi), p| {
+            (lo.inf(&p.coords), hi.sup(&p.coords))
+        });
     let inside = (0..3).all(|i| c[i] >= lo[i] && c[i] <= hi[i]);
     Point3::from(if inside { c } else { mean })
 }
@@ -108,7 +109,8 @@ fn spread(points: &[[f64; 3]], k: usize) -> Vec<usize> {
     }
     let p = |i: usize| Vector3::from(points[i]);
     let centroid = (0..points.len()).fold(Vector3::zeros(), |a, i| a + p(i)) / points.len() as f64;
-    let first = (0..points.len()).max_by(|&a, &b| (p(a) - centroid).norm().total_cmp(&(p(b) - centroid).norm()));
+    let first =
+        (0..points.len()).max_by(|&a, &b| (p(a) - centroid).norm().total_cmp(&(p(b) - centroid).norm()));
     let mut chosen = vec![first.unwrap_or(0)];
     let mut dist: Vec<f64> = (0..points.len()).map(|i| (p(i) - p(chosen[0])).norm()).collect();
     while chosen.len() < k {
@@ -160,7 +162,8 @@ pub fn physical_quality(
         let c = contacts.iter().fold(Vector3::zeros(), |a, c| a + c.position.coords) / contacts.len() as f64;
         (c - com.coords).norm()
     };
-    let wrench = WrenchSettings { cone_edges: settings.cone_edges, torque_scale: radius.max(1e-6), center: *com };
+    let wrench =
+        WrenchSettings { cone_edges: settings.cone_edges, torque_scale: radius.max(1e-6), center: *com };
     let space = WrenchSpace::new(&contacts, &wrench)?;
     let g = Vector3::from(settings.gravity);
     let up = if g.norm() > 0.0 { -g / g.norm() } else { Vector3::z() };
@@ -216,7 +219,10 @@ mod tests {
             points,
         };
         Grasp {
-            config: HandConfig { palm: nalgebra::Isometry3::identity(), q: nalgebra::DVector::from_element(1, 0.01) },
+            config: HandConfig {
+                palm: nalgebra::Isometry3::identity(),
+                q: nalgebra::DVector::from_element(1, 0.01),
+            },
             width: 0.02,
             fitting_error: 0.001,
             collision: false,

@@ -145,7 +145,7 @@ impl Planner {
         let opening = isf_hand.opening_axis(isf_hand.q0(), &mut ws)?;
         let widths = [isf_hand.width(lo, &mut ws)?, isf_hand.width(hi, &mut ws)?];
         let d0_width = isf_hand.width(isf_hand.q0(), &mut ws)?;
-        let settings = &settings.scaled_to_opening(widths[0].max(widths[1]));
+        let settings = &settings.for_hand(isf_hand.flat_pads());
         let pregrasps = if settings.surface_orientation && opening.is_some() {
             let [w_lo, w_hi] = widths;
             km.centres.iter().map(|c| antipodal_axes(obj.tree(), c, w_lo.min(w_hi), w_lo.max(w_hi))).collect()
@@ -165,7 +165,7 @@ impl Planner {
         })
     }
 
-    /// The settings in use (after [`IsfSettings::scaled_to_opening`]).
+    /// The settings in use (after [`IsfSettings::for_hand`]).
     pub fn settings(&self) -> &IsfSettings {
         &self.settings
     }
@@ -341,8 +341,10 @@ impl Planner {
         let closed = q_at(pick.width);
         let reach = pick.width + self.settings.max_correspondence_distance;
         let start_q = if self.settings.object_opening && self.d0_width > reach { q_at(reach) } else { q0 };
-        let start = |palm: Isometry3<f64>| HandConfig { palm, q: nalgebra::DVector::from_element(1, start_q) };
-        let mut config = HandConfig { palm: Isometry3::identity(), q: nalgebra::DVector::from_element(1, closed) };
+        let start =
+            |palm: Isometry3<f64>| HandConfig { palm, q: nalgebra::DVector::from_element(1, start_q) };
+        let mut config =
+            HandConfig { palm: Isometry3::identity(), q: nalgebra::DVector::from_element(1, closed) };
         for _ in 0..self.settings.roll_candidates {
             let roll = UnitQuaternion::from_axis_angle(&axis, rng.random_range(0.0..std::f64::consts::TAU));
             config.palm = place(roll * align, &pick.centre);

@@ -8,9 +8,9 @@ mod errors;
 mod geometry_fns;
 mod hand;
 mod plan;
-mod ranking;
 mod pose;
 mod quality;
+mod ranking;
 mod register;
 mod sim;
 

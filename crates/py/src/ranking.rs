@@ -15,14 +15,21 @@ use crate::quality::grasp_err;
 /// The cloud of `cloud`, with normals estimated (outward) when it has none.
 fn cloud_with_normals(cloud: &Bound<'_, PyAny>) -> PyResult<dexplan_geometry::PointCloud> {
     let c = cloud_arg(cloud)?;
-    if c.has_normals() { Ok(c) } else { estimate_normals(&c, 15, NormalOrientation::Outward).map_err(geometry_err) }
+    if c.has_normals() {
+        Ok(c)
+    } else {
+        estimate_normals(&c, 15, NormalOrientation::Outward).map_err(geometry_err)
+    }
 }
 
 /// The object's centre of mass estimated from `cloud` (a `PointCloud` with normals or an (N, 3)
 /// array): the volume centroid by the divergence theorem when the cloud is a closed surface sample
 /// with outward normals, else the points' centroid. Returns a (3,) array.
 #[pyfunction]
-pub(crate) fn centre_of_mass<'py>(py: Python<'py>, cloud: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+pub(crate) fn centre_of_mass<'py>(
+    py: Python<'py>,
+    cloud: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let c = com_of(&cloud_with_normals(cloud)?);
     Ok(PyArray1::from_slice(py, &[c.x, c.y, c.z]))
 }

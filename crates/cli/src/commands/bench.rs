@@ -40,10 +40,10 @@ use serde_json::{Value, json};
 use crate::failure::input_error;
 use crate::output::print_json;
 
-#[path = "bench_lift.rs"]
-mod lift;
 #[path = "bench_grasp.rs"]
 mod grasp;
+#[path = "bench_lift.rs"]
+mod lift;
 
 /// Schema tag of `dexplan bench isf --json`.
 pub(crate) const ISF_SCHEMA: &str = "dexplan.bench.isf/1";

@@ -164,11 +164,20 @@ pub(crate) fn run_grasp(a: GraspBenchArgs) -> anyhow::Result<()> {
     if let Some(out) = &a.out {
         crate::output::check_writable(out, true, &[])?;
     }
-    let names = if a.hands.is_empty() { zoo() } else { a.hands.clone() };
-    let hands = names
-        .iter()
-        .map(|n| HandModel::load(n).map_err(|e| input_error(format!("--hands: {n}: {e}"))))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+    // Explicit --hands must load; a zoo gripper this planner cannot take (not loadable, not
+    // 1-DOF) is listed under "skipped" with the reason.
+    let mut hands = Vec::new();
+    let mut skipped = Vec::new();
+    for n in if a.hands.is_empty() { zoo() } else { a.hands.clone() } {
+        let loaded = HandModel::load(&n)
+            .map_err(|e| e.to_string())
+            .and_then(|h| IsfHand::new(&h, &IsfSettings::default()).map(|_| h).map_err(|e| e.to_string()));
+        match loaded {
+            Ok(h) => hands.push(h),
+            Err(e) if a.hands.is_empty() => skipped.push(json!({ "hand": n, "reason": e })),
+            Err(e) => return Err(input_error(format!("--hands: {n}: {e}"))),
+        }
+    }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     let progress = crate::progress::Progress::new((a.objects * hands.len()) as u64, "bench grasp");
     let start = Instant::now();
@@ -187,7 +196,7 @@ pub(crate) fn run_grasp(a: GraspBenchArgs) -> anyhow::Result<()> {
     for hand in &hands {
         let range = opening_range(hand, &base)?;
         let settings = base;
-        let scaled = base.scaled_to_opening(range[1]);
+        let scaled = base.for_hand(IsfHand::new(hand, &base)?.flat_pads());
         let mut rows = Vec::new();
         for o in &objects {
             progress.set_label(&format!("{} {}", hand.name(), o.seed));
@@ -204,6 +213,7 @@ pub(crate) fn run_grasp(a: GraspBenchArgs) -> anyhow::Result<()> {
                 "contact_distance_m": scaled.contact_distance,
                 "object_opening": scaled.object_opening,
                 "hand_scaling": scaled.hand_scaling,
+                "repair_fingers": scaled.repair_fingers,
             },
             "summary": summary(&rows),
             "objects": rows,
@@ -215,7 +225,7 @@ pub(crate) fn run_grasp(a: GraspBenchArgs) -> anyhow::Result<()> {
         "schema": GRASP_SCHEMA,
         "protocol": {
             "planner": "ISF Alg. 3 with this project's defaults (surface-guided orientations, box collision \
-                        model, 10 mm palm repair, object-sized opening), hand-scaled distances; grasps ordered \
+                        model, 10 mm palm repair, object-sized opening), flat pads: 5 mm correspondence distance and finger repair; grasps ordered \
                         by the physical ranking (gravity wrench and epsilon about the cloud's centre of mass)",
             "samples": a.samples,
             "object_set": a.seed,
@@ -231,6 +241,7 @@ pub(crate) fn run_grasp(a: GraspBenchArgs) -> anyhow::Result<()> {
         },
         "threads": pool.current_num_threads(),
         "hands": per_hand,
+        "skipped_hands": skipped,
         "wall_seconds": start.elapsed().as_secs_f64(),
         "targets": { "valid_fraction": TARGET_VALID, "top1": TARGET_TOP1, "top5": TARGET_TOP5 },
     });
@@ -238,14 +249,21 @@ pub(crate) fn run_grasp(a: GraspBenchArgs) -> anyhow::Result<()> {
         std::fs::write(out, serde_json::to_string_pretty(&report)? + "\n")
             .map_err(|e| input_error(format!("{}: cannot write: {e}", out.display())))?;
     }
-    if a.json { print_json(&report) } else {
+    if a.json {
+        print_json(&report)
+    } else {
         print_table(&report);
         Ok(())
     }
 }
 
 /// Plans, ranks and lift-tests one hand on one object.
-fn bench_pair(hand: &HandModel, o: &Object, settings: &IsfSettings, ranking: &RankingSettings) -> anyhow::Result<Value> {
+fn bench_pair(
+    hand: &HandModel,
+    o: &Object,
+    settings: &IsfSettings,
+    ranking: &RankingSettings,
+) -> anyhow::Result<Value> {
     let t = Instant::now();
     let result = Planner::new(hand, &o.cloud, None, settings)?.plan()?;
     let plan_seconds = t.elapsed().as_secs_f64();
@@ -281,6 +299,9 @@ fn bench_pair(hand: &HandModel, o: &Object, settings: &IsfSettings, ranking: &Ra
         "held_ranked": held,
         "held_by_fit": held_by_fit,
         "scores": scores.iter().flatten().map(|q| q.score).collect::<Vec<f64>>(),
+        "gravity": scores.iter().flatten().map(|q| q.gravity).collect::<Vec<f64>>(),
+        "epsilon": scores.iter().flatten().map(|q| q.epsilon).collect::<Vec<f64>>(),
+        "fitting_errors_mm": valid.iter().map(|g| g.fitting_error * 1e3).collect::<Vec<f64>>(),
         "plan_seconds": plan_seconds,
         "rank_seconds": rank_seconds,
         "sim_seconds": sim_seconds,
@@ -334,8 +355,13 @@ fn print_table(r: &Value) {
     let p = &r["protocol"];
     println!(
         "grasp benchmark: object set {} ({} objects, seeds {}, 2-15 cm, {} points), K_s = {}, planner seed {}, {} thread(s)",
-        p["object_set"], p["objects"], p["object_seeds"].as_str().unwrap_or(""), p["points"], p["samples"],
-        p["planner_seed"], r["threads"]
+        p["object_set"],
+        p["objects"],
+        p["object_seeds"].as_str().unwrap_or(""),
+        p["points"],
+        p["samples"],
+        p["planner_seed"],
+        r["threads"]
     );
     println!("planner: {}", p["planner"].as_str().unwrap_or(""));
     println!(
@@ -362,6 +388,9 @@ fn print_table(r: &Value) {
             format!("{}/{} {}", s["held_grasps"], s["valid_grasps"], pct(&s["held_fraction"])),
             ms(&s["plan_seconds_median"]),
         );
+    }
+    for h in r["skipped_hands"].as_array().into_iter().flatten() {
+        println!("skipped {}: {}", h["hand"].as_str().unwrap_or(""), h["reason"].as_str().unwrap_or(""));
     }
     println!(
         "targets: valid grasp on >= {} of fitting objects, top-1 >= {}, top-5 >= {}; {:.1} s wall",

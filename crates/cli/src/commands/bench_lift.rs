@@ -108,7 +108,8 @@ pub(crate) fn lift_protocol(lift: &LiftSettings, strategy: &str) -> Value {
 
 /// The simulated object of a benchmark mesh (hull when convex, VHACD otherwise), in the cloud's frame.
 pub(crate) fn mesh_shape(mesh: &dexplan_geometry::Mesh, name: &str) -> anyhow::Result<ObjectShape> {
-    ObjectShape::from_mesh(mesh, Decomposition::Auto { resolution: 64 }, name).map_err(|err| sim_error(name, err))
+    ObjectShape::from_mesh(mesh, Decomposition::Auto { resolution: 64 }, name)
+        .map_err(|err| sim_error(name, err))
 }
 
 /// The simulated object of `e`: its scaled benchmark mesh in the cloud's frame.

@@ -53,7 +53,10 @@ fn generate(a: GenArgs) -> anyhow::Result<()> {
     let mut params = a.params.iter().map(|p| parse_param(p)).collect::<anyhow::Result<Vec<_>>>()?;
     if let Some(seed) = a.seed {
         if a.shape != "random" {
-            return Err(input_error(format!("--seed: only the 'random' shape has a seed, not '{}'", a.shape)));
+            return Err(input_error(format!(
+                "--seed: only the 'random' shape has a seed, not '{}'",
+                a.shape
+            )));
         }
         params.push(("seed".to_string(), f64::from(seed)));
     }

@@ -130,6 +130,20 @@ impl IsfHand {
         &self.fingers
     }
 
+    /// Whether every finger's contact surface is flat: all its sampled
+    /// normals (link frame) within 5 degrees of each other.
+    pub fn flat_pads(&self) -> bool {
+        let cos = 5f64.to_radians().cos();
+        let mut fingers: Vec<usize> = self.fingers.clone();
+        fingers.sort_unstable();
+        fingers.dedup();
+        fingers.iter().all(|&f| {
+            let mut on = (0..self.len()).filter(|&i| self.fingers[i] == f).map(|i| self.normals[i]);
+            let Some(first) = on.next() else { return false };
+            on.all(|n| n.dot(&first) >= cos * n.norm() * first.norm())
+        })
+    }
+
     /// The grasp centre in the palm frame at DOF `q`: the centroid of the contact points.
     pub fn grasp_centre(&self, q: f64, ws: &mut IsfWorkspace) -> Result<Point3<f64>> {
         let config = HandConfig { palm: Isometry3::identity(), q: nalgebra::DVector::from_element(1, q) };
@@ -357,7 +371,10 @@ pub fn isf_from<O: IsfObserver>(
 ) -> Result<IsfFit> {
     let mut config = start;
     if config.q.len() != 1 {
-        return Err(GraspError::invalid(format!("ISF start configuration has {} DOFs, expected 1", config.q.len())));
+        return Err(GraspError::invalid(format!(
+            "ISF start configuration has {} DOFs, expected 1",
+            config.q.len()
+        )));
     }
     config.q[0] = config.q[0].clamp(hand.q_range[0], hand.q_range[1]);
     let filter = correspondence_filter(settings);

@@ -135,8 +135,8 @@ pub struct IsfSettings {
     /// bounding box reaches into the object sits across a curving surface or
     /// rolled on a face, and moving it out does not make that a good grasp.
     pub repair_fingers: bool,
-    /// Scale the distances above with the gripper ([`Self::scaled_to_opening`],
-    /// not in the thesis; `false`: the values as given, the thesis gripper's).
+    /// Adapt the correspondence distance and finger repair to flat pads
+    /// ([`Self::for_hand`], not in the thesis; `false`: the values as given).
     pub hand_scaling: bool,
     /// Random seed (orientations, k-means, surface sampling).
     pub seed: u64,
@@ -177,35 +177,47 @@ impl Default for IsfSettings {
     }
 }
 
-/// Largest jaw width of the thesis gripper (ch. 2: width 1-3 cm), for which
-/// the distances of [`IsfSettings::default`] were set.
-pub const THESIS_MAX_WIDTH: f64 = 0.03;
+/// Correspondence distance for flat pads (m), see [`IsfSettings::for_hand`].
+pub const FLAT_PAD_CORRESPONDENCE: f64 = 0.005;
 
 impl IsfSettings {
-    /// The settings for a gripper whose jaws open to `max_width` (m), when
-    /// [`Self::hand_scaling`] is set (else `self` unchanged).
+    /// The settings for a gripper, when [`Self::hand_scaling`] is set (else
+    /// `self` unchanged); `flat_pads`: every finger's contact surface is flat
+    /// ([`crate::isf::IsfHand::flat_pads`]).
     ///
-    /// The correspondence distance `d_c` (1 cm for the thesis' 1-3 cm
-    /// gripper, a third of its largest width) bounds how far a finger point
-    /// may be from the surface point it is matched to, and with it the reach
-    /// of one IPFO step. It is scaled by `s = max(1, max_width / 3 cm)`:
-    /// a wider gripper has larger pads whose far ends sit farther from a
-    /// curved surface when the pad centre touches it (a flat pad of half-length
-    /// `a` tangent to a sphere of radius `R` is `a^2 / 2R` off at its ends) and
-    /// starts farther from the object (see [`Self::object_opening`]).
+    /// Curved pads (the thesis gripper) keep the given values: the thesis
+    /// settings, Table 2.1 (`dexplan bench isf`). Flat pads get
+    ///
+    /// * a correspondence distance of at most [`FLAT_PAD_CORRESPONDENCE`]:
+    ///   a flat pad touches a convex object in a point or along a line, and
+    ///   the rest of the pad lies off the surface by the sag `a^2 / 2R` at a
+    ///   distance `a` from the touching point (1.6-6 mm at `a` = 8-11 mm, `R` =
+    ///   1-2 cm); with a 1 cm outlier bound those off-surface points pull the
+    ///   pad plane into the object in the least-squares fit, and the grasp
+    ///   collides. Scaling the thesis' 1 cm with the jaw width instead (2.8 cm
+    ///   for an 8.5 cm jaw) made it worse;
+    /// * finger repair ([`Self::repair_fingers`]): moving a flat pad out along
+    ///   its opening motion until its box clears the object is what a closing
+    ///   parallel gripper does; for curved pads it rolls the pad off a face,
+    ///   whose grasps do not hold (see that field).
+    ///
     /// The contact distance (2 mm) is a physical tolerance (pad compliance and
-    /// sensing), not a size, and is not scaled: a flat pad touching a convex
-    /// surface of radius `R` has every point within `sqrt(2 R delta)` of the
-    /// touching point within `delta`, 6-9 mm for `R` = 1-2 cm, which holds
-    /// [`crate::grasp::MIN_FINGER_CONTACTS`] pad samples at the pads' sampling density
-    /// ([`Self::contact_points`] over both pads). The thesis gripper gets `s = 1`:
-    /// its settings are the thesis' (Table 2.1, `dexplan bench isf`).
-    pub fn scaled_to_opening(&self, max_width: f64) -> IsfSettings {
-        if !self.hand_scaling || !(max_width.is_finite() && max_width > THESIS_MAX_WIDTH) {
+    /// sensing), not scaled: a flat pad touching a convex surface of radius
+    /// `R` has every point within `sqrt(2 R delta)` of the touching point
+    /// within `delta`, 6-9 mm for `R` = 1-2 cm, which holds
+    /// [`crate::grasp::MIN_FINGER_CONTACTS`] pad samples at the pads' sampling
+    /// density; the start opening follows the object ([`Self::object_opening`]).
+    /// The 5 mm were chosen between 1 cm and 5 mm on `dexplan bench grasp`
+    /// object set 1 and validated on set 2 (CHANGELOG).
+    pub fn for_hand(&self, flat_pads: bool) -> IsfSettings {
+        if !self.hand_scaling || !flat_pads {
             return *self;
         }
-        let s = max_width / THESIS_MAX_WIDTH;
-        IsfSettings { max_correspondence_distance: self.max_correspondence_distance * s, ..*self }
+        IsfSettings {
+            max_correspondence_distance: self.max_correspondence_distance.min(FLAT_PAD_CORRESPONDENCE),
+            repair_fingers: true,
+            ..*self
+        }
     }
 
     /// Checks every field; the message names the offending one.

@@ -22,7 +22,8 @@ use crate::error::{GeometryError, Result};
 use crate::mesh::Mesh;
 
 /// Corners (bit 0: +x, bit 1: +y, bit 2: +z) of the six Kuhn tetrahedra of a cube.
-const TETS: [[usize; 4]; 6] = [[0, 1, 3, 7], [0, 1, 5, 7], [0, 2, 3, 7], [0, 2, 6, 7], [0, 4, 5, 7], [0, 4, 6, 7]];
+const TETS: [[usize; 4]; 6] =
+    [[0, 1, 3, 7], [0, 1, 5, 7], [0, 2, 3, 7], [0, 2, 6, 7], [0, 4, 5, 7], [0, 4, 6, 7]];
 
 /// Meshes `{p : f(p) < 0}` inside `[lo, hi]` on a grid of cubes of side `cell`
 /// (the box is padded by two cells).
@@ -39,7 +40,10 @@ pub(crate) fn mesh_zero_set(
     let span = (hi - lo) + Vector3::repeat(4.0 * cell);
     let n = span.map(|s| (s / cell).ceil().max(1.0) as usize);
     if n.iter().product::<usize>() > 8_000_000 {
-        return Err(GeometryError::invalid(format!("mesher: grid of {} x {} x {} cells is too large", n.x, n.y, n.z)));
+        return Err(GeometryError::invalid(format!(
+            "mesher: grid of {} x {} x {} cells is too large",
+            n.x, n.y, n.z
+        )));
     }
     let (sx, sy) = (n.x + 1, n.y + 1);
     let id = |i: usize, j: usize, k: usize| i + sx * (j + sy * k);
@@ -52,7 +56,13 @@ pub(crate) fn mesh_zero_set(
     let values: Vec<f64> = (0..total)
         .map(|g| {
             let v = f(&pos(g));
-            if v.is_nan() { tiny } else if v >= 0.0 { v.max(tiny) } else { v }
+            if v.is_nan() {
+                tiny
+            } else if v >= 0.0 {
+                v.max(tiny)
+            } else {
+                v
+            }
         })
         .collect();
     let mut vertices: Vec<Point3<f64>> = Vec::new();
@@ -185,8 +195,13 @@ mod tests {
 
     #[test]
     fn a_ball_is_closed_with_its_volume() {
-        let m = mesh_zero_set(|p| p.coords.norm() - 0.5, Point3::new(-0.5, -0.5, -0.5), Point3::new(0.5, 0.5, 0.5), 0.04)
-            .unwrap();
+        let m = mesh_zero_set(
+            |p| p.coords.norm() - 0.5,
+            Point3::new(-0.5, -0.5, -0.5),
+            Point3::new(0.5, 0.5, 0.5),
+            0.04,
+        )
+        .unwrap();
         let exact = 4.0 / 3.0 * std::f64::consts::PI * 0.125;
         assert!((m.signed_volume() - exact).abs() < 0.02 * exact, "volume {}", m.signed_volume());
         let mut edges: HashMap<(u32, u32), usize> = HashMap::new();

@@ -113,7 +113,8 @@ fn at(prim: Prim, centre: Point3<f64>, rotation: UnitQuaternion<f64>) -> Node {
 fn thin(rng: &mut impl Rng) -> Node {
     let t = rng.random_range(0.03..0.05);
     let width = rng.random_range(0.15..0.4);
-    let plate = |half_x: f64, width: f64| Prim::RoundBox { half: Vector3::new(half_x, width, t), round: 0.8 * t };
+    let plate =
+        |half_x: f64, width: f64| Prim::RoundBox { half: Vector3::new(half_x, width, t), round: 0.8 * t };
     match rng.random_range(0..3) {
         0 => at(plate(0.5, width), Point3::origin(), UnitQuaternion::identity()),
         1 => at(Prim::Cylinder { radius: 0.5, half_height: t }, Point3::origin(), UnitQuaternion::identity()),
@@ -142,7 +143,11 @@ fn flat(rng: &mut impl Rng) -> Node {
         b
     } else {
         let half = Vector3::new(0.5, rng.random_range(0.2..0.45), depth / 2.0);
-        at(Prim::RoundBox { half, round: rng.random_range(0.2..0.6) * depth / 2.0 }, Point3::origin(), UnitQuaternion::identity())
+        at(
+            Prim::RoundBox { half, round: rng.random_range(0.2..0.6) * depth / 2.0 },
+            Point3::origin(),
+            UnitQuaternion::identity(),
+        )
     }
 }
 
@@ -157,7 +162,8 @@ fn long(rng: &mut impl Rng) -> Node {
     for _ in 0..n {
         let end = p + dir * seg;
         let mid = p + dir * (seg / 2.0);
-        let rot = UnitQuaternion::rotation_between(&Vector3::z(), &dir).unwrap_or_else(UnitQuaternion::identity);
+        let rot =
+            UnitQuaternion::rotation_between(&Vector3::z(), &dir).unwrap_or_else(UnitQuaternion::identity);
         let r = radius * rng.random_range(0.8..1.2);
         nodes.push(at(Prim::Capsule { half_length: seg / 2.0, radius: r }, mid, rot));
         let bend = UnitQuaternion::from_axis_angle(
@@ -176,7 +182,9 @@ fn hollow(rng: &mut impl Rng) -> Node {
     let radius = rng.random_range(0.3..0.5);
     let half_height = rng.random_range(0.25..0.5);
     let id = UnitQuaternion::identity();
-    let cylinder = |r: f64, h: f64, z: f64| at(Prim::Cylinder { radius: r, half_height: h }, Point3::new(0.0, 0.0, z), id);
+    let cylinder = |r: f64, h: f64, z: f64| {
+        at(Prim::Cylinder { radius: r, half_height: h }, Point3::new(0.0, 0.0, z), id)
+    };
     match rng.random_range(0..4) {
         0 => Node::Difference(
             Box::new(cylinder(radius, half_height, 0.0)),
@@ -188,9 +196,20 @@ fn hollow(rng: &mut impl Rng) -> Node {
         ),
         2 => {
             let ball = |r: f64| at(Prim::Ellipsoid { radii: Vector3::repeat(r) }, Point3::origin(), id);
-            let top = at(Prim::RoundBox { half: Vector3::repeat(radius + 0.1), round: 0.0 }, Point3::new(0.0, 0.0, radius + 0.1 - 0.3 * radius), id);
-            Node::Difference(Box::new(Node::Difference(Box::new(ball(radius)), Box::new(ball(radius - w)))), Box::new(top))
+            let top = at(
+                Prim::RoundBox { half: Vector3::repeat(radius + 0.1), round: 0.0 },
+                Point3::new(0.0, 0.0, radius + 0.1 - 0.3 * radius),
+                id,
+            );
+            Node::Difference(
+                Box::new(Node::Difference(Box::new(ball(radius)), Box::new(ball(radius - w)))),
+                Box::new(top),
+            )
         }
-        _ => at(Prim::Torus { major: radius, minor: rng.random_range(0.08..0.14) }, Point3::origin(), rotation(rng)),
+        _ => at(
+            Prim::Torus { major: radius, minor: rng.random_range(0.08..0.14) },
+            Point3::origin(),
+            rotation(rng),
+        ),
     }
 }

@@ -36,7 +36,13 @@ pub(crate) enum Node {
     Prim { prim: Prim, centre: Point3<f64>, rotation: UnitQuaternion<f64> },
     /// A star-shaped blob: radius `radius (1 + sum of waves(u))` along unit direction `u`,
     /// scaled per axis by `stretch` (in the blob's rotated frame).
-    Blob { centre: Point3<f64>, rotation: UnitQuaternion<f64>, radius: f64, stretch: Vector3<f64>, waves: Vec<Wave> },
+    Blob {
+        centre: Point3<f64>,
+        rotation: UnitQuaternion<f64>,
+        radius: f64,
+        stretch: Vector3<f64>,
+        waves: Vec<Wave>,
+    },
     /// Union (minimum).
     Union(Vec<Node>),
     /// Smooth union with blend radius `k` (polynomial smooth minimum).
@@ -95,7 +101,9 @@ impl Node {
     /// The signed distance (or a sign-correct stand-in) at `p`.
     pub(crate) fn sdf(&self, p: &Point3<f64>) -> f64 {
         match self {
-            Node::Prim { prim, centre, rotation } => prim.sdf(&rotation.inverse_transform_vector(&(p - centre))),
+            Node::Prim { prim, centre, rotation } => {
+                prim.sdf(&rotation.inverse_transform_vector(&(p - centre)))
+            }
             Node::Blob { centre, rotation, radius, stretch, waves } => {
                 let local = rotation.inverse_transform_vector(&(p - centre)).component_div(stretch);
                 let r = local.norm();
@@ -103,7 +111,8 @@ impl Node {
                     return -radius * stretch.min();
                 }
                 let u = local / r;
-                let shape = 1.0 + waves.iter().map(|w| w.amplitude * (w.direction.dot(&u) + w.phase).sin()).sum::<f64>();
+                let shape = 1.0
+                    + waves.iter().map(|w| w.amplitude * (w.direction.dot(&u) + w.phase).sin()).sum::<f64>();
                 (r - radius * shape) * stretch.min()
             }
             Node::Union(children) => children.iter().map(|c| c.sdf(p)).fold(f64::INFINITY, f64::min),
@@ -154,7 +163,10 @@ mod tests {
         let c = Point3::new(0.1, 0.0, 0.0);
         let cases = [
             (at(Prim::Ellipsoid { radii: Vector3::new(0.3, 0.2, 0.1) }), c + Vector3::new(0.0, 0.2, 0.0)),
-            (at(Prim::RoundBox { half: Vector3::new(0.3, 0.2, 0.1), round: 0.02 }), c + Vector3::new(0.3, 0.0, 0.0)),
+            (
+                at(Prim::RoundBox { half: Vector3::new(0.3, 0.2, 0.1), round: 0.02 }),
+                c + Vector3::new(0.3, 0.0, 0.0),
+            ),
             (at(Prim::Capsule { half_length: 0.2, radius: 0.05 }), c + Vector3::new(0.0, 0.0, 0.25)),
             (at(Prim::Cylinder { radius: 0.1, half_height: 0.2 }), c + Vector3::new(0.1, 0.0, 0.1)),
             (at(Prim::Torus { major: 0.2, minor: 0.05 }), c + Vector3::new(0.25, 0.0, 0.0)),
@@ -163,7 +175,12 @@ mod tests {
             assert!(node.sdf(p).abs() < 1e-12, "{node:?} at {p}: {}", node.sdf(p));
             assert!(node.sdf(&c) < 0.0 || matches!(node, Node::Prim { prim: Prim::Torus { .. }, .. }));
             let (lo, hi) = node.bounds();
-            assert!(p.coords.iter().zip(lo.coords.iter().zip(hi.coords.iter())).all(|(v, (l, h))| l <= v && v <= h));
+            assert!(
+                p.coords
+                    .iter()
+                    .zip(lo.coords.iter().zip(hi.coords.iter()))
+                    .all(|(v, (l, h))| l <= v && v <= h)
+            );
         }
     }
 
