@@ -14,6 +14,7 @@ pub mod error;
 pub mod grasp;
 pub mod isf;
 pub mod quality;
+pub mod ranking;
 pub mod sampling;
 pub mod view;
 

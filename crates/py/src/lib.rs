@@ -10,6 +10,7 @@ mod hand;
 mod plan;
 mod pose;
 mod quality;
+mod ranking;
 mod register;
 mod sim;
 mod view;
@@ -30,6 +31,8 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::PyGrasp>()?;
     m.add_class::<plan::PyPlanResult>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
+    m.add_function(wrap_pyfunction!(ranking::rank_grasps, m)?)?;
+    m.add_function(wrap_pyfunction!(ranking::centre_of_mass, m)?)?;
     m.add_function(wrap_pyfunction!(register::register, m)?)?;
     m.add_function(wrap_pyfunction!(plan::_grasp_from_json, m)?)?;
     m.add_function(wrap_pyfunction!(plan::_plan_result_from_json, m)?)?;

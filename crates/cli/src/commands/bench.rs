@@ -40,6 +40,8 @@ use serde_json::{Value, json};
 use crate::failure::input_error;
 use crate::output::print_json;
 
+#[path = "bench_grasp.rs"]
+mod grasp;
 #[path = "bench_lift.rs"]
 mod lift;
 
@@ -59,6 +61,8 @@ enum Suite {
     Isf(IsfBenchArgs),
     /// Issue 6: lift-test the valid ISF grasps of every object; held fraction.
     Lift(lift::LiftBenchArgs),
+    /// Issue 25: plan and lift-test every gripper of the zoo on seeded irregular objects.
+    Grasp(grasp::GraspBenchArgs),
 }
 
 /// Options every suite shares.
@@ -241,6 +245,7 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
     match a.suite {
         Suite::Isf(a) => run_isf(a),
         Suite::Lift(a) => lift::run_lift(a),
+        Suite::Grasp(a) => grasp::run_grasp(a),
     }
 }
 

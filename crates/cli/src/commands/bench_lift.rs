@@ -72,14 +72,7 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
     let chosen = a.suite.chosen()?;
     let hand = HandModel::builtin(&a.hand).map_err(|e| input_error(format!("--hand: {e}")))?;
     let isf = a.suite.isf_settings();
-    let strategy = match a.strategy.as_str() {
-        "torque" => CloseStrategy::Torque { fraction: 0.5 },
-        _ => CloseStrategy::Position { squeeze: 0.3 },
-    };
-    let mut lift = LiftSettings { strategy, ..LiftSettings::default() };
-    if a.contacts == "point" {
-        lift.hand.pads = PadSettings { modulus: None };
-    }
+    let lift = lift_settings(&a.strategy, &a.contacts);
     let protocols: Vec<Support> = match a.support.as_str() {
         "floating" => vec![Support::Floating],
         "table" => vec![Support::Table],
@@ -104,15 +97,13 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
         "planner": a.suite.variant(),
         "threads": pool.current_num_threads(),
         "lift": {
-            "lift_height_m": lift.lift_height, "lift_seconds": lift.lift_time, "hold_seconds": lift.hold_time,
-            "object_mass_kg": lift.object_mass, "object_friction": lift.object_material.friction,
-            "hand_friction": lift.hand.material.friction,
-            "friction": 0.5 * (lift.object_material.friction + lift.hand.material.friction),
-            "grip_force_n": grip_forces(&hand), "slip_tolerance_m": lift.slip_tolerance,
-            "strategy": a.strategy, "contacts": a.contacts,
-            "pad_modulus_pa": lift.hand.pads.modulus,
-            "support": protocols.iter().map(|p| support_name(*p)).collect::<Vec<_>>(),
-            "approach": "straight along the approach axis from a collision-free pre-grasp (at most 4 cm back, 35% open)",
+            let mut p = lift_protocol(&lift, &a.strategy, &a.contacts);
+            p["grip_force_n"] = grip_forces(&hand);
+            p["support"] = json!(protocols.iter().map(|p| support_name(*p)).collect::<Vec<_>>());
+            p["approach"] = json!(
+                "straight along the approach axis from a collision-free pre-grasp (at most 4 cm back, 35% open)"
+            );
+            p
         },
         "objects": rows,
         "targets": { "held_fraction": TARGET_HELD_FRACTION },
@@ -126,11 +117,44 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
     a.suite.emit(&report, print_table)
 }
 
+/// The lift protocol of the benches: `strategy` "position" (targets 30% of the range beyond the plan,
+/// effort-limited) or "torque" (half of each effort limit), otherwise [`LiftSettings::default`].
+pub(crate) fn lift_settings(strategy: &str, contacts: &str) -> LiftSettings {
+    let strategy = match strategy {
+        "torque" => CloseStrategy::Torque { fraction: 0.5 },
+        _ => CloseStrategy::Position { squeeze: 0.3 },
+    };
+    let mut lift = LiftSettings { strategy, ..LiftSettings::default() };
+    if contacts == "point" {
+        lift.hand.pads = PadSettings { modulus: None };
+    }
+    lift
+}
+
+/// The lift protocol's parameters as recorded in the benches' JSON reports (floating object;
+/// `bench lift` adds its supports, grip forces and approach).
+pub(crate) fn lift_protocol(lift: &LiftSettings, strategy: &str, contacts: &str) -> Value {
+    json!({
+        "lift_height_m": lift.lift_height, "lift_seconds": lift.lift_time, "hold_seconds": lift.hold_time,
+        "object_mass_kg": lift.object_mass, "object_friction": lift.object_material.friction,
+        "hand_friction": lift.hand.material.friction,
+        "friction": 0.5 * (lift.object_material.friction + lift.hand.material.friction),
+        "slip_tolerance_m": lift.slip_tolerance,
+        "strategy": strategy, "contacts": contacts,
+        "pad_modulus_pa": lift.hand.pads.modulus,
+        "support": "floating",
+    })
+}
+
+/// The simulated object of a benchmark mesh (hull when convex, VHACD otherwise), in the cloud's frame.
+pub(crate) fn mesh_shape(mesh: &dexplan_geometry::Mesh, name: &str) -> anyhow::Result<ObjectShape> {
+    ObjectShape::from_mesh(mesh, Decomposition::Auto { resolution: 64 }, name)
+        .map_err(|err| sim_error(name, err))
+}
+
 /// The simulated object of `e`: its scaled benchmark mesh in the cloud's frame.
 fn object_shape(e: &Entry) -> anyhow::Result<ObjectShape> {
-    let mesh = scaled_mesh(e)?;
-    ObjectShape::from_mesh(&mesh, Decomposition::Auto { resolution: 64 }, e.name)
-        .map_err(|err| sim_error(e.name, err))
+    mesh_shape(&scaled_mesh(e)?, e.name)
 }
 
 fn bench_object(

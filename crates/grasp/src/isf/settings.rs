@@ -77,6 +77,16 @@ pub struct IsfSettings {
     /// the opening axis on an antipodal axis of the k-means centre, random
     /// roll) instead of the thesis' uniformly random rotation (`false`).
     pub surface_orientation: bool,
+    /// With [`Self::surface_orientation`], start a sample whose `d0` is wider
+    /// than its antipodal axis' width `w` plus the correspondence distance
+    /// `d_c` at the width `w + d_c` instead (not in the thesis): each pad then
+    /// starts `d_c / 2` off the surface, within the correspondence distance.
+    /// Derived from the hand and the object, never changes the thesis
+    /// gripper (its `d0` = 2 cm is within `w + 1 cm` of every axis its 1-3 cm
+    /// opening accepts), and lets a wide gripper start near a small object
+    /// (an 8.5 cm jaw opened fully starts 2.25 cm from a 4 cm object, beyond
+    /// the 1 cm correspondence distance: no correspondence, no fit).
+    pub object_opening: bool,
     /// Random rolls tried per sample with [`Self::surface_orientation`]; the
     /// start pose with the fewest penetrating points is kept (1: no choice).
     pub roll_candidates: usize,
@@ -130,6 +140,9 @@ pub struct IsfSettings {
     /// What a sample feeds back to the regret update of Alg. 3
     /// ([`RegretFeedback::Valid`] by default; [`RegretFeedback::Thesis`] is Alg. 3).
     pub regret_feedback: RegretFeedback,
+    /// Adapt the correspondence distance and finger repair to flat pads
+    /// ([`Self::for_hand`], not in the thesis; `false`: the values as given).
+    pub hand_scaling: bool,
     /// Random seed (orientations, k-means, surface sampling).
     pub seed: u64,
 }
@@ -171,6 +184,7 @@ impl Default for IsfSettings {
             gamma: 0.2,
             surface_orientation: true,
             roll_candidates: 4,
+            object_opening: true,
             batch_size: 1,
             collision_tolerance: 0.001,
             exact_collision: false,
@@ -178,10 +192,14 @@ impl Default for IsfSettings {
             repair_distance: 0.01,
             repair_fingers: false,
             regret_feedback: RegretFeedback::Valid,
+            hand_scaling: true,
             seed: 1,
         }
     }
 }
+
+/// Correspondence distance for flat pads (m), see [`IsfSettings::for_hand`].
+pub const FLAT_PAD_CORRESPONDENCE: f64 = 0.005;
 
 impl IsfSettings {
     /// ISF and Alg. 3 exactly as the thesis prints them: uniformly random
@@ -212,6 +230,7 @@ impl IsfSettings {
             ipfo_relative_tolerance: 0.0,
             batch_size: 1,
             regret_feedback: RegretFeedback::Thesis,
+            hand_scaling: false,
             ..self
         }
     }
@@ -225,6 +244,46 @@ impl IsfSettings {
             && self.ipfo_relative_tolerance == 0.0
             && self.batch_size == 1
             && self.regret_feedback == RegretFeedback::Thesis
+            && !self.hand_scaling
+    }
+
+    /// The settings for a gripper, when [`Self::hand_scaling`] is set (else
+    /// `self` unchanged); `flat_pads`: every finger's contact surface is flat
+    /// ([`crate::isf::IsfHand::flat_pads`]).
+    ///
+    /// Curved pads (the thesis gripper) keep the given values: the thesis
+    /// settings, Table 2.1 (`dexplan bench isf`). Flat pads get
+    ///
+    /// * a correspondence distance of at most [`FLAT_PAD_CORRESPONDENCE`]:
+    ///   a flat pad touches a convex object in a point or along a line, and
+    ///   the rest of the pad lies off the surface by the sag `a^2 / 2R` at a
+    ///   distance `a` from the touching point (1.6-6 mm at `a` = 8-11 mm, `R` =
+    ///   1-2 cm); with a 1 cm outlier bound those off-surface points pull the
+    ///   pad plane into the object in the least-squares fit, and the grasp
+    ///   collides. Scaling the thesis' 1 cm with the jaw width instead (2.8 cm
+    ///   for an 8.5 cm jaw) made it worse;
+    /// * finger repair ([`Self::repair_fingers`]): moving a flat pad out along
+    ///   its opening motion until its box clears the object is what a closing
+    ///   parallel gripper does; for curved pads it rolls the pad off a face,
+    ///   whose grasps do not hold (see that field).
+    ///
+    /// The contact distance (2 mm) is a physical tolerance (pad compliance and
+    /// sensing), not scaled: a flat pad touching a convex surface of radius
+    /// `R` has every point within `sqrt(2 R delta)` of the touching point
+    /// within `delta`, 6-9 mm for `R` = 1-2 cm, which holds
+    /// [`crate::grasp::MIN_FINGER_CONTACTS`] pad samples at the pads' sampling
+    /// density; the start opening follows the object ([`Self::object_opening`]).
+    /// The 5 mm were chosen between 1 cm and 5 mm on `dexplan bench grasp`
+    /// object set 1 and validated on set 2 (CHANGELOG).
+    pub fn for_hand(&self, flat_pads: bool) -> IsfSettings {
+        if !self.hand_scaling || !flat_pads {
+            return *self;
+        }
+        IsfSettings {
+            max_correspondence_distance: self.max_correspondence_distance.min(FLAT_PAD_CORRESPONDENCE),
+            repair_fingers: true,
+            ..*self
+        }
     }
 
     /// Checks every field; the message names the offending one.
