@@ -89,6 +89,12 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
     }
     progress.finish();
     let wall = start.elapsed().as_secs_f64();
+    let mut protocol = lift_protocol(&lift, &a.strategy, &a.contacts);
+    protocol["grip_force_n"] = json!(grip_forces(&hand));
+    protocol["support"] = json!(protocols.iter().map(|p| support_name(*p)).collect::<Vec<_>>());
+    protocol["approach"] = json!(
+        "straight along the approach axis from a collision-free pre-grasp (at most 4 cm back, 35% open)"
+    );
     let mut report = json!({
         "schema": LIFT_SCHEMA,
         "hand": hand.name(),
@@ -96,15 +102,7 @@ pub(crate) fn run_lift(a: LiftBenchArgs) -> anyhow::Result<()> {
         "seed": a.suite.seed,
         "planner": a.suite.variant(),
         "threads": pool.current_num_threads(),
-        "lift": {
-            let mut p = lift_protocol(&lift, &a.strategy, &a.contacts);
-            p["grip_force_n"] = grip_forces(&hand);
-            p["support"] = json!(protocols.iter().map(|p| support_name(*p)).collect::<Vec<_>>());
-            p["approach"] = json!(
-                "straight along the approach axis from a collision-free pre-grasp (at most 4 cm back, 35% open)"
-            );
-            p
-        },
+        "lift": protocol,
         "objects": rows,
         "targets": { "held_fraction": TARGET_HELD_FRACTION },
     });
