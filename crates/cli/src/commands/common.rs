@@ -150,3 +150,31 @@ pub(crate) fn read_grasp_file(path: &Path) -> anyhow::Result<dexplan_grasp::Gras
         .map_err(|e| input_error(format!("{}: cannot read the grasps file: {e}", path.display())))?;
     Ok(dexplan_grasp::GraspFile::from_json(&text, &path.display().to_string())?)
 }
+
+/// [`read_grasp_file`], refusing a file whose grasps do not have `hand`'s DOF count.
+pub(crate) fn read_grasp_file_for(
+    path: &Path,
+    hand: &dexplan_geometry::robot::HandModel,
+) -> anyhow::Result<dexplan_grasp::GraspFile> {
+    let file = read_grasp_file(path)?;
+    check_grasp_dofs(&file, path, hand)?;
+    Ok(file)
+}
+
+/// Refuses a grasps file (read from `path`) whose grasps do not have `hand`'s DOF count.
+pub(crate) fn check_grasp_dofs(
+    file: &dexplan_grasp::GraspFile,
+    path: &Path,
+    hand: &dexplan_geometry::robot::HandModel,
+) -> anyhow::Result<()> {
+    match file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs()) {
+        Some((i, g)) => Err(input_error(format!(
+            "{}: grasp {i} has {} joint values but hand {} has {} DOFs",
+            path.display(),
+            g.config.q.len(),
+            hand.name(),
+            hand.num_dofs()
+        ))),
+        None => Ok(()),
+    }
+}

@@ -279,14 +279,7 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     }
     let (cloud, notes) = load(&a.cloud, "cloud")?;
     notes.iter().for_each(|n| eprintln!("{n}"));
-    let scene = match &a.scene {
-        Some(p) => {
-            let (scene, notes) = load(p, "scene")?;
-            notes.iter().for_each(|n| eprintln!("{n}"));
-            Some(scene)
-        }
-        None => None,
-    };
+    let scene = load_scene(&a)?;
     let (cloud, scene, notes) = move_support_planes(&a, cloud, scene, &a.cloud)?;
     notes.iter().for_each(|n| eprintln!("{n}"));
     let Method::Isf = a.method;
@@ -450,4 +443,12 @@ fn attach_quality(
     let evaluator = GraspEvaluator::new(hand, cloud.points(), normals, &EvaluatorSettings::default())
         .map_err(grasp_error)?;
     evaluator.attach_quality(grasps).map_err(grasp_error)
+}
+
+/// The `--scene` cloud, if given (loader notes on stderr).
+pub(crate) fn load_scene(a: &PlanArgs) -> anyhow::Result<Option<PointCloud>> {
+    let Some(path) = &a.scene else { return Ok(None) };
+    let (scene, notes) = load(path, "scene")?;
+    notes.iter().for_each(|n| eprintln!("{n}"));
+    Ok(Some(scene))
 }

@@ -104,14 +104,7 @@ pub(crate) fn run(a: &PlanArgs, settings: &IsfSettings, hand: &HandModel) -> any
         inputs.extend(a.scene.as_deref());
         check_writable(o, a.force, &inputs)?;
     }
-    let scene = match &a.scene {
-        Some(p) => {
-            let (scene, notes) = load(p, "scene")?;
-            notes.iter().for_each(|n| eprintln!("{n}"));
-            Some(scene)
-        }
-        None => None,
-    };
+    let scene = super::plan::load_scene(a)?;
     let started = Instant::now();
     let done = AtomicUsize::new(0);
     let n = clouds.len();

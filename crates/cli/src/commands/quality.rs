@@ -121,18 +121,7 @@ pub(crate) fn run(a: QualityArgs) -> anyhow::Result<()> {
     let cloud = InputCloud { path: a.cloud.clone(), format: None }.load()?;
     let cloud =
         if cloud.has_normals() { cloud } else { estimate_normals(&cloud, 15, NormalOrientation::Outward)? };
-    let file = super::common::read_grasp_file(&a.grasps)?;
-    if let Some((i, grasp)) =
-        file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs())
-    {
-        return Err(input_error(format!(
-            "{}: grasp {i} has {} joint values but hand {} has {} DOFs",
-            a.grasps.display(),
-            grasp.config.q.len(),
-            hand.name(),
-            hand.num_dofs()
-        )));
-    }
+    let file = super::common::read_grasp_file_for(&a.grasps, &hand)?;
     if file.hand != hand.name() {
         eprintln!(
             "note: {} was planned with hand {:?}; evaluating with {:?}",

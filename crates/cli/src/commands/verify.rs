@@ -216,18 +216,9 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
         return Err(input_error(format!("--lift-seconds must be positive, got {}", a.lift_seconds)));
     }
     let hand = a.hand.load()?;
-    let file = super::common::read_grasp_file(&a.grasps)?;
+    let file = super::common::read_grasp_file_for(&a.grasps, &hand)?;
     for path in a.mcap.iter().chain(&a.export_colliders) {
         check_writable(path, a.force, &[&a.grasps, &a.object])?;
-    }
-    if let Some((i, g)) = file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs()) {
-        return Err(input_error(format!(
-            "{}: grasp {i} has {} joint values but hand {} has {} DOFs",
-            a.grasps.display(),
-            g.config.q.len(),
-            hand.name(),
-            hand.num_dofs()
-        )));
     }
     let decomposition = match a.decomposition {
         DecompositionArg::Auto => Decomposition::Auto { resolution: 64 },

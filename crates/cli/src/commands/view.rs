@@ -95,15 +95,7 @@ pub(crate) fn run(a: ViewArgs) -> anyhow::Result<()> {
         let hint = if a.hand.is_none() { " (the grasps file's hand; pass --hand for a URDF)" } else { "" };
         input_error(format!("{e}{hint}"))
     })?;
-    if let Some((i, g)) = file.grasps.iter().enumerate().find(|(_, g)| g.config.q.len() != hand.num_dofs()) {
-        return Err(input_error(format!(
-            "{}: grasp {i} has {} joint values but hand {} has {} DOFs",
-            a.grasps.display(),
-            g.config.q.len(),
-            hand.name(),
-            hand.num_dofs()
-        )));
-    }
+    super::common::check_grasp_dofs(&file, &a.grasps, &hand)?;
     let cloud = InputCloud { path: a.cloud.clone(), format: None }.load()?;
     let scene = a.scene.as_ref().map(|p| InputCloud { path: p.clone(), format: None }.load()).transpose()?;
     let lifts = match &a.verify {
