@@ -42,9 +42,14 @@ def test_rank_grasps_orders_valid_grasps_by_score():
     scores = [q["score"] for _, q in valid]
     assert scores == sorted(scores, reverse=True)
     # A cylinder grasped across its axis: the best grasp balances a good share of mu = 0.5
-    # of the weight per unit grip force, and its contacts straddle the centre of mass.
-    best = valid[0][1]
-    assert best["gravity"] > 0.2 and best["com_offset"] < 0.02
+    # of the weight per unit grip force, and its contacts straddle the centre of mass across
+    # gravity (an offset along the vertical axis makes no torque against gravity: the best one
+    # measured sits 2.4 cm below the centre of the 6 cm cylinder, 1.9 mm off its axis).
+    best_grasp, best = valid[0]
+    assert best["gravity"] > 0.2 and best["com_offset"] < 0.03
+    centroid = np.concatenate([np.asarray(c) for c in best_grasp.contacts]).mean(axis=0)
+    com = dexplan.centre_of_mass(cloud)
+    assert np.linalg.norm((centroid - com)[:2]) < 3e-3, (centroid, com)
     assert [g.valid for g, _ in ranked] == sorted([g.valid for g, _ in ranked], reverse=True)
     # Same result from a list of grasps, whatever their order.
     again = dexplan.rank_grasps(list(reversed(result.grasps)), cloud)
