@@ -114,3 +114,25 @@ fn bench_lift_table_and_bad_input() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("--support"), "{}", stderr(&out));
 }
+
+/// Regression guard of the held fractions: a reduced `bench lift` (three objects, sampled and
+/// scanned, 20 samples, seed 1, both protocols). Measured (2026-12-21, soft pads): floating 41 of
+/// 43 held, table 28 of 43; the guard allows 3 fewer held grasps and needs at least 38 tested.
+#[test]
+fn bench_lift_held_fractions_do_not_regress() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let args = ["bench", "lift", "--json", "--samples", "20", "--objects", "soup_can,star,bottle_scan"];
+    let out = dexplan(&args, d);
+    assert_ok(&out);
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for (support, held_measured) in [("floating", 41), ("table", 28)] {
+        let s = &r["summary_by_support"][support];
+        let (held, tested) = (s["held"].as_u64().unwrap(), s["tested"].as_u64().unwrap());
+        assert!(tested >= 38, "{support}: {tested} grasps tested: {s}");
+        assert!(
+            held + 3 >= held_measured,
+            "{support}: {held} of {tested} held, measured {held_measured}: {s}"
+        );
+    }
+}
