@@ -1,28 +1,14 @@
 //! Every procedural shape is a closed, outward-wound mesh whose volume and
 //! extent match its parameters.
 
-use std::collections::HashMap;
 use std::f64::consts::PI;
 
 use dexplan_geometry::Mesh;
-use dexplan_geometry::shapes::*;
 
-/// Asserts each directed edge appears once and its reverse once (closed,
-/// consistently oriented 2-manifold edges), and every triangle has area.
-fn assert_closed(name: &str, mesh: &Mesh) {
-    let mut edges: HashMap<(u32, u32), usize> = HashMap::new();
-    for (t, &[a, b, c]) in mesh.triangles().iter().enumerate() {
-        assert!(mesh.face_normal(t).is_some(), "{name}: triangle {t} is degenerate");
-        for e in [(a, b), (b, c), (c, a)] {
-            *edges.entry(e).or_default() += 1;
-        }
-    }
-    for (&(a, b), &count) in &edges {
-        assert_eq!(count, 1, "{name}: edge {a}->{b} used {count} times in the same direction");
-        assert_eq!(edges.get(&(b, a)), Some(&1), "{name}: edge {a}->{b} has no opposite twin");
-    }
-    assert!(mesh.signed_volume() > 0.0, "{name}: volume {} is not positive", mesh.signed_volume());
-}
+#[path = "common/closed.rs"]
+mod closed;
+use closed::assert_closed;
+use dexplan_geometry::shapes::*;
 
 fn extent(mesh: &Mesh) -> [f64; 3] {
     let e = mesh.aabb().unwrap().extent();

@@ -1,27 +1,15 @@
 //! The seeded irregular objects: closed, outward-wound, one piece, 2-15 cm,
 //! every family present, deterministic per seed.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 
 use dexplan_geometry::Mesh;
+
+#[path = "common/closed.rs"]
+mod closed;
+use closed::assert_closed;
 use dexplan_geometry::shapes::irregular::FAMILIES;
 use dexplan_geometry::shapes::{RandomParams, ShapeSpec, random_family, random_object, random_set};
-
-/// Each directed edge once, its reverse once; every triangle with area; positive volume.
-fn assert_closed(name: &str, mesh: &Mesh) {
-    let mut edges: HashMap<(u32, u32), usize> = HashMap::new();
-    for (t, &[a, b, c]) in mesh.triangles().iter().enumerate() {
-        assert!(mesh.face_normal(t).is_some(), "{name}: triangle {t} is degenerate");
-        for e in [(a, b), (b, c), (c, a)] {
-            *edges.entry(e).or_default() += 1;
-        }
-    }
-    for (&(a, b), &count) in &edges {
-        assert_eq!(count, 1, "{name}: edge {a}->{b} used {count} times in the same direction");
-        assert_eq!(edges.get(&(b, a)), Some(&1), "{name}: edge {a}->{b} has no opposite twin");
-    }
-    assert!(mesh.signed_volume() > 0.0, "{name}: volume {} is not positive", mesh.signed_volume());
-}
 
 /// Number of vertex-connected components.
 fn components(mesh: &Mesh) -> usize {
