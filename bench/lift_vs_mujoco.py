@@ -59,6 +59,12 @@ DEFAULT_OBJECTS = (
 )
 FRICTION = 0.9
 MASS = 0.1
+# `--mass density`: `dexplan bench grasp`'s rule, 500 kg/m^3 (wood) times the mesh volume, clamped.
+DENSITY = 500.0
+MASS_RANGE = (0.005, 0.5)
+# dexplan's lift-test grip-force limit per fingertip (`verify --grip-force`, default 100 N); for the
+# prismatic jaws compared here the servo force limit is min(URDF effort, this).
+GRIP_FORCE = 100.0
 DT = 1e-3
 CONTROL_EVERY = 2
 # dexplan's contact models (`dexplan verify --contacts`): soft-finger pads and rigid points.
@@ -112,7 +118,21 @@ def mesh_volume(v, f):
     return abs(np.einsum("ij,ij->i", a, np.cross(b, c)).sum()) / 6.0
 
 
-def prepare(dexplan, hand, spec, work, grasps, lift_seconds, samples, contacts):
+def hand_urdf(hand):
+    """A built-in hand name or a URDF path."""
+    p = pathlib.Path(hand)
+    return p if p.suffix == ".urdf" else HANDS / f"{hand}.urdf"
+
+
+def object_mass(mesh, mass):
+    """`--mass`: a fixed mass in kg, or `density` (bench grasp's rule)."""
+    if mass != "density":
+        return float(mass)
+    v, f = read_obj_pieces(mesh)[0]
+    return min(max(DENSITY * mesh_volume(v, f), MASS_RANGE[0]), MASS_RANGE[1])
+
+
+def prepare(dexplan, hand, spec, work, grasps, lift_seconds, samples, contacts, mass):
     """Object mesh, cloud, ISF plan and dexplan's verification of the first valid grasps."""
     name, _, params = spec.partition(":")
     tag = spec.replace(":", "_").replace(";", "_").replace("=", "")
@@ -123,7 +143,8 @@ def prepare(dexplan, hand, spec, work, grasps, lift_seconds, samples, contacts):
             cmd += ["--param", p]
         run(cmd)
         run([dexplan, "cloud", "sample", mesh, "-n", "1500", "--out", work / f"{tag}.ply"])
-    plan = work / f"{tag}-{hand}.json"
+    kg = object_mass(mesh, mass)
+    plan = work / f"{tag}-{hand_urdf(hand).stem}.json"
     run([dexplan, "plan", "--hand", hand, "--cloud", work / f"{tag}.ply", "--seed", "1",
          "--samples", str(samples), "--out", plan, "--force"])
     pieces = work / f"{tag}-pieces.obj"
@@ -133,17 +154,18 @@ def prepare(dexplan, hand, spec, work, grasps, lift_seconds, samples, contacts):
         verify[c] = json.loads(run([
             dexplan, "verify", "--hand", hand, "--object", mesh, "--grasps", plan, "--valid-only",
             "--max-grasps", str(grasps), "--json", "--threads", "1", "--lift-seconds", str(lift_seconds),
+            "--mass", str(kg), "--grip-force", str(GRIP_FORCE),
             "--contacts", c, "--export-colliders", pieces, "--force"]))
         # The whole `dexplan verify` process: start-up, object loading, every lift test.
         wall[c] = time.perf_counter() - t0
     verify["wall_seconds"] = wall
     planned = json.loads(plan.read_text())["grasps"]
-    return name, verify, planned, read_obj_pieces(pieces)
+    return name, verify, planned, read_obj_pieces(pieces), kg
 
 
-def build(hand, pieces, condim, mimic):
+def build(hand, pieces, condim, mimic, mass):
     """The MuJoCo model: mocap-carried hand from the URDF, free object from the convex pieces."""
-    child = mujoco.MjSpec.from_file(str(HANDS / f"{hand}.urdf"))
+    child = mujoco.MjSpec.from_file(str(hand_urdf(hand)))
     root = child.worldbody.first_body()
     s = mujoco.MjSpec()
     s.option.timestep = DT
@@ -171,7 +193,7 @@ def build(hand, pieces, condim, mimic):
     volume = sum(mesh_volume(v, f) for v, f in pieces)
     for k, (v, f) in enumerate(pieces):
         s.add_mesh(name=f"piece{k}", uservert=v.ravel().tolist(), userface=f.ravel().tolist())
-        obj.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"piece{k}", density=MASS / volume,
+        obj.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=f"piece{k}", density=mass / volume,
                      friction=[FRICTION, 0.005, 0.0001], condim=condim, solref=SOLREF)
     leaders = {e.name1: e.name2 for e in s.equalities if e.type == mujoco.mjtEq.mjEQ_JOINT}
     for e in list(s.equalities):
@@ -183,6 +205,8 @@ def build(hand, pieces, condim, mimic):
     m0 = s.compile()
     for j in driven:
         effort = float(j.actfrcrange[1]) if j.actfrcrange[1] > 0 else 10.0
+        if j.type == mujoco.mjtJoint.mjJNT_SLIDE:
+            effort = min(effort, GRIP_FORCE)
         a = s.add_actuator(name=f"servo_{j.name}", target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         kp = effort / SATURATION[j.type]
         a.set_to_position(kp=kp, dampratio=1.0)
@@ -192,7 +216,7 @@ def build(hand, pieces, condim, mimic):
     m = s.compile()
     # URDF velocity limits (MuJoCo's model keeps none): the servo targets move at most this fast.
     velocity = {j.get("name"): float(j.find("limit").get("velocity", "0") or 0)
-                for j in ET.parse(HANDS / f"{hand}.urdf").getroot().iter("joint") if j.find("limit") is not None}
+                for j in ET.parse(hand_urdf(hand)).getroot().iter("joint") if j.find("limit") is not None}
     return m, [j.name for j in driven], leaders, velocity
 
 
@@ -337,10 +361,13 @@ def main():
     ap.add_argument("--lift-seconds", type=float, default=1.0)
     ap.add_argument("--mimic", choices=["equality", "servo"], default="equality")
     ap.add_argument("--dexplan", default=str(ROOT / "target" / "release" / "dexplan"))
+    ap.add_argument("--mass", default=str(MASS),
+                    help="object mass in kg, or 'density' (bench grasp: 500 kg/m^3 x volume, 5 g-0.5 kg)")
     ap.add_argument("--json", help="write every result to this file")
     a = ap.parse_args()
     work = pathlib.Path(tempfile.mkdtemp(prefix="lift_vs_mujoco_"))
-    print(f"MuJoCo {mujoco.__version__}; protocol: floating object {MASS} kg, friction {FRICTION}, "
+    mass = f"{DENSITY:.0f} kg/m^3 x volume" if a.mass == "density" else f"{a.mass} kg"
+    print(f"MuJoCo {mujoco.__version__}; protocol: floating object {mass}, friction {FRICTION}, "
           f"lift {LIFT_HEIGHT * 100:.0f} cm in {a.lift_seconds} s, hold {HOLD_TIME} s, "
           f"mimic joints: {a.mimic}")
     report = {"mujoco": mujoco.__version__, "mimic": a.mimic, "lift_seconds": a.lift_seconds, "hands": []}
@@ -350,14 +377,14 @@ def main():
         mj_steps = {6: 0, 3: 0}
         mj_wall = {6: 0.0, 3: 0.0}
         for spec in a.objects.split(","):
-            name, verify, planned, pieces = prepare(a.dexplan, hand, spec, work, a.grasps,
-                                                    a.lift_seconds, a.samples, CONTACTS)
-            models = {c: build(hand, pieces, c, a.mimic) for c in (6, 3)}
+            name, verify, planned, pieces, kg = prepare(a.dexplan, hand, spec, work, a.grasps,
+                                                        a.lift_seconds, a.samples, CONTACTS, a.mass)
+            models = {c: build(hand, pieces, c, a.mimic, kg) for c in (6, 3)}
             ours_wall += verify["wall_seconds"]["soft"]
             for k, r in enumerate(verify["soft"]["results"]):
                 grasp = planned[r["index"]]
                 ours = {c: verify[c]["results"][k] for c in CONTACTS}
-                row = {"object": spec, "index": r["index"], "ours": ours, "mujoco": {}}
+                row = {"object": spec, "mass": kg, "index": r["index"], "ours": ours, "mujoco": {}}
                 ours_steps += r["steps"]
                 for c, (m, driven, leaders, velocity) in models.items():
                     mj = mujoco_lift(m, driven, leaders, velocity, grasp, r["approach"], a.lift_seconds)

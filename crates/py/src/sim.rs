@@ -54,6 +54,7 @@ pub(crate) struct PyLiftResult {
     wall_time: f64,
     approach: (f64, f64, bool),
     pre_contact_motion: f64,
+    substeps: usize,
 }
 
 impl From<&LiftReport> for PyLiftResult {
@@ -70,11 +71,12 @@ impl From<&LiftReport> for PyLiftResult {
             wall_time: r.wall_time,
             approach: (r.approach.distance, r.approach.open_fraction, r.approach.clear),
             pre_contact_motion: r.pre_contact_motion,
+            substeps: r.substeps,
         }
     }
 }
 
-type ResultState = (String, f64, f64, f64, f64, usize, u64, f64, f64, (f64, f64, bool), f64);
+type ResultState = (String, f64, f64, f64, f64, usize, u64, f64, f64, (f64, f64, bool), f64, usize);
 
 #[pymethods]
 impl PyLiftResult {
@@ -159,6 +161,11 @@ impl PyLiftResult {
     fn pre_contact_motion(&self) -> f64 {
         self.pre_contact_motion
     }
+    /// Solver substeps per physics step the test ran with (more for a light object squeezed hard).
+    #[getter]
+    fn substeps(&self) -> usize {
+        self.substeps
+    }
     fn __repr__(&self) -> String {
         format!(
             "LiftResult(outcome={:?}, slip_distance={:.5}, object_rise={:.4}, peak_total_force={:.2})",
@@ -180,6 +187,7 @@ impl PyLiftResult {
             r.wall_time,
             r.approach,
             r.pre_contact_motion,
+            r.substeps,
         );
         let ctor = py.import("dexplan._dexplan")?.getattr("_lift_result_from_state")?;
         Ok((ctor, (state,).into_pyobject(py)?))
@@ -201,6 +209,7 @@ pub(crate) fn _lift_result_from_state(state: ResultState) -> PyResult<PyLiftResu
         wall,
         approach,
         pre_contact_motion,
+        substeps,
     ) = state;
     if !["held", "slipped", "dropped"].contains(&outcome.as_str()) {
         return Err(invalid(format!("lift result: unknown outcome {outcome:?}")));
@@ -217,6 +226,7 @@ pub(crate) fn _lift_result_from_state(state: ResultState) -> PyResult<PyLiftResu
         wall_time: wall,
         approach,
         pre_contact_motion,
+        substeps,
     })
 }
 

@@ -65,6 +65,22 @@ pub(crate) fn dof_levers(model: &HandModel, q_act: &[f64]) -> Result<Vec<f64>> {
     Ok(levers)
 }
 
+/// Sum over the fingertips of the force the DOFs push them with: a DOF with
+/// effort `tau` and lever `L` (the sum of its `n` fingertip speeds) pushes
+/// each of its fingers with `tau / L`, `n tau / L` in all.
+pub(crate) fn grip_force(model: &HandModel, levers: &[f64], efforts: &[f64]) -> f64 {
+    levers
+        .iter()
+        .zip(efforts)
+        .enumerate()
+        .filter(|(_, (lever, _))| **lever > 0.0)
+        .map(|(d, (lever, effort))| {
+            let fingers = model.fingers().iter().filter(|f| f.dofs.contains(&d)).count();
+            fingers as f64 * effort / lever
+        })
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -74,6 +90,8 @@ mod tests {
         let levers = dof_levers(&h, h.initial_q().as_slice()).unwrap();
         assert_eq!(levers.len(), 1);
         assert!((levers[0] - 2.0).abs() < 1e-6, "{levers:?}");
+        // Two jaws on one 40 N DOF: each jaw pushes with 20 N.
+        assert!((grip_force(&h, &levers, &[40.0]) - 40.0).abs() < 1e-6);
     }
 
     #[test]

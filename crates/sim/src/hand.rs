@@ -108,6 +108,8 @@ pub struct SimHand {
     pub(crate) commands: Vec<JointCommand>,
     pub(crate) servos: Vec<crate::control::Servo>,
     pub(crate) settings: HandSimSettings,
+    /// Sum over the fingertips of the force the DOF servos can push them with (N).
+    pub(crate) grip_force: f64,
 }
 
 pub(crate) fn shape_collider(shape: &Shape, link: &str) -> Result<(SharedShape, Isometry3<f64>)> {
@@ -342,14 +344,16 @@ impl SimHand {
             .map(|d| joints.iter().position(|sj| sj.leader && sj.dof == d))
             .collect::<Option<Vec<_>>>()
             .ok_or_else(|| rerr("a DOF has no driving joint".into()))?;
+        let levers = crate::finger_force::dof_levers(model, config.q.as_slice())?;
         if let Some(force) = settings.max_fingertip_force {
-            let levers = crate::finger_force::dof_levers(model, config.q.as_slice())?;
-            for (&leader, lever) in dof_leader.iter().zip(levers) {
+            for (&leader, &lever) in dof_leader.iter().zip(&levers) {
                 if lever > 0.0 {
                     joints[leader].effort = joints[leader].effort.min(force * lever);
                 }
             }
         }
+        let efforts: Vec<f64> = dof_leader.iter().map(|&l| joints[l].effort).collect();
+        let grip_force = crate::finger_force::grip_force(model, &levers, &efforts);
         // Couplings and initial joint coordinates.
         let link_id = |h: MultibodyJointHandle, phys: &PhysicsWorld| {
             phys.multibody_joints.get(h).map(|(_, id)| id).expect("inserted joint exists")
@@ -407,6 +411,7 @@ impl SimHand {
             commands,
             servos: Vec::new(),
             settings: settings.clone(),
+            grip_force,
         };
         hand.apply_commands(world)?;
         Ok(hand)
@@ -415,6 +420,14 @@ impl SimHand {
     /// The hand model.
     pub fn model(&self) -> &HandModel {
         &self.model
+    }
+
+    /// Sum over the fingertips of the force the DOF servos can push them
+    /// with at the built configuration (N): each DOF's effort limit (after
+    /// [`HandSimSettings::max_fingertip_force`]) over its lever, once per
+    /// finger it moves.
+    pub fn grip_force(&self) -> f64 {
+        self.grip_force
     }
 
     /// URDF link owning a collider, if it belongs to this hand.

@@ -39,6 +39,7 @@ pub mod record;
 pub mod scenarios;
 pub mod sensors;
 pub mod snapshot;
+pub mod solver_budget;
 pub mod world;
 
 pub use approach::Approach;

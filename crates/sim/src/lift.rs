@@ -32,6 +32,7 @@ use crate::pad::PadFriction;
 use crate::palm_frame::PalmFrame;
 use crate::sensors::{Contactee, TactileContact, tactile_contacts};
 use crate::snapshot::{Observer, SimSnapshot};
+use crate::solver_budget::grip_substeps;
 use crate::world::{Material, World, WorldSettings};
 use crate::{JointCommand, ObjectShape};
 
@@ -146,6 +147,10 @@ pub struct LiftSettings {
     /// to the closing target, for the DOFs whose limit gets there within
     /// `close_time`.
     pub close_at_velocity_limit: bool,
+    /// Most solver substeps per physics step: a light object squeezed far
+    /// harder than its weight gets up to this many
+    /// ([`crate::solver_budget`]); `world.substeps` turns that off.
+    pub max_substeps: usize,
 }
 
 impl Default for LiftSettings {
@@ -171,6 +176,7 @@ impl Default for LiftSettings {
             observe_every: 10,
             palm_motion: PalmMotion::MovingFrame,
             close_at_velocity_limit: true,
+            max_substeps: crate::solver_budget::MAX_SUBSTEPS,
         }
     }
 }
@@ -227,6 +233,8 @@ pub struct LiftReport {
     /// Largest displacement (m) of the object from its start before the hand
     /// first touched it (on a table: how far it settled or was pushed by the table).
     pub pre_contact_motion: f64,
+    /// Solver substeps per physics step the test ran with ([`crate::solver_budget`]).
+    pub substeps: usize,
 }
 
 fn pos(v: f64, what: &str) -> Result<()> {
@@ -268,6 +276,9 @@ impl LiftSettings {
         }
         if self.observe_every == 0 {
             return Err(SimError::invalid("lift settings: observe_every must be at least 1"));
+        }
+        if self.max_substeps == 0 {
+            return Err(SimError::invalid("lift settings: max_substeps must be at least 1"));
         }
         Ok(())
     }
@@ -565,6 +576,7 @@ pub fn lift_test(
         approach,
         grip,
         pre_contact_motion,
+        substeps: world.settings().substeps,
     })
 }
 
@@ -604,11 +616,18 @@ fn build_scene(
     // then it stays where it was planned. On a table it rests under gravity
     // from the start, and the hand approaches and closes around it.
     world.set_object_gravity(obj, table.is_some())?;
+    let weight = settings.object_mass * settings.world.gravity.norm();
+    let budget = |world: &mut World, sim: &SimHand| {
+        let n = grip_substeps(settings.world.substeps, sim.grip_force(), weight, settings.max_substeps);
+        world.set_substeps(n);
+    };
     if table.is_some() || settings.palm_motion == PalmMotion::Arm {
         let sim = SimHand::build(&mut world, hand, pre, &settings.hand)?;
+        budget(&mut world, &sim);
         return Ok(Scene { world, hand: sim, obj, frame: None });
     }
     let sim = SimHand::build_fixed(&mut world, hand, pre, &settings.hand)?;
+    budget(&mut world, &sim);
     let frame = PalmFrame::new(&world, &sim, &settings.hand);
     Ok(Scene { world, hand: sim, obj, frame: Some(frame) })
 }

@@ -139,6 +139,12 @@ impl World {
         &self.settings
     }
 
+    /// Changes the solver substeps per step (at least 1).
+    pub fn set_substeps(&mut self, substeps: usize) {
+        self.settings.substeps = substeps.max(1);
+        self.physics.integration_parameters.num_solver_iterations = self.settings.substeps;
+    }
+
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
         self.time

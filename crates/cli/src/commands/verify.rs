@@ -289,7 +289,7 @@ pub(crate) fn run(a: VerifyArgs) -> anyhow::Result<()> {
                     "peak_contact_force": r.peak_contact_force, "peak_total_force": r.peak_total_force,
                     "links_in_contact": r.links_in_contact, "steps": r.steps, "sim_time": r.sim_time,
                     "approach": r.approach, "grip": r.grip,
-                    "pre_contact_motion": r.pre_contact_motion,
+                    "pre_contact_motion": r.pre_contact_motion, "substeps": r.substeps,
                 })
             })
             .collect();

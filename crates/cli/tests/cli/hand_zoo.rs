@@ -221,3 +221,58 @@ fn flat_2f85_grasps_hold_under_the_grip_force_limit() {
     let bad = dexplan(&[&verify[..], &["--grip-force=-1"]].concat(), d);
     assert_input_error(&bad, "--grip-force");
 }
+
+/// Regression: a 5 g object squeezed with 200 N by the 2F-85-class gripper was shaken loose or
+/// ejected by the solver in most lift tests at the default 3 substeps (1 of these 6 held); the lift
+/// test now gives light, hard-squeezed objects more substeps (`dexplan_sim::solver_budget`).
+#[test]
+fn light_objects_squeezed_hard_hold_with_more_solver_substeps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    assert_ok(&dexplan(&["object", "gen", "random", "--param", "seed=10011", "--out", "o.stl"], d));
+    assert_ok(&dexplan(&["cloud", "sample", "o.stl", "-n", "2500", "--seed", "1", "--out", "o.ply"], d));
+    let plan = [
+        "plan",
+        "--hand",
+        "zoo/flat-2f85",
+        "--cloud",
+        "o.ply",
+        "--samples",
+        "60",
+        "--seed",
+        "1",
+        "--out",
+        "g.json",
+    ];
+    assert_ok(&dexplan(&plan, d));
+    let verify = |mass: &str| {
+        let args = [
+            "verify",
+            "--hand",
+            "zoo/flat-2f85",
+            "--object",
+            "o.stl",
+            "--grasps",
+            "g.json",
+            "--valid-only",
+            "--max-grasps",
+            "6",
+            "--mass",
+            mass,
+            "--json",
+        ];
+        json(&dexplan(&args, d))
+    };
+    let light = verify("0.005");
+    assert_eq!(light["valid"], 6, "{light}");
+    // Measured: 6 of 6 (1 of 6 at 3 substeps).
+    assert!(light["valid_held"].as_u64().unwrap() >= 5, "{light}");
+    for r in light["results"].as_array().unwrap() {
+        assert_eq!(r["substeps"], 12, "{r}");
+    }
+    // A heavy object keeps the default substeps.
+    let heavy = verify("0.5");
+    for r in heavy["results"].as_array().unwrap().iter().take(1) {
+        assert_eq!(r["substeps"], 3, "{r}");
+    }
+}
