@@ -70,6 +70,7 @@ def test_closing_on_air_drops_and_results_pickle() -> None:
         assert (back.approach_distance, back.approach_open_fraction, back.approach_clear) == (
             r.approach_distance, r.approach_open_fraction, r.approach_clear)
         assert back.pre_contact_motion == r.pre_contact_motion
+        assert back.substeps == r.substeps == 3  # a 100 g box: the default substeps
 
 
 def test_on_a_table_the_box_is_held_and_an_empty_grasp_leaves_it() -> None:
