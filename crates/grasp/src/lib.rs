@@ -5,10 +5,11 @@
 //! `Q_vol`, isotropy, `Q_o`, `Q_h`, `Q_gsp` with contact extraction, robust
 //! quality; thesis ch. 4, 6, 9), [`isf`] and [`sampling`] (ch. 2: iterative
 //! surface fitting for customised grippers with guided sampling), [`precision`] (ch. 5:
-//! PPO-JPO precision grasps for multi-fingered hands) and the
+//! PPO-JPO precision grasps for multi-fingered hands), [`splitting`] (ch. 4: finger splitting
+//! by iterative CPO-PPO from a parallel grasp) and the
 //! [`grasp`] result type, and [`view`] (the self-contained 3-D HTML page of
 //! planned grasps). Planned (see `docs/architecture.md`): `explorer` (ch. 3),
-//! `splitting` (ch. 4), `mdisf`, `gto` and `pipeline` (ch. 6).
+//! `mdisf`, `gto` and `pipeline` (ch. 6).
 #![warn(missing_docs)]
 
 pub mod error;
@@ -18,6 +19,7 @@ pub mod precision;
 pub mod quality;
 pub mod ranking;
 pub mod sampling;
+pub mod splitting;
 pub mod view;
 
 pub use error::{GraspError, Result};

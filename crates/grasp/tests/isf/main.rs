@@ -8,4 +8,5 @@ mod precision;
 mod register;
 mod repair;
 mod revolute;
+mod splitting;
 mod trace;
