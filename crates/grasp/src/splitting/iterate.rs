@@ -1,10 +1,14 @@
 //! Iterative CPO-PPO (thesis ch. 4, Alg. 6): from the mapped start, CPO (Alg. 4) then PPO
 //! (Alg. 5) until both ran fewer than `m` iterations (or `max_outer` rounds). Every accepted
-//! step raises `Q`, so the quality profile (Fig. 4.8 / 4.9a) rises monotonically.
+//! step raises `Q`, so the quality profile (Fig. 4.8 / 4.9a) rises monotonically. A final
+//! seating (not in the thesis) closes the tracking lag of the last steps: Gauss-Newton steps on
+//! the palm translation and the joints moving the fingertips onto their contacts, kept while they add no collision and leave `Q` no
+//! lower than at the start (the millimetre moves are exempt from the `gamma` test).
 
 use crate::error::Result;
 use crate::splitting::context::{Context, SplitState, StageTimes};
 use crate::splitting::cpo::{StageResult, StopReason, Workspace, cpo};
+use crate::splitting::fingers::damped_solve;
 use crate::splitting::ppo::ppo;
 
 /// One run of Alg. 6.
@@ -30,7 +34,12 @@ pub struct IterateResult {
     pub profile: Vec<f64>,
     /// Why the last CPO and PPO stopped.
     pub last_stops: [StopReason; 2],
+    /// Seating iterations kept.
+    pub seating: usize,
 }
+
+/// Seating iterations at most.
+pub const SEAT_ITERATIONS: usize = 5;
 
 /// Runs Alg. 6 from `start` (the `Map`ped parallel grasp).
 pub fn iterate(ctx: &Context, start: SplitState, ws: &mut Workspace) -> Result<IterateResult> {
@@ -51,7 +60,9 @@ pub fn iterate(ctx: &Context, start: SplitState, ws: &mut Workspace) -> Result<I
         ppo_times: StageTimes::default(),
         profile: Vec::new(),
         last_stops: [StopReason::MaxIterations; 2],
+        seating: 0,
     };
+    let start_quality = state.quality;
     let add = |total: &mut usize, searches: &mut usize, times: &mut StageTimes, r: &StageResult| {
         *total += r.iterations;
         *searches += r.searches;
@@ -68,7 +79,43 @@ pub fn iterate(ctx: &Context, start: SplitState, ws: &mut Workspace) -> Result<I
             break;
         }
     }
+    out.seating = seat(ctx, &mut state, start_quality, ws)?;
     out.state = state;
     out.profile = profile;
     Ok(out)
+}
+
+/// Gauss-Newton steps on the palm translation and the joints moving the fingertips onto their
+/// fixed contacts; returns the steps kept.
+fn seat(ctx: &Context, state: &mut SplitState, floor: f64, ws: &mut Workspace) -> Result<usize> {
+    let nf = state.c.len();
+    let nd = state.config.q.len();
+    let mut kept = 0;
+    let mut jac = nalgebra::DMatrix::zeros(3 * nf, 3 + nd);
+    for _ in 0..SEAT_ITERATIONS {
+        ctx.hand.tips(&state.config, &state.tip_points, &mut ws.cur)?;
+        let mut e = nalgebra::DVector::zeros(3 * nf);
+        for i in 0..nf {
+            e.fixed_rows_mut::<3>(3 * i).copy_from(&(state.c[i] - ws.cur.f[i]));
+            jac.view_mut((3 * i, 0), (3, 3)).copy_from(&nalgebra::Matrix3::identity());
+        }
+        jac.view_mut((0, 3), (3 * nf, nd)).copy_from(&ws.cur.jac);
+        let before = e.norm();
+        let step = damped_solve(&jac, &e, ctx.settings.damping);
+        let mut q = &state.config.q + step.rows(3, nd);
+        ctx.hand.clamp(&mut q);
+        let palm = nalgebra::Translation3::from(step.fixed_rows::<3>(0).into_owned()) * state.config.palm;
+        let trial = dexplan_geometry::robot::HandConfig { palm, q };
+        ctx.hand.fingertips(&trial, &state.tip_points, &mut ws.trial)?;
+        let after = ws.trial.f.iter().zip(&state.c).map(|(f, c)| (f - c).norm_squared()).sum::<f64>().sqrt();
+        let quality = ctx.quality(&state.c, trial.q.as_slice());
+        let (collide, _) = ctx.collides(ws.depth_bound, &trial, &mut ws.trial)?;
+        if !(after < before) || quality < floor || collide {
+            break;
+        }
+        state.config = trial;
+        state.quality = quality;
+        kept += 1;
+    }
+    Ok(kept)
 }

@@ -113,14 +113,32 @@ impl FingerGroups {
     }
 }
 
-/// `Map`: the start state of Alg. 6 for a parallel grasp.
+/// Start joints of the inverse kinematics besides the hand's initial ones: the single-finger DOFs
+/// at these fractions of their ranges ([`crate::precision::HandPoints::open_q`]).
+pub const START_FRACTIONS: [f64; 3] = [0.25, 0.5, 0.75];
+
+/// `Map`: the start state of Alg. 6 for a parallel grasp: the best of the inverse-kinematics runs
+/// over both group assignments and the start joints, preferring collision-free starts (supervoxel
+/// test), then fingertips on their targets, then the least depth plus residual.
 pub fn map_parallel(ctx: &Context, groups: &FingerGroups, grasp: &ParallelGrasp, tips: &mut Tips) -> Result<SplitState> {
     grasp.validate()?;
-    let mut best: Option<(f64, SplitState)> = None;
+    let hand = ctx.hand;
+    let mut starts = vec![hand.hand().initial_q().clone()];
+    for f in START_FRACTIONS {
+        let q = hand.points().open_q(f);
+        if !starts.contains(&q) {
+            starts.push(q);
+        }
+    }
+    let mut best: Option<((bool, bool, f64), SplitState)> = None;
     for (a, b) in [(grasp.c1, grasp.c2), (grasp.c2, grasp.c1)] {
-        let (residual, state) = map_one(ctx, groups, &a, &b, &grasp.approach, tips)?;
-        if best.as_ref().is_none_or(|(r, _)| residual < *r) {
-            best = Some((residual, state));
+        for q0 in &starts {
+            let (residual, state) = map_one(ctx, groups, &a, &b, &grasp.approach, q0, tips)?;
+            let depth = ctx.voxels.depth_of(hand, &state.config, &mut tips.poses)?;
+            let score = (ctx.voxels.collides(depth), residual > ctx.voxels.tolerance(), depth + residual);
+            if best.as_ref().is_none_or(|(s, _)| score.partial_cmp(s) == Some(std::cmp::Ordering::Less)) {
+                best = Some((score, state));
+            }
         }
     }
     best.map(|(_, s)| s).ok_or_else(|| GraspError::invalid("parallel grasp: no start configuration"))
@@ -154,6 +172,7 @@ fn map_one(
     c_a: &Point3<f64>,
     c_b: &Point3<f64>,
     approach: &Vector3<f64>,
+    q0: &DVector<f64>,
     tips: &mut Tips,
 ) -> Result<(f64, SplitState)> {
     let hand = ctx.hand;
@@ -176,8 +195,8 @@ fn map_one(
             targets[i] = ctx.nearest(&(c + side * groups.lateral[i])).0;
         }
     }
-    // Start: the hand's initial joints, fingertip centroid on the contacts' midpoint.
-    let mut q = h.initial_q().clone();
+    // Start: joints `q0`, fingertip centroid on the contacts' midpoint.
+    let mut q = q0.clone();
     hand.clamp(&mut q);
     let mut tip_points = hand.pad_centres();
     let mut config = HandConfig { palm: Isometry3::from_parts(Translation3::identity(), rot), q: q.clone() };
