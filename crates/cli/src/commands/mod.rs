@@ -17,6 +17,7 @@ mod quality;
 mod register;
 mod scan;
 mod sim;
+mod split;
 mod verify;
 mod view;
 
@@ -56,6 +57,9 @@ pub(crate) enum Command {
     View(view::ViewArgs),
     /// Train a small dense network on a CSV table, and predict with it.
     Nn(nn::NnArgs),
+    /// Split parallel grasps into precision grasps of a multi-fingered hand (CPO-PPO, thesis ch. 4).
+    #[command(after_help = plan::EXIT_CODES)]
+    Split(split::SplitArgs),
 }
 
 /// Runs a parsed command.
@@ -75,5 +79,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Verify(a) => verify::run(a),
         Command::View(a) => view::run(a),
         Command::Nn(a) => nn::run(a),
+        Command::Split(a) => split::run(a),
     }
 }

@@ -23,6 +23,9 @@ pub(crate) enum Method {
     /// Iterative PPO-JPO precision grasps with guided sampling (thesis ch. 5; hands with 3 or more
     /// fingers). The object rests on the ground at the cloud's lowest z unless --no-ground.
     Precision,
+    /// ISF with the parallel gripper --split-gripper, then finger splitting of its valid grasps into
+    /// grasps of --hand (iterative CPO-PPO, thesis ch. 4; hands with 3 or more fingers).
+    Split,
 }
 
 /// Plan grasps for a hand on an object cloud and write them as JSON (`dexplan.grasps/1`).
@@ -92,6 +95,9 @@ pub(crate) struct PlanArgs {
     /// `--method precision`: no ground plane (by default the object rests on the plane z = its lowest point).
     #[arg(long)]
     no_ground: bool,
+    /// `--method split`: the virtual parallel gripper planned by ISF before splitting.
+    #[arg(long, default_value = "parallel-jaw", value_name = "NAME|URDF")]
+    pub(crate) split_gripper: String,
 }
 
 pub(crate) fn grasp_error(e: GraspError) -> anyhow::Error {
@@ -273,6 +279,11 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     if a.method == Method::Precision {
         return run_precision(a);
     }
+    if a.method == Method::Split {
+        check_outputs(&a)?;
+        let isf = settings(&a)?;
+        return super::split::run_plan(&a, &isf);
+    }
     if a.cloud.is_dir() {
         check_folder_args(&a)?;
     } else {
@@ -432,7 +443,7 @@ pub(crate) fn write_grasps(
 }
 
 /// The JSON document of [`write_grasps`].
-fn grasps_doc(
+pub(crate) fn grasps_doc(
     hand: &HandModel,
     object: &str,
     settings: &IsfSettings,
