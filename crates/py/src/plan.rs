@@ -129,6 +129,20 @@ pub(crate) struct PyPlanResult {
     stats: (usize, usize, f64, f64, f64),
 }
 
+impl PyPlanResult {
+    /// A result from a grasps file and its stats (samples, valid, seconds, error before, after).
+    pub(crate) fn new(file: GraspFile, stats: (usize, usize, f64, f64, f64)) -> Self {
+        let json = file.to_json();
+        let grasps = file.grasps.into_iter().map(|inner| PyGrasp { inner }).collect();
+        Self { grasps, json, stats }
+    }
+
+    /// The `dexplan.grasps/1` JSON text.
+    pub(crate) fn json(&self) -> &str {
+        &self.json
+    }
+}
+
 #[pymethods]
 impl PyPlanResult {
     /// Ranked grasps.
@@ -247,6 +261,8 @@ pub(crate) fn cloud_arg(cloud: &Bound<'_, PyAny>) -> PyResult<PointCloud> {
 /// Plans grasps on `cloud` (a `PointCloud`, or an (N, 3) array whose normals are then estimated
 /// outward) with `hand` (a `Hand`, built-in name or URDF path).
 ///
+/// `method="split"` (thesis ch. 4: ISF with the parallel gripper `gripper`, default
+/// `parallel-jaw`, then finger splitting of its valid grasps; see `split`).
 /// `method="precision"` (thesis ch. 5, hands with 3 or more fingers: PPO-JPO with the object on
 /// the ground z = its lowest point; settings samples (10), clusters, seed, t_max (40), beta,
 /// w0, w_growth, ground (True)). `method="isf"` (thesis ch. 2, 1-DOF grippers). Settings: samples (K_s, 60), clusters (K, 6),
@@ -265,8 +281,8 @@ pub(crate) fn plan(
     quality: bool,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyPlanResult> {
-    if method != "isf" && method != "precision" {
-        return Err(invalid(format!("method {method:?} is not available; available: isf, precision")));
+    if method != "isf" && method != "precision" && method != "split" {
+        return Err(invalid(format!("method {method:?} is not available; available: isf, precision, split")));
     }
     let hand_model = match hand.cast::<PyHand>() {
         Ok(h) => h.get().inner.clone(),
@@ -278,6 +294,9 @@ pub(crate) fn plan(
     let scene = scene.filter(|s| !s.is_none()).map(cloud_arg).transpose()?;
     if method == "precision" {
         return plan_precision(py, cloud_arg(cloud)?, hand_model, scene, quality, settings);
+    }
+    if method == "split" {
+        return crate::split::plan_split(py, cloud_arg(cloud)?, hand_model, scene, settings);
     }
     let mut s = IsfSettings::default();
     if let Some(kw) = settings {

@@ -46,6 +46,8 @@ mod grasp;
 mod lift;
 #[path = "bench_precision.rs"]
 mod precision;
+#[path = "bench_split.rs"]
+mod split;
 
 /// Schema tag of `dexplan bench isf --json`.
 pub(crate) const ISF_SCHEMA: &str = "dexplan.bench.isf/1";
@@ -67,6 +69,8 @@ enum Suite {
     Grasp(grasp::GraspBenchArgs),
     /// Table 5.1 of thesis ch. 5: PPO-JPO precision grasps of the BarrettHand on 12 objects.
     Precision(precision::PrecisionBenchArgs),
+    /// Tables 4.1/4.2 and Fig. 4.9 of thesis ch. 4: finger splitting of ISF parallel grasps.
+    Split(split::SplitBenchArgs),
 }
 
 /// Options every suite shares.
@@ -251,6 +255,7 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
         Suite::Lift(a) => lift::run_lift(a),
         Suite::Grasp(a) => grasp::run_grasp(a),
         Suite::Precision(a) => precision::run_precision(a),
+        Suite::Split(a) => split::run_split(a),
     }
 }
 

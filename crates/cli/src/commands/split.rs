@@ -69,7 +69,9 @@ pub(crate) fn read_settings(config: Option<&Path>) -> anyhow::Result<SplitSettin
         }
         None => SplitSettings::default(),
     };
-    s.validate().map_err(|e| input_error(format!("{}: {e}", config.map_or("settings".into(), |p| p.display().to_string()))))?;
+    s.validate().map_err(|e| {
+        input_error(format!("{}: {e}", config.map_or("settings".into(), |p| p.display().to_string())))
+    })?;
     Ok(s)
 }
 
@@ -167,7 +169,10 @@ pub(crate) fn write_split(
         out.display()
     );
     if let Some(why) = diagnosis {
-        return Err(anyhow::Error::new(NothingValid(format!("{object}: {why}; wrote them to {}", out.display()))));
+        return Err(anyhow::Error::new(NothingValid(format!(
+            "{object}: {why}; wrote them to {}",
+            out.display()
+        ))));
     }
     eprintln!("{summary}");
     Ok(())
@@ -205,6 +210,36 @@ pub(crate) fn parallel_grasps(
     Ok(out)
 }
 
+/// Names the grasp and field of a malformed grasps file (serde would give only line and column).
+fn check_fields(text: &str, path: &str) -> anyhow::Result<()> {
+    let Ok(doc) = serde_json::from_str::<serde_json::Value>(text) else { return Ok(()) };
+    let Some(list) = doc.get("grasps").and_then(|g| g.as_array()) else {
+        return Err(input_error(format!("{path}: no \"grasps\" list")));
+    };
+    let numbers = |v: Option<&serde_json::Value>, n: usize| {
+        v.and_then(|v| v.as_array())
+            .is_some_and(|a| a.len() == n && a.iter().all(|x| x.as_f64().is_some_and(f64::is_finite)))
+    };
+    for (i, g) in list.iter().enumerate() {
+        for key in ["palm", "q", "contacts"] {
+            if g.get(key).is_none() {
+                return Err(input_error(format!("{path}: grasp {i}: missing field \"{key}\"")));
+            }
+        }
+        let palm = &g["palm"];
+        if !numbers(palm.get("translation"), 3) || !numbers(palm.get("quaternion"), 4) {
+            return Err(input_error(format!(
+                "{path}: grasp {i}: palm needs finite \"translation\" [x, y, z] and \"quaternion\" [x, y, z, w]"
+            )));
+        }
+        let q = g["q"].as_array();
+        if !q.is_some_and(|q| q.iter().all(|x| x.as_f64().is_some_and(f64::is_finite))) {
+            return Err(input_error(format!("{path}: grasp {i}: \"q\" must be a list of finite numbers")));
+        }
+    }
+    Ok(())
+}
+
 pub(crate) fn run(a: SplitArgs) -> anyhow::Result<()> {
     check_writable(&a.out, a.force, &[&a.cloud, &a.from])?;
     if a.threads == Some(0) || a.top == Some(0) {
@@ -213,7 +248,9 @@ pub(crate) fn run(a: SplitArgs) -> anyhow::Result<()> {
     let settings = read_settings(a.config.as_deref())?;
     let hand = a.hand.load()?;
     let path = a.from.display().to_string();
-    let text = std::fs::read_to_string(&a.from).map_err(|e| input_error(format!("{path}: cannot read: {e}")))?;
+    let text =
+        std::fs::read_to_string(&a.from).map_err(|e| input_error(format!("{path}: cannot read: {e}")))?;
+    check_fields(&text, &path)?;
     let file = GraspFile::from_json(&text, &path).map_err(grasp_error)?;
     let gripper_name = a.gripper.clone().unwrap_or_else(|| file.hand.clone());
     let gripper = load_hand(&gripper_name, &HandFiles::default())
@@ -230,7 +267,10 @@ pub(crate) fn run(a: SplitArgs) -> anyhow::Result<()> {
 /// then splitting of its valid grasps (the scene is checked by ISF only).
 pub(crate) fn run_plan(a: &super::plan::PlanArgs, isf: &IsfSettings) -> anyhow::Result<()> {
     if a.cloud.is_dir() {
-        return Err(input_error(format!("{}: --method split plans one cloud, not a folder", a.cloud.display())));
+        return Err(input_error(format!(
+            "{}: --method split plans one cloud, not a folder",
+            a.cloud.display()
+        )));
     }
     if a.threads == Some(0) {
         return Err(input_error("--threads must be at least 1"));
@@ -250,7 +290,12 @@ pub(crate) fn run_plan(a: &super::plan::PlanArgs, isf: &IsfSettings) -> anyhow::
         return Err(input_error(format!("{object}: no parallel grasp to split ({}): {why}", gripper.name())));
     }
     eprintln!("parallel grasps ({}): {}", gripper.name(), planned.summary());
-    let file = GraspFile { hand: gripper.name().to_string(), object: object.clone(), settings: *isf, grasps: planned.grasps };
+    let file = GraspFile {
+        hand: gripper.name().to_string(),
+        object: object.clone(),
+        settings: *isf,
+        grasps: planned.grasps,
+    };
     let label = format!("ISF with {}", gripper.name());
     let parallel = parallel_grasps(&file, &gripper, &label, false, None)?;
     let run = split_grasps(&hand, &cloud, &object, &parallel, &settings, a.threads)?;

@@ -12,4 +12,5 @@ mod plan;
 mod render;
 mod sim;
 mod sim_bin;
+mod split;
 mod view;

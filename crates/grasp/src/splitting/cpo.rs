@@ -87,7 +87,12 @@ pub fn tangent_direction(ctx: &Context, state: &SplitState, jac: &DMatrix<f64>) 
 }
 
 /// Runs Alg. 4 from `state` (palm fixed); appends the accepted qualities to `profile`.
-pub fn cpo(ctx: &Context, state: &mut SplitState, ws: &mut Workspace, profile: &mut Vec<f64>) -> Result<StageResult> {
+pub fn cpo(
+    ctx: &Context,
+    state: &mut SplitState,
+    ws: &mut Workspace,
+    profile: &mut Vec<f64>,
+) -> Result<StageResult> {
     let s = ctx.settings;
     let nf = state.c.len();
     let mut times = StageTimes::default();
@@ -143,7 +148,13 @@ pub fn cpo(ctx: &Context, state: &mut SplitState, ws: &mut Workspace, profile: &
 }
 
 /// Alg. 4 lines 4-6: nearest reference contacts of `c + alpha d_c`, tracked for one step.
-fn project(ctx: &Context, state: &SplitState, d0: &DVector<f64>, alpha: f64, ws: &mut Workspace) -> Result<Trial> {
+fn project(
+    ctx: &Context,
+    state: &SplitState,
+    d0: &DVector<f64>,
+    alpha: f64,
+    ws: &mut Workspace,
+) -> Result<Trial> {
     let s = ctx.settings;
     let nf = state.c.len();
     let mut e = DVector::zeros(3 * nf);

@@ -47,7 +47,8 @@ impl SplitHand {
                 hand.fingers().len()
             )));
         }
-        let points = HandPoints::new(hand, &PrecisionSettings { seed: s.seed, ..PrecisionSettings::default() })?;
+        let points =
+            HandPoints::new(hand, &PrecisionSettings { seed: s.seed, ..PrecisionSettings::default() })?;
         let (lo, hi) = points.limits();
         let objective = Objective::new(s.w1, s.w2, lo, hi);
         Ok(Self { points, objective })

@@ -13,7 +13,9 @@
 //! the groups to `(c_1, c_2)` are tried; the closer fit wins.
 
 use dexplan_geometry::robot::HandConfig;
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector2, Vector3,
+};
 
 use crate::error::{GraspError, Result};
 use crate::splitting::context::{Context, SplitState};
@@ -82,7 +84,8 @@ impl FingerGroups {
             .collect();
         let n = bases.len() as f64;
         let mean = bases.iter().sum::<Vector2<f64>>() / n;
-        let cov = bases.iter().fold(nalgebra::Matrix2::zeros(), |c, b| c + (b - mean) * (b - mean).transpose());
+        let cov =
+            bases.iter().fold(nalgebra::Matrix2::zeros(), |c, b| c + (b - mean) * (b - mean).transpose());
         let eig = cov.symmetric_eigen();
         let k = if eig.eigenvalues[0] >= eig.eigenvalues[1] { 0 } else { 1 };
         let axis = eig.eigenvectors.column(k).into_owned();
@@ -120,7 +123,12 @@ pub const START_FRACTIONS: [f64; 3] = [0.25, 0.5, 0.75];
 /// `Map`: the start state of Alg. 6 for a parallel grasp: the best of the inverse-kinematics runs
 /// over both group assignments and the start joints, preferring collision-free starts (supervoxel
 /// test), then fingertips on their targets, then the least depth plus residual.
-pub fn map_parallel(ctx: &Context, groups: &FingerGroups, grasp: &ParallelGrasp, tips: &mut Tips) -> Result<SplitState> {
+pub fn map_parallel(
+    ctx: &Context,
+    groups: &FingerGroups,
+    grasp: &ParallelGrasp,
+    tips: &mut Tips,
+) -> Result<SplitState> {
     grasp.validate()?;
     let hand = ctx.hand;
     let mut starts = vec![hand.hand().initial_q().clone()];
@@ -186,7 +194,9 @@ fn map_one(
     let a_palm = h.approach_axis().into_inner();
     let palm_frame = Matrix3::from_columns(&[a_palm, groups.across, a_palm.cross(&groups.across)]);
     let world_frame = Matrix3::from_columns(&[v_ap, u, v_ap.cross(&u)]);
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(world_frame * palm_frame.transpose()));
+    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+        world_frame * palm_frame.transpose(),
+    ));
     // Targets on the cloud.
     let side = v_ap.cross(&u);
     let mut targets = vec![Point3::origin(); nf];

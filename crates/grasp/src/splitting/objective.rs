@@ -109,14 +109,22 @@ mod tests {
                 p[i][a] -= 2.0 * h;
                 let minus = obj.q_o(&p);
                 let fd = (plus - minus) / (2.0 * h);
-                assert!((fd - g[i][a]).abs() < 1e-6 * (1.0 + fd.abs()), "contact {i} axis {a}: {fd} vs {}", g[i][a]);
+                assert!(
+                    (fd - g[i][a]).abs() < 1e-6 * (1.0 + fd.abs()),
+                    "contact {i} axis {a}: {fd} vs {}",
+                    g[i][a]
+                );
             }
         }
     }
 
     #[test]
     fn contact_gradient_matches_finite_differences() {
-        fd_check(&[Point3::new(0.03, 0.01, -0.02), Point3::new(-0.04, 0.02, 0.01), Point3::new(0.01, -0.05, 0.03)]);
+        fd_check(&[
+            Point3::new(0.03, 0.01, -0.02),
+            Point3::new(-0.04, 0.02, 0.01),
+            Point3::new(0.01, -0.05, 0.03),
+        ]);
         fd_check(&[
             Point3::new(0.05, 0.0, 0.0),
             Point3::new(0.0, 0.04, 0.001),

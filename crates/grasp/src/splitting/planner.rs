@@ -13,7 +13,9 @@ use rayon::prelude::*;
 use crate::error::{GraspError, Result};
 use crate::grasp::{ContactPatch, Grasp};
 use crate::precision::CollisionScene;
-use crate::quality::{Contact, ContactModel, EvaluatorSettings, GraspMap, WrenchSettings, WrenchSpace, characteristic_length};
+use crate::quality::{
+    Contact, ContactModel, EvaluatorSettings, GraspMap, WrenchSettings, WrenchSpace, characteristic_length,
+};
 use crate::splitting::SplitSettings;
 use crate::splitting::context::{Context, SplitState};
 use crate::splitting::cpo::Workspace;
@@ -51,6 +53,9 @@ pub struct SplitOutcome {
     pub before: SplitMetrics,
     /// See `before`.
     pub after: SplitMetrics,
+    /// Mean fingertip-to-contact distance of the mapped start (m; the result's is
+    /// `grasp.fitting_error`).
+    pub start_fitting_error: f64,
     /// Seconds of `Map` and of the whole split (Map, Alg. 6, evaluation).
     pub map_seconds: f64,
     /// See `map_seconds`.
@@ -157,6 +162,9 @@ impl Splitter {
         let ctx = self.context();
         let start = map_parallel(&ctx, &self.groups, grasp, &mut ws.cur)?;
         let map_seconds = t0.elapsed().as_secs_f64();
+        self.hand.fingertips(&start.config, &start.tip_points, &mut ws.trial)?;
+        let start_fitting_error = ws.trial.f.iter().zip(&start.c).map(|(f, c)| (f - c).norm()).sum::<f64>()
+            / start.c.len().max(1) as f64;
         let run = iterate(&ctx, start.clone(), ws)?;
         let mut posed = self.hand.points().buffers();
         let grasp_out = self.grasp_from(&run.state, run.outer, &mut posed, ws)?;
@@ -173,6 +181,7 @@ impl Splitter {
             parallel,
             before,
             after,
+            start_fitting_error,
             map_seconds,
             total_seconds: t0.elapsed().as_secs_f64(),
         })
@@ -195,7 +204,13 @@ impl Splitter {
 
     /// The state as a [`Grasp`]: penetration of the full cloud, pad contact patches, the mean
     /// fingertip-to-contact distance as fitting error, joints strictly inside their limits.
-    fn grasp_from(&self, state: &SplitState, iterations: usize, posed: &mut PosedSurface, ws: &mut Workspace) -> Result<Grasp> {
+    fn grasp_from(
+        &self,
+        state: &SplitState,
+        iterations: usize,
+        posed: &mut PosedSurface,
+        ws: &mut Workspace,
+    ) -> Result<Grasp> {
         let s = &self.settings;
         self.hand.points().pose(&state.config, posed)?;
         let depth = self.scene.penetration(posed);
@@ -212,7 +227,8 @@ impl Splitter {
             .collect();
         self.hand.fingertips(&state.config, &state.tip_points, &mut ws.trial)?;
         let tips = &ws.trial.f;
-        let fitting_error = tips.iter().zip(&state.c).map(|(f, c)| (f - c).norm()).sum::<f64>() / tips.len() as f64;
+        let fitting_error =
+            tips.iter().zip(&state.c).map(|(f, c)| (f - c).norm()).sum::<f64>() / tips.len() as f64;
         let width = tips
             .iter()
             .enumerate()
@@ -239,8 +255,14 @@ impl Splitter {
 
 /// The parallel grasp of a planned gripper grasp: the contact-patch centroids of its two fingers
 /// and the palm's approach axis. `index` and `file` name the grasp in errors.
-pub fn parallel_from_grasp(grasp: &Grasp, gripper: &HandModel, index: usize, file: &str) -> Result<ParallelGrasp> {
-    let bad = |m: String| GraspError::Parse { file: file.to_string(), message: format!("grasp {index}: {m}") };
+pub fn parallel_from_grasp(
+    grasp: &Grasp,
+    gripper: &HandModel,
+    index: usize,
+    file: &str,
+) -> Result<ParallelGrasp> {
+    let bad =
+        |m: String| GraspError::Parse { file: file.to_string(), message: format!("grasp {index}: {m}") };
     if grasp.config.q.len() != gripper.num_dofs() {
         return Err(bad(format!(
             "has {} joint values but hand '{}' has {} DOFs (a grasp for another hand?)",
@@ -253,7 +275,9 @@ pub fn parallel_from_grasp(grasp: &Grasp, gripper: &HandModel, index: usize, fil
     for f in 0..2 {
         let patch = grasp.contacts.iter().find(|c| c.finger == f);
         let Some(patch) = patch.filter(|p| !p.points.is_empty()) else {
-            return Err(bad(format!("finger {f} has no contact points (a parallel grasp needs two contacts)")));
+            return Err(bad(format!(
+                "finger {f} has no contact points (a parallel grasp needs two contacts)"
+            )));
         };
         let sum = patch.points.iter().fold(Vector3::zeros(), |a, p| a + Vector3::from(*p));
         let c = Point3::from(sum / patch.points.len() as f64);

@@ -10,7 +10,9 @@
 //! "relativity of motion"); `G` uses the object centre as reference point and point contacts
 //! (three force rows per finger).
 
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix3, Point3, Translation3, UnitQuaternion, Vector3, Vector6,
+};
 
 use crate::error::Result;
 use crate::splitting::context::{Context, Lap, SplitState, StageTimes};
@@ -68,7 +70,12 @@ pub fn tangent_step(
 }
 
 /// Runs Alg. 5 from `state` (contacts fixed on the object); appends accepted qualities to `profile`.
-pub fn ppo(ctx: &Context, state: &mut SplitState, ws: &mut Workspace, profile: &mut Vec<f64>) -> Result<StageResult> {
+pub fn ppo(
+    ctx: &Context,
+    state: &mut SplitState,
+    ws: &mut Workspace,
+    profile: &mut Vec<f64>,
+) -> Result<StageResult> {
     let s = ctx.settings;
     let nf = state.c.len();
     let nd = state.config.q.len();

@@ -139,7 +139,10 @@ mod tests {
     fn defaults_are_the_thesis_list_and_validate_names_fields() {
         let s = SplitSettings::default();
         assert_eq!((s.t_s, s.w1, s.w2, s.max_inner, s.gamma, s.m), (0.05, 1.0, 0.01, 50, 0.6, 2));
-        assert_eq!((s.k_cpo, s.k_ppo, s.sigma_cpo, s.sigma_ppo, s.delta_c, s.delta_p), (2.0, 2.0, 0.15, 0.5, 0.0, 0.0));
+        assert_eq!(
+            (s.k_cpo, s.k_ppo, s.sigma_cpo, s.sigma_ppo, s.delta_c, s.delta_p),
+            (2.0, 2.0, 0.15, 0.5, 0.0, 0.0)
+        );
         s.validate().unwrap();
         let e = SplitSettings { sigma_cpo: f64::NAN, ..s }.validate().unwrap_err().to_string();
         assert!(e.contains("sigma_cpo"), "{e}");

@@ -37,7 +37,10 @@ impl Supervoxels {
             .filter(|t| *t > 0.0)
             .fold(f64::INFINITY, f64::min);
         if !thinnest.is_finite() {
-            return Err(GraspError::invalid(format!("hand '{}': no finger link has a collision box", h.name())));
+            return Err(GraspError::invalid(format!(
+                "hand '{}': no finger link has a collision box",
+                h.name()
+            )));
         }
         let voxel = s.voxel_fraction * thinnest;
         let centroids = voxel_downsample(object, voxel)?.points().to_vec();
@@ -82,7 +85,12 @@ impl Supervoxels {
     }
 
     /// [`Self::depth`] for a configuration.
-    pub fn depth_of(&self, hand: &SplitHand, config: &HandConfig, poses: &mut [Isometry3<f64>]) -> Result<f64> {
+    pub fn depth_of(
+        &self,
+        hand: &SplitHand,
+        config: &HandConfig,
+        poses: &mut [Isometry3<f64>],
+    ) -> Result<f64> {
         hand.hand().link_poses(config, poses)?;
         Ok(self.depth(hand, poses))
     }

@@ -6,12 +6,12 @@
 use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_geometry::shapes::{CylinderParams, ShapeSpec};
 use dexplan_geometry::{KdTree, PointCloud};
+use dexplan_grasp::Grasp;
 use dexplan_grasp::grasp::ContactPatch;
 use dexplan_grasp::splitting::context::Context;
 use dexplan_grasp::splitting::cpo::tangent_direction;
 use dexplan_grasp::splitting::ppo::tangent_step;
 use dexplan_grasp::splitting::{ParallelGrasp, SplitOutcome, SplitSettings, Splitter, parallel_from_grasp};
-use dexplan_grasp::Grasp;
 use nalgebra::{DVector, Isometry3, Vector3};
 
 fn can(n: usize) -> PointCloud {
@@ -59,11 +59,22 @@ fn check_outcomes(sp: &Splitter, out: &[SplitOutcome], on_surface: bool) {
     let tolerance = sp.supervoxels().voxel() / 2.0;
     for (k, o) in out.iter().enumerate() {
         let q = &o.grasp.config.q;
-        assert!((0..q.len()).all(|d| q[d] >= lo[d] && q[d] <= hi[d]), "grasp {k}: joints {q} outside the limits");
+        assert!(
+            (0..q.len()).all(|d| q[d] >= lo[d] && q[d] <= hi[d]),
+            "grasp {k}: joints {q} outside the limits"
+        );
         assert!(o.after.q >= o.before.q, "grasp {k}: Q fell from {} to {}", o.before.q, o.after.q);
-        assert!(o.run.profile.windows(2).all(|w| w[1] > w[0]), "grasp {k}: profile not rising: {:?}", o.run.profile);
+        assert!(
+            o.run.profile.windows(2).all(|w| w[1] > w[0]),
+            "grasp {k}: profile not rising: {:?}",
+            o.run.profile
+        );
         // Fingertips on the surface: at their contacts, which are cloud points.
-        assert!(!on_surface || o.grasp.fitting_error < tolerance, "grasp {k}: fingertips {} m from the contacts", o.grasp.fitting_error);
+        assert!(
+            !on_surface || o.grasp.fitting_error < tolerance,
+            "grasp {k}: fingertips {} m from the contacts",
+            o.grasp.fitting_error
+        );
         for c in &o.run.state.c {
             let (_, d) = sp.object().nearest(c);
             assert!(d < 1e-12, "grasp {k}: a contact is not on the cloud");
@@ -75,7 +86,8 @@ fn check_outcomes(sp: &Splitter, out: &[SplitOutcome], on_surface: bool) {
 fn barrett_splitting_keeps_limits_stays_on_the_surface_and_never_loses_quality() {
     let cloud = can(4000);
     let sp = splitter("barrett-8dof", &cloud);
-    let out: Vec<SplitOutcome> = sp.split_all(&parallel_grasps(&cloud, 6)).into_iter().map(Result::unwrap).collect();
+    let out: Vec<SplitOutcome> =
+        sp.split_all(&parallel_grasps(&cloud, 6)).into_iter().map(Result::unwrap).collect();
     check_outcomes(&sp, &out, true);
     assert!(out.iter().all(|o| !o.grasp.collision), "a Barrett grasp penetrates the can");
     // Splitting does something: most grasps move and improve Q_o and the wrench-space metrics
@@ -84,7 +96,10 @@ fn barrett_splitting_keeps_limits_stays_on_the_surface_and_never_loses_quality()
     assert!(moved >= 3, "only {moved} of {} grasps moved", out.len());
     let mean = |f: &dyn Fn(&SplitOutcome) -> f64| out.iter().map(f).sum::<f64>() / out.len() as f64;
     assert!(mean(&|o| o.after.q - o.before.q) > 0.0);
-    assert!(mean(&|o| o.after.epsilon) > mean(&|o| o.parallel.epsilon), "splitting should beat the two-contact grasp");
+    assert!(
+        mean(&|o| o.after.epsilon) > mean(&|o| o.parallel.epsilon),
+        "splitting should beat the two-contact grasp"
+    );
     for o in &out {
         assert!(o.run.outer >= 1 && o.run.outer <= SplitSettings::default().max_outer);
         assert_eq!(o.run.profile.len(), 1 + o.run.cpo_iterations + o.run.ppo_iterations);
@@ -117,7 +132,9 @@ fn fingertip_jacobian_matches_finite_differences() {
             let mut q = start.config.q.clone();
             q[d] += delta;
             let mut t = sp.hand().tips_buffers();
-            sp.hand().fingertips(&HandConfig { palm: start.config.palm, q }, &start.tip_points, &mut t).unwrap();
+            sp.hand()
+                .fingertips(&HandConfig { palm: start.config.palm, q }, &start.tip_points, &mut t)
+                .unwrap();
             t.f
         };
         let (plus, minus) = (shifted(h), shifted(-h));
@@ -153,7 +170,10 @@ fn tangent_steps_satisfy_their_linearised_constraints_and_ascend() {
     assert!(scale > 0.0);
     for i in 0..nf {
         eprintln!("normal residual {}", start.n[i].dot(&dc.fixed_rows::<3>(3 * i)).abs() / scale);
-        assert!(start.n[i].dot(&dc.fixed_rows::<3>(3 * i)).abs() < 1e-6 * scale, "finger {i} leaves the tangent plane");
+        assert!(
+            start.n[i].dot(&dc.fixed_rows::<3>(3 * i)).abs() < 1e-6 * scale,
+            "finger {i} leaves the tangent plane"
+        );
     }
     assert!((&dc - &tips.jac * &dq).norm() < 1e-6 * scale, "d_c != J d_q");
     let mut gc = vec![Vector3::zeros(); nf];
@@ -196,7 +216,8 @@ fn other_three_and_four_finger_hands_split_without_code_changes() {
 #[test]
 fn bad_parallel_grasps_are_refused_with_the_grasp_named() {
     let gripper = HandModel::builtin("parallel-jaw").unwrap();
-    let patch = |finger, p: [f64; 3]| ContactPatch { finger, points: vec![p; 3], normals: vec![[0.0, 0.0, 1.0]; 3] };
+    let patch =
+        |finger, p: [f64; 3]| ContactPatch { finger, points: vec![p; 3], normals: vec![[0.0, 0.0, 1.0]; 3] };
     let good = Grasp {
         config: HandConfig { palm: Isometry3::identity(), q: DVector::from_vec(vec![0.02]) },
         width: 0.04,
@@ -225,6 +246,10 @@ fn bad_parallel_grasps_are_refused_with_the_grasp_named() {
     assert!(e.contains("at least 3 fingers"), "{e}");
     let bare = cloud.clone().without_normals();
     let barrett = HandModel::builtin("barrett-8dof").unwrap();
-    assert!(Splitter::new(&barrett, &bare, &SplitSettings::default()).unwrap_err().to_string().contains("normals"));
+    assert!(
+        Splitter::new(&barrett, &bare, &SplitSettings::default())
+            .unwrap_err()
+            .to_string()
+            .contains("normals")
+    );
 }
-

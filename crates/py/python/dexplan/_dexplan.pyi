@@ -147,6 +147,13 @@ def plan(
     quality: bool = False,
     **settings: Any,
 ) -> PlanResult: ...
+def split(
+    cloud: Union[PointCloud, _ArrayLike],
+    hand: Union[Hand, str],
+    grasps: Union[PlanResult, str, PathLike[str]],
+    gripper: Optional[Union[Hand, str]] = None,
+    **settings: Any,
+) -> PlanResult: ...
 def rank_grasps(
     grasps: Union[PlanResult, Sequence[Grasp]],
     cloud: Union[PointCloud, _ArrayLike],
