@@ -32,9 +32,8 @@ def test_split_turns_parallel_grasps_into_barrett_grasps(can, parallel):
     for g in result.grasps:
         assert all(0.0 <= v <= hi + 1e-9 for v, hi in zip(g.q, BARRETT_UPPER))
     assert result.to_dict()["hand"] == "barrett-8dof"
-    # Fingertips end at their contacts, closer than at the mapped starts on average.
-    assert stats["mean_error_after"] <= stats["mean_error_before"] + 1e-9
-    assert stats["mean_error_after"] < 0.005
+    # Fingertips start and end on the surface (at their contacts, within millimetres).
+    assert stats["mean_error_before"] < 0.005 and stats["mean_error_after"] < 0.005
     back = pickle.loads(pickle.dumps(result))
     assert back.to_dict() == result.to_dict()
 

@@ -163,6 +163,7 @@ pub(crate) fn run_split(a: SplitBenchArgs) -> anyhow::Result<()> {
         "epsilon": fig(&|o| [o.parallel.epsilon, o.before.epsilon, o.after.epsilon]),
         "q": {"start": mean(&|o| o.before.q), "split": mean(&|o| o.after.q)},
         "q_never_lower": improved(&|o| (o.before.q, o.after.q)),
+        "first_stops_of_unmoved": unmoved_stops(&all),
         "profiles_monotone": all.iter().filter(|o| o.run.profile.windows(2).all(|w| w[1] > w[0])).count(),
         "grasps": all.len(),
     });
@@ -212,6 +213,17 @@ pub(crate) fn run_split(a: SplitBenchArgs) -> anyhow::Result<()> {
     }
     print_tables(&protocol, &rows, &breakdown, &quality, &summary);
     Ok(())
+}
+
+/// Why the grasps that never moved stopped: counts of the last CPO stop reason.
+fn unmoved_stops(all: &[SplitOutcome]) -> Value {
+    let mut counts = serde_json::Map::new();
+    for o in all.iter().filter(|o| o.run.cpo_iterations + o.run.ppo_iterations == 0) {
+        let key = format!("{:?}", o.run.last_stops[0]);
+        let n = counts.get(&key).and_then(Value::as_u64).unwrap_or(0);
+        counts.insert(key, (n + 1).into());
+    }
+    counts.into()
 }
 
 fn print_tables(protocol: &str, rows: &[Value], breakdown: &Value, quality: &Value, summary: &Value) {
@@ -264,6 +276,7 @@ fn print_tables(protocol: &str, rows: &[Value], breakdown: &Value, quality: &Val
         let q = &quality[k];
         println!("{:<26} {:>9.4e} {:>9.4e} {:>9.4e}", k, f(&q["parallel"]), f(&q["start"]), f(&q["split"]));
     }
+    println!("grasps that never moved, by why CPO stopped: {}", quality["first_stops_of_unmoved"]);
     println!(
         "optimised Q: {:.5} -> {:.5}; never lower in {}/{} grasps, profile monotone in {}/{}",
         f(&quality["q"]["start"]),

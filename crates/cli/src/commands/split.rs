@@ -134,6 +134,7 @@ pub(crate) fn write_split(
                 "outer_iterations": o.run.outer,
                 "cpo_iterations": o.run.cpo_iterations,
                 "ppo_iterations": o.run.ppo_iterations,
+                "last_stops": o.run.last_stops.map(|r| format!("{r:?}")),
                 "milliseconds": o.total_seconds * 1e3,
                 "parallel": metrics_json(&o.parallel),
                 "before": metrics_json(&o.before),

@@ -1,6 +1,7 @@
 //! End-to-end tests of `dexplan split`, `dexplan plan --method split` and `dexplan bench split`
 //! (finger splitting, thesis ch. 4) on real files, and their bad-input handling.
 
+use std::f64::consts::PI;
 use std::path::Path;
 use std::process::Output;
 
@@ -50,10 +51,8 @@ fn split_parallel_grasps_for_the_barrett_end_to_end() {
     assert_eq!(grasps.len(), valid);
     let stats = doc["split"].as_array().unwrap();
     assert_eq!(stats.len(), valid);
-    let (lo, hi) = (
-        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        [3.1416, 2.4435, 0.8378, 3.1416, 2.4435, 0.8378, 2.4435, 0.8378],
-    );
+    let (lo, hi) =
+        ([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], [PI, 2.4435, 0.8378, PI, 2.4435, 0.8378, 2.4435, 0.8378]);
     for (g, s) in grasps.iter().zip(stats) {
         let q: Vec<f64> = g["q"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
         assert_eq!(q.len(), 8);
@@ -156,7 +155,7 @@ fn bench_split_reports_tables_4_1_4_2_and_fig_4_9() {
     let rows = doc["objects"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
     let grasps = doc["quality"]["grasps"].as_u64().unwrap();
-    assert!(grasps >= 2 && grasps <= 4, "{grasps}");
+    assert!((2..=4).contains(&grasps), "{grasps}");
     assert_eq!(doc["quality"]["q_never_lower"].as_u64(), Some(grasps));
     assert_eq!(doc["quality"]["profiles_monotone"].as_u64(), Some(grasps));
     let b = &doc["time_breakdown_ms"];

@@ -104,7 +104,7 @@ pub fn cpo(
         let d0 = tangent_direction(ctx, state, &ws.cur.jac);
         let norm = d0.norm();
         times.tangent += lap.lap();
-        if !(norm > 1e-12) {
+        if norm.is_nan() || norm <= 1e-12 {
             out.stop = StopReason::Converged;
             break;
         }

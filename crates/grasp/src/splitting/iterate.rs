@@ -110,7 +110,7 @@ fn seat(ctx: &Context, state: &mut SplitState, floor: f64, ws: &mut Workspace) -
         let after = ws.trial.f.iter().zip(&state.c).map(|(f, c)| (f - c).norm_squared()).sum::<f64>().sqrt();
         let quality = ctx.quality(&state.c, trial.q.as_slice());
         let (collide, _) = ctx.collides(ws.depth_bound, &trial, &mut ws.trial)?;
-        if !(after < before) || quality < floor || collide {
+        if after.is_nan() || after >= before || quality < floor || collide {
             break;
         }
         state.config = trial;

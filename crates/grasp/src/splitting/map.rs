@@ -223,9 +223,16 @@ fn map_one(
     let mut point_jac = nalgebra::Matrix6xX::zeros(nd);
     let length = pad_length(hand);
     let iterations = ctx.settings.map_iterations;
-    for it in 0..iterations + iterations / 2 {
-        // The second phase seats the fingertips: positions only.
+    let (mut it, mut seating) = (0, 0);
+    while seating < (iterations / 2).max(1) {
+        // The second phase seats the fingertips: positions only. A phase ends early once its
+        // steps vanish (below a micrometre and a microradian).
         let w = if it < iterations { length } else { 0.0 };
+        if w > 0.0 {
+            it += 1;
+        } else {
+            seating += 1;
+        }
         config = HandConfig { palm: Isometry3::from_parts(Translation3::from(t), rot), q: q.clone() };
         hand.fingertips(&config, &tip_points, tips)?;
         hand.select_tip_points(&tips.poses, &targets, &target_normals, &mut tip_points);
@@ -254,6 +261,12 @@ fn map_one(
         t += step.fixed_rows::<3>(0);
         q += step.rows(3, nd);
         hand.clamp(&mut q);
+        if step.amax() < 1e-6 {
+            if w == 0.0 {
+                break;
+            }
+            it = iterations;
+        }
     }
     config = HandConfig { palm: Isometry3::from_parts(Translation3::from(t), rot), q };
     hand.fingertips(&config, &tip_points, tips)?;

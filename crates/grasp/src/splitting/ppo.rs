@@ -62,7 +62,7 @@ pub fn tangent_step(
     let d_c = gt.transpose() * &y;
     let d_q = grad_q - jac.transpose() * y;
     let nq = d_q.norm();
-    if !(nq > 1e-12 * (1.0 + grad_q.norm())) || nq < 1e-15 {
+    if nq.is_nan() || nq <= 1e-12 * (1.0 + grad_q.norm()) {
         return None;
     }
     let scale = ctx.settings.sigma_ppo / nq;
