@@ -8,6 +8,12 @@
 //! [`iterate`] alternates them (Alg. 6); [`supervoxel`] is the collision detection; [`planner`]
 //! prepares a hand and an object and returns [`crate::Grasp`]s with the Fig. 4.9 metrics.
 //!
+//! Departures from the thesis (each documented where it lives): the sign of `w2`
+//! ([`SplitSettings::w2`]); the `gamma` and collision tests bounded by the start when the start is
+//! already worse ([`context::Context::misaligned`], [`context::Context::collides`]); the fingertip
+//! point is the pad point closest to the surface ([`fingers`]); a final seating step
+//! ([`iterate`]); point contacts and the object centre as reference of `G` in PPO ([`ppo`]).
+//!
 //! ```
 //! use dexplan_grasp::splitting::SplitSettings;
 //! let s = SplitSettings::default();
