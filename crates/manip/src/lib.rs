@@ -15,12 +15,16 @@
 //!
 //! The ch. 8 toolbox: [`lti`] (state space, interconnection and LFTs, c2d, Riccati, H-inf norm
 //! and synthesis, weights, the mu upper bound, the RMC presets of Tables 8.1/8.2).
+//!
+//! The ch. 9 finger-gait planner: [`gaits`] (quality analysis, the velocity-level LP on a dense
+//! simplex, velocity-force and jump control).
 #![warn(missing_docs)]
 
 pub mod dob;
 pub mod dynamics;
 pub mod error;
 pub mod force_opt;
+pub mod gaits;
 pub mod impedance;
 pub mod lti;
 pub mod mic;
