@@ -1,4 +1,5 @@
 //! Integration tests of dexplan-manip: one test binary (one link).
 
+mod gaits;
 mod lti;
 mod planar;
