@@ -248,3 +248,81 @@ fn a_finger_is_never_released_when_the_rest_would_lose_force_closure() {
     }
     assert!(released > 20 && held > 20, "{released} released, {held} held");
 }
+
+/// The fingertip sphere centre of every finger (link frame), from the hand's collision geometry.
+fn tip_spheres(model: &dexplan_geometry::robot::HandModel) -> Vec<(Point3<f64>, f64)> {
+    model
+        .fingers()
+        .iter()
+        .map(|f| {
+            model.robot().links()[f.tip]
+                .collisions
+                .iter()
+                .find_map(|g| match g.shape {
+                    dexplan_geometry::robot::Shape::Sphere { radius } => {
+                        Some((Point3::from(g.link_from_geometry.translation.vector), radius))
+                    }
+                    _ => None,
+                })
+                .expect("fingertip sphere")
+        })
+        .collect()
+}
+
+/// Kinematic gait on the four-finger hand: the other fingertips hold still on a vertical
+/// cylinder through their centroid, the free fingertip is integrated with the planned joint
+/// velocity and its contact normal is the cylinder's. The gait must start (threshold above
+/// `Q_0`), keep the tip on the surface (tangency), raise `Q_o`, and keep every joint in range.
+#[test]
+fn four_finger_gait_slides_the_free_tip_along_the_surface_and_raises_the_quality() {
+    use dexplan_manip::gaits::{GaitPlanner, GaitSettings, TipContact, grasp_quality};
+    let model = dexplan_geometry::robot::HandModel::load("four-finger-12dof").unwrap();
+    let tips = dexplan_manip::gaits::fingertip_points(&model);
+    assert_eq!(tips, tip_spheres(&model).iter().map(|s| s.0).collect::<Vec<_>>());
+    let settings = GaitSettings { delta_q_ratio: 2.0, min_steps: 10_000, ..Default::default() };
+    let mut planner = GaitPlanner::new(&model, &tips, settings).unwrap();
+    let n = model.num_dofs();
+    let mut q: Vec<f64> = (0..n).map(|d| [0.9, 0.0, 0.9][d % 3]).collect();
+    let robot = model.robot();
+    let mut poses = vec![nalgebra::Isometry3::identity(); robot.num_links()];
+    robot.link_poses(&nalgebra::Isometry3::identity(), &q, &mut poses).unwrap();
+    let centres: Vec<Point3<f64>> = model.fingers().iter().zip(&tips).map(|(f, p)| poses[f.tip] * p).collect();
+    let axis = centres.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / centres.len() as f64;
+    let radial = |p: &Point3<f64>| Vector3::new(p.x - axis.x, p.y - axis.y, 0.0);
+    let contact = |p: Point3<f64>| Some(TipContact { point: p, normal: -radial(&p).normalize(), normal_force: 1.0 });
+    let mut contacts: Vec<Option<TipContact>> = centres.iter().map(|&p| contact(p)).collect();
+    let mut tau = vec![0.0; n];
+    let first = planner.tick(&q, &contacts, &mut tau).unwrap();
+    let k = first.free_finger.expect("the gait starts below the threshold");
+    assert!(first.started);
+    let dofs = model.fingers()[k].dofs.clone();
+    let r0 = radial(&centres[k]).norm();
+    let q_o0 = first.quality.object;
+    let (lo, hi) = robot.dof_limits();
+    let dt = 2e-3;
+    let mut moved = 0.0f64;
+    let mut q_o_prev = q_o0;
+    for step in 0..300 {
+        let t = planner.tick(&q, &contacts, &mut tau).unwrap();
+        assert_eq!(t.free_finger, Some(k));
+        assert!(!t.relaxed);
+        for (i, &d) in dofs.iter().enumerate() {
+            q[d] += planner.planned_velocity()[i] * dt;
+            assert!(q[d] > lo[d] && q[d] < hi[d]);
+        }
+        robot.link_poses(&nalgebra::Isometry3::identity(), &q, &mut poses).unwrap();
+        let p = poses[model.fingers()[k].tip] * tips[k];
+        moved = moved.max((p - centres[k]).norm());
+        assert!((radial(&p).norm() - r0).abs() < 5e-4, "tip left the surface: {} vs {r0}", radial(&p).norm());
+        contacts[k] = contact(p);
+        if step % 50 == 49 {
+            let q_o = grasp_quality(&planner.finger_states(&q, &contacts).unwrap(), &settings.quality).unwrap().object;
+            assert!(q_o > q_o_prev, "Q_o fell from {q_o_prev} to {q_o} by step {step}");
+            q_o_prev = q_o;
+        }
+    }
+    let states = planner.finger_states(&q, &contacts).unwrap();
+    let last = grasp_quality(&states, &settings.quality).unwrap();
+    assert!(moved > 2e-3, "the free tip moved only {moved} m");
+    assert!(last.object > q_o0 * 1.01, "Q_o {q_o0} -> {}", last.object);
+}
