@@ -5,6 +5,7 @@
 mod arrays;
 mod cloud;
 mod errors;
+mod gait;
 mod geometry_fns;
 mod hand;
 mod lti;
@@ -65,5 +66,6 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lti::care, m)?)?;
     m.add_function(wrap_pyfunction!(lti::lqr, m)?)?;
     m.add_function(wrap_pyfunction!(lti::rmc_synth, m)?)?;
+    m.add_function(wrap_pyfunction!(gait::gait_step, m)?)?;
     Ok(())
 }

@@ -1,0 +1,79 @@
+//! Python binding of the ch. 9 finger-gait planner step (`dexplan.manip.gait_step`).
+
+use dexplan_manip::gaits::{GaitSettings, TipContact, gait_step as step};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::arrays::{points_from_py, vectors_from_py};
+use crate::errors::{guard, invalid};
+use crate::sim::hand_arg;
+
+/// One finger-gait planner step (thesis ch. 9), the same as `dexplan manip gait`: the quality
+/// analysis (9.1) per finger, the free finger (never one whose release loses force closure) and
+/// its LP (9.6) joint velocity and velocity-force (9.7) torques. `points` / `normals` (F, 3):
+/// one contact per finger in the palm frame, normals into the object; `in_contact` (F,) marks
+/// the touching fingertips (default all), `forces` (F,) their measured normal forces (N).
+/// Returns a dict: `quality`, `q_o`, `q_h`, `free_finger` (int or None), `free_dofs`,
+/// `qdot_des` (numpy), `torque` (numpy, every DOF), `quality_rate`, `tangency_relaxed`, and
+/// `fingers` (list of dicts: name, in_contact, manipulability, remaining_quality,
+/// remaining_force_closure).
+#[pyfunction]
+#[pyo3(signature = (hand, q, points, normals, in_contact=None, forces=None, mu=0.5236))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn gait_step<'py>(
+    py: Python<'py>,
+    hand: &Bound<'py, PyAny>,
+    q: Vec<f64>,
+    points: &Bound<'py, PyAny>,
+    normals: &Bound<'py, PyAny>,
+    in_contact: Option<Vec<bool>>,
+    forces: Option<Vec<f64>>,
+    mu: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let model = hand_arg(hand)?;
+    let pts = points_from_py(points, "points")?;
+    let nrm = vectors_from_py(normals, "normals")?;
+    let f = pts.len();
+    let in_contact = in_contact.unwrap_or_else(|| vec![true; f]);
+    let forces = forces.unwrap_or_else(|| vec![0.0; f]);
+    if nrm.len() != f || in_contact.len() != f || forces.len() != f {
+        return Err(invalid(format!(
+            "{f} points but {} normals, {} in_contact flags and {} forces",
+            nrm.len(),
+            in_contact.len(),
+            forces.len()
+        )));
+    }
+    if !(mu.is_finite() && mu >= 0.0) {
+        return Err(invalid(format!("mu {mu} must be finite and >= 0")));
+    }
+    let contacts: Vec<Option<TipContact>> = (0..f)
+        .map(|i| in_contact[i].then_some(TipContact { point: pts[i], normal: nrm[i], normal_force: forces[i] }))
+        .collect();
+    let mut settings = GaitSettings::default();
+    settings.quality.mu = mu;
+    let r = guard(|| py.detach(|| step(&model, &q, &contacts, &settings)).map_err(|e| invalid(e.to_string())))?;
+    let d = PyDict::new(py);
+    d.set_item("quality", r.quality.total)?;
+    d.set_item("q_o", r.quality.object)?;
+    d.set_item("q_h", r.quality.hand)?;
+    d.set_item("free_finger", r.free_finger)?;
+    d.set_item("free_dofs", r.free_dofs.clone())?;
+    d.set_item("qdot_des", PyArray1::from_slice(py, &r.qdot_des))?;
+    d.set_item("torque", PyArray1::from_slice(py, &r.torque))?;
+    d.set_item("quality_rate", r.quality_rate)?;
+    d.set_item("tangency_relaxed", r.tangency_relaxed)?;
+    let fingers = PyList::empty(py);
+    for fr in &r.fingers {
+        let e = PyDict::new(py);
+        e.set_item("name", &fr.name)?;
+        e.set_item("in_contact", fr.in_contact)?;
+        e.set_item("manipulability", fr.manipulability)?;
+        e.set_item("remaining_quality", fr.remaining_quality)?;
+        e.set_item("remaining_force_closure", fr.remaining_force_closure)?;
+        fingers.append(e)?;
+    }
+    d.set_item("fingers", fingers)?;
+    Ok(d)
+}
