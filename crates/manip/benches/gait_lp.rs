@@ -66,7 +66,8 @@ fn gait_lp(c: &mut Criterion) {
             let p = CscMatrix::<f64>::zeros((3, 3));
             let settings = DefaultSettingsBuilder::default().verbose(false).build().unwrap();
             let mut s =
-                DefaultSolver::new(&p, &cost, &am, &rhs, &[ZeroConeT(1), NonnegativeConeT(6)], settings).unwrap();
+                DefaultSolver::new(&p, &cost, &am, &rhs, &[ZeroConeT(1), NonnegativeConeT(6)], settings)
+                    .unwrap();
             s.solve();
             black_box(s.solution.x[0])
         })

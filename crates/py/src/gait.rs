@@ -49,11 +49,14 @@ pub(crate) fn gait_step<'py>(
         return Err(invalid(format!("mu {mu} must be finite and >= 0")));
     }
     let contacts: Vec<Option<TipContact>> = (0..f)
-        .map(|i| in_contact[i].then_some(TipContact { point: pts[i], normal: nrm[i], normal_force: forces[i] }))
+        .map(|i| {
+            in_contact[i].then_some(TipContact { point: pts[i], normal: nrm[i], normal_force: forces[i] })
+        })
         .collect();
     let mut settings = GaitSettings::default();
     settings.quality.mu = mu;
-    let r = guard(|| py.detach(|| step(&model, &q, &contacts, &settings)).map_err(|e| invalid(e.to_string())))?;
+    let r =
+        guard(|| py.detach(|| step(&model, &q, &contacts, &settings)).map_err(|e| invalid(e.to_string())))?;
     let d = PyDict::new(py);
     d.set_item("quality", r.quality.total)?;
     d.set_item("q_o", r.quality.object)?;

@@ -30,7 +30,8 @@ fn write_state(dir: &std::path::Path) {
 fn gait_step_never_frees_the_finger_that_holds_force_closure() {
     let dir = tempfile::tempdir().unwrap();
     write_state(dir.path());
-    let out = dexplan(&["manip", "gait", "--state", "state.json", "--out", "step.json", "--json"], dir.path());
+    let out =
+        dexplan(&["manip", "gait", "--state", "state.json", "--out", "step.json", "--json"], dir.path());
     assert_ok(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let file: serde_json::Value =
@@ -44,7 +45,8 @@ fn gait_step_never_frees_the_finger_that_holds_force_closure() {
     assert_eq!(v["qdot_des"].as_array().unwrap().len(), 3);
     let torque = v["torque"].as_array().unwrap();
     assert_eq!(torque.len(), 12);
-    let dofs: Vec<usize> = v["free_dofs"].as_array().unwrap().iter().map(|d| d.as_u64().unwrap() as usize).collect();
+    let dofs: Vec<usize> =
+        v["free_dofs"].as_array().unwrap().iter().map(|d| d.as_u64().unwrap() as usize).collect();
     for (d, t) in torque.iter().enumerate() {
         if !dofs.contains(&d) {
             assert_eq!(t.as_f64(), Some(0.0), "torque on a held finger's DOF {d}");
@@ -63,9 +65,14 @@ fn gait_step_never_frees_the_finger_that_holds_force_closure() {
 fn gait_step_rejects_bad_state_files_with_exit_2() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("broken.json"), "{\"q\": [0.0], ").unwrap();
-    std::fs::write(dir.path().join("short.json"), "{\"q\": [0.0, 0.1], \"contacts\": [null, null, null, null]}")
-        .unwrap();
-    for (file, needle) in [("broken.json", "not a gait state"), ("short.json", "joint angles"), ("none.json", "cannot read")] {
+    std::fs::write(
+        dir.path().join("short.json"),
+        "{\"q\": [0.0, 0.1], \"contacts\": [null, null, null, null]}",
+    )
+    .unwrap();
+    for (file, needle) in
+        [("broken.json", "not a gait state"), ("short.json", "joint angles"), ("none.json", "cannot read")]
+    {
         let out = dexplan(&["manip", "gait", "--state", file], dir.path());
         assert_eq!(out.status.code(), Some(2), "{file}: {}", stderr(&out));
         let err = stderr(&out);

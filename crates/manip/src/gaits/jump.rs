@@ -52,7 +52,12 @@ pub struct JumpStep {
 }
 
 /// Jump trigger: `|S - A| <= trigger_distance` and `v_des . (A - S) > 0`.
-pub fn jump_triggered(settings: &JumpSettings, a: &Point3<f64>, s: &Point3<f64>, v_des: &Vector3<f64>) -> bool {
+pub fn jump_triggered(
+    settings: &JumpSettings,
+    a: &Point3<f64>,
+    s: &Point3<f64>,
+    v_des: &Vector3<f64>,
+) -> bool {
     let d = a - s;
     d.norm() <= settings.trigger_distance && v_des.dot(&d) > 0.0
 }
@@ -74,7 +79,9 @@ impl JumpController {
     pub fn new(settings: JumpSettings) -> Result<Self> {
         let s = settings;
         if ![s.r_thres, s.k_n, s.qdot_max, s.trigger_distance].iter().all(|v| v.is_finite() && *v > 0.0) {
-            return Err(ManipError::invalid(format!("jump settings {s:?}: every value must be finite and > 0")));
+            return Err(ManipError::invalid(format!(
+                "jump settings {s:?}: every value must be finite and > 0"
+            )));
         }
         Ok(Self { settings, ..Self::default() })
     }
@@ -91,7 +98,9 @@ impl JumpController {
     ) -> Result<JumpStep> {
         let n = jacobian.ncols();
         if jacobian.nrows() != 3 || qdot.len() != n {
-            return Err(ManipError::invalid(format!("jump control: a 3x{n} Jacobian needs {n} joint velocities")));
+            return Err(ManipError::invalid(format!(
+                "jump control: a 3x{n} Jacobian needs {n} joint velocities"
+            )));
         }
         let radial = s - a;
         let dist = radial.norm();

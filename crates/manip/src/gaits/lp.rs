@@ -161,7 +161,9 @@ impl DenseLp {
         }
         let objective = c.iter().zip(x.iter()).map(|(c, x)| c * x).sum();
         let residual = (0..m)
-            .map(|i| (a[i * n..(i + 1) * n].iter().zip(x.iter()).map(|(a, x)| a * x).sum::<f64>() - b[i]).abs())
+            .map(|i| {
+                (a[i * n..(i + 1) * n].iter().zip(x.iter()).map(|(a, x)| a * x).sum::<f64>() - b[i]).abs()
+            })
             .sum();
         Ok(LpOutcome { status, objective, residual, iterations })
     }
@@ -308,8 +310,9 @@ mod tests {
     #[test]
     fn box_only_goes_to_the_signed_bounds() {
         let mut x = [0.0; 3];
-        let out =
-            DenseLp::new().solve(&[1.0, -2.0, 0.0], &[], &[], &[-1.0, -1.0, -1.0], &[2.0, 3.0, 1.0], &mut x).unwrap();
+        let out = DenseLp::new()
+            .solve(&[1.0, -2.0, 0.0], &[], &[], &[-1.0, -1.0, -1.0], &[2.0, 3.0, 1.0], &mut x)
+            .unwrap();
         assert_eq!(out.status, LpStatus::Optimal);
         assert_eq!(&x[..2], &[2.0, -1.0]);
         assert!((out.objective - 4.0).abs() < 1e-12);
@@ -319,7 +322,8 @@ mod tests {
     fn infeasible_equality_reports_least_violation() {
         // x0 + x1 = 5 with x in [0, 1]^2: best is x = (1, 1), residual 3.
         let mut x = [0.0; 2];
-        let out = DenseLp::new().solve(&[1.0, 0.0], &[1.0, 1.0], &[5.0], &[0.0; 2], &[1.0; 2], &mut x).unwrap();
+        let out =
+            DenseLp::new().solve(&[1.0, 0.0], &[1.0, 1.0], &[5.0], &[0.0; 2], &[1.0; 2], &mut x).unwrap();
         assert_eq!(out.status, LpStatus::Infeasible);
         assert!((out.residual - 3.0).abs() < 1e-12, "{out:?}");
     }
@@ -338,7 +342,8 @@ mod tests {
         // Two copies of x0 - x1 = 0 and a zero row 0 = 0.
         let a = [1.0, -1.0, 2.0, -2.0, 0.0, 0.0];
         let mut x = [0.0; 2];
-        let out = DenseLp::new().solve(&[1.0, 2.0], &a, &[0.0, 0.0, 0.0], &[-1.0; 2], &[0.5; 2], &mut x).unwrap();
+        let out =
+            DenseLp::new().solve(&[1.0, 2.0], &a, &[0.0, 0.0, 0.0], &[-1.0; 2], &[0.5; 2], &mut x).unwrap();
         assert_eq!(out.status, LpStatus::Optimal);
         assert!((x[0] - 0.5).abs() < 1e-12 && (x[1] - 0.5).abs() < 1e-12);
     }

@@ -18,8 +18,10 @@ pub mod velocity;
 pub use jump::{JumpController, JumpSettings, JumpStep, jump_triggered};
 pub use lp::{DenseLp, LpOutcome, LpStatus};
 pub use planner::{GaitPlanner, GaitSettings, GaitTick, TipContact, fingertip_points};
+pub use quality::{
+    FingerState, Quality, QualitySettings, grasp_quality, object_quality_gradient, select_free_finger,
+};
 pub use report::{FingerReport, GaitStepReport, gait_step};
-pub use quality::{FingerState, Quality, QualitySettings, grasp_quality, object_quality_gradient, select_free_finger};
 pub use velocity::{
     PlannerInput, PlannerSettings, PlannerStep, VelocityForceGains, VelocityPlanner, joint_limit_weight,
     velocity_force_torque,

@@ -15,7 +15,9 @@ use dexplan_geometry::robot::HandModel;
 use nalgebra::{DMatrix, Isometry3, Matrix3xX, Point3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use super::quality::{FingerState, Quality, QualitySettings, grasp_quality, object_quality_gradient, select_free_finger};
+use super::quality::{
+    FingerState, Quality, QualitySettings, grasp_quality, object_quality_gradient, select_free_finger,
+};
 use super::velocity::{
     PlannerInput, PlannerSettings, VelocityForceGains, VelocityPlanner, velocity_force_torque,
 };
@@ -176,7 +178,11 @@ impl GaitPlanner {
     /// contacts are given in.
     pub fn tick(&mut self, q: &[f64], contacts: &[Option<TipContact>], tau: &mut [f64]) -> Result<GaitTick> {
         if tau.len() != q.len() {
-            return Err(ManipError::invalid(format!("gait planner: {} torques for {} DOFs", tau.len(), q.len())));
+            return Err(ManipError::invalid(format!(
+                "gait planner: {} torques for {} DOFs",
+                tau.len(),
+                q.len()
+            )));
         }
         let states = self.finger_states(q, contacts)?;
         let quality = grasp_quality(&states, &self.settings.quality)?;

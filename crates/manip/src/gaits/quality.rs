@@ -60,7 +60,8 @@ pub struct FingerState {
 impl FingerState {
     /// Finger manipulability `m_k = -0.5 sum ((q - qbar) / (q_max - q_min))^2`.
     pub fn manipulability(&self) -> Result<f64> {
-        joint_centre_quality(&self.q, &self.q_min, &self.q_max).map_err(|e| ManipError::invalid(e.to_string()))
+        joint_centre_quality(&self.q, &self.q_min, &self.q_max)
+            .map_err(|e| ManipError::invalid(e.to_string()))
     }
 }
 
@@ -122,8 +123,11 @@ pub fn object_quality_gradient(others: &[Point3<f64>], p_k: &Point3<f64>) -> Vec
             } else {
                 let i = (0..h)
                     .min_by(|&i, &j| {
-                        edge_distance(hull[i], hull[(i + 1) % h], p)
-                            .total_cmp(&edge_distance(hull[j], hull[(j + 1) % h], p))
+                        edge_distance(hull[i], hull[(i + 1) % h], p).total_cmp(&edge_distance(
+                            hull[j],
+                            hull[(j + 1) % h],
+                            p,
+                        ))
                     })
                     .unwrap_or(0);
                 (hull[i], hull[(i + 1) % h])
@@ -142,12 +146,14 @@ pub fn select_free_finger(fingers: &[FingerState], settings: &QualitySettings) -
     }
     let mut best: Option<(usize, f64)> = None;
     for k in 0..fingers.len() {
-        let rest: Vec<&FingerState> = fingers.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, f)| f).collect();
+        let rest: Vec<&FingerState> =
+            fingers.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, f)| f).collect();
         if settings.require_force_closure && !remaining_force_closure(&rest, settings.mu)? {
             continue;
         }
         let pts: Vec<Point3<f64>> = rest.iter().map(|f| f.tip).collect();
-        let score = settings.w1 * contact_polygon_quality(&pts) - settings.w2 * fingers[k].manipulability()?;
+        let score =
+            settings.w1 * contact_polygon_quality(&pts) - settings.w2 * fingers[k].manipulability()?;
         if best.is_none_or(|(_, s)| score > s) {
             best = Some((k, score));
         }
@@ -165,7 +171,8 @@ pub fn remaining_force_closure(fingers: &[&FingerState], mu: f64) -> Result<bool
     if contacts.len() < 2 {
         return Ok(false);
     }
-    let centroid = contacts.iter().fold(Vector3::zeros(), |a, c| a + c.position.coords) / contacts.len() as f64;
+    let centroid =
+        contacts.iter().fold(Vector3::zeros(), |a, c| a + c.position.coords) / contacts.len() as f64;
     let settings = WrenchSettings { center: Point3::from(centroid), ..WrenchSettings::default() };
     is_force_closure(&contacts, &settings).map_err(|e| ManipError::invalid(e.to_string()))
 }
@@ -202,7 +209,8 @@ fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 fn edge_distance(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     let d = [b[0] - a[0], b[1] - a[1]];
     let len2 = d[0] * d[0] + d[1] * d[1];
-    let t = if len2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let t =
+        if len2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
     ((a[0] + t * d[0] - p[0]).powi(2) + (a[1] + t * d[1] - p[1]).powi(2)).sqrt()
 }
 

@@ -70,16 +70,15 @@ pub fn gait_step(
             }
         }
     }
-    let contacts: Vec<Option<TipContact>> = contacts
-        .iter()
-        .map(|c| c.map(|c| TipContact { normal: c.normal.normalize(), ..c }))
-        .collect();
+    let contacts: Vec<Option<TipContact>> =
+        contacts.iter().map(|c| c.map(|c| TipContact { normal: c.normal.normalize(), ..c })).collect();
     let s = GaitSettings { delta_q: Some(f64::INFINITY), ..*settings };
     let mut planner = GaitPlanner::new(model, &fingertip_points(model), s)?;
     let states = planner.finger_states(q, &contacts)?;
     let mut fingers = Vec::with_capacity(states.len());
     for (k, st) in states.iter().enumerate() {
-        let rest: Vec<&FingerState> = states.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, f)| f).collect();
+        let rest: Vec<&FingerState> =
+            states.iter().enumerate().filter(|(j, _)| *j != k).map(|(_, f)| f).collect();
         let pts: Vec<_> = rest.iter().map(|f| f.tip).collect();
         fingers.push(FingerReport {
             name: model.fingers()[k].name.clone(),

@@ -115,7 +115,9 @@ impl VelocityPlanner {
     /// A planner; errors on non-finite or non-positive bounds and weights.
     pub fn new(settings: PlannerSettings) -> Result<Self> {
         let s = settings;
-        let ok = [s.w1, s.w2, s.q_thres_ratio, s.qdot_max, s.sigma, s.delta].iter().all(|v| v.is_finite() && *v >= 0.0)
+        let ok = [s.w1, s.w2, s.q_thres_ratio, s.qdot_max, s.sigma, s.delta]
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0)
             && s.qdot_max > 0.0
             && s.sigma > 0.0
             && s.q_thres_ratio < 1.0;
@@ -155,7 +157,8 @@ impl VelocityPlanner {
             let range = input.q_max[i] - input.q_min[i];
             let mid = 0.5 * (input.q_max[i] + input.q_min[i]);
             let hand = if range > 0.0 {
-                joint_limit_weight(input.q[i], input.q_min[i], input.q_max[i], s.q_thres_ratio) * (mid - input.q[i])
+                joint_limit_weight(input.q[i], input.q_min[i], input.q_max[i], s.q_thres_ratio)
+                    * (mid - input.q[i])
                     / (range * range)
             } else {
                 0.0
@@ -279,7 +282,8 @@ mod tests {
         let j = DMatrix::identity(3, 3);
         let mut tau = [0.0; 3];
         let g = VelocityForceGains { k_v: 0.2, k_f: 2.0, f_des: 1.0 };
-        velocity_force_torque(&g, &j, &Vector3::new(0.0, 0.0, -1.0), &[1.0, 0.0, 0.0], 0.5, &mut tau).unwrap();
+        velocity_force_torque(&g, &j, &Vector3::new(0.0, 0.0, -1.0), &[1.0, 0.0, 0.0], 0.5, &mut tau)
+            .unwrap();
         assert_eq!(tau, [0.2, 0.0, -1.0]);
     }
 }

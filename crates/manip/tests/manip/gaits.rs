@@ -4,11 +4,14 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT, ZeroConeT,
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus, SupportedConeT,
+    ZeroConeT,
 };
 use dexplan_grasp::quality::{Contact, WrenchSettings, is_force_closure_lp};
 use dexplan_manip::gaits::lp::{DenseLp, LpStatus};
-use dexplan_manip::gaits::quality::{FingerState, QualitySettings, remaining_force_closure, select_free_finger};
+use dexplan_manip::gaits::quality::{
+    FingerState, QualitySettings, remaining_force_closure, select_free_finger,
+};
 use dexplan_manip::gaits::velocity::{PlannerInput, PlannerSettings, VelocityPlanner};
 use nalgebra::{DMatrix, DVector, Point3, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -90,7 +93,11 @@ fn dense_lp_matches_clarabel_on_random_feasible_and_infeasible_instances() {
         match (out.status, reference) {
             (LpStatus::Optimal, Some(obj)) => {
                 assert_feasible(&a, &b, &l, &u, &x, 1e-9);
-                assert!((out.objective - obj).abs() < 1e-6 * (1.0 + obj.abs()), "case {case}: {} vs {obj}", out.objective);
+                assert!(
+                    (out.objective - obj).abs() < 1e-6 * (1.0 + obj.abs()),
+                    "case {case}: {} vs {obj}",
+                    out.objective
+                );
                 feasible += 1;
             }
             (LpStatus::Infeasible, None) => {
@@ -128,15 +135,26 @@ fn dense_lp_survives_degenerate_instances() {
         assert_eq!(out.status, LpStatus::Optimal, "case {case}");
         assert_feasible(&a, &b, &l, &u, &x, 1e-9);
         let obj = clarabel_lp(&c, &a, &b, &l, &u).expect("feasible by construction");
-        assert!((out.objective - obj).abs() < 1e-6 * (1.0 + obj.abs()), "case {case}: {} vs {obj}", out.objective);
+        assert!(
+            (out.objective - obj).abs() < 1e-6 * (1.0 + obj.abs()),
+            "case {case}: {} vs {obj}",
+            out.objective
+        );
     }
 }
 
 /// A random 3-joint finger state for (9.6).
-fn random_gait_instance(rng: &mut ChaCha8Rng) -> (DMatrix<f64>, Vector3<f64>, Vector3<f64>, [f64; 3], [f64; 3]) {
+fn random_gait_instance(
+    rng: &mut ChaCha8Rng,
+) -> (DMatrix<f64>, Vector3<f64>, Vector3<f64>, [f64; 3], [f64; 3]) {
     let j = DMatrix::from_fn(3, 3, |_, _| rng.random_range(-0.06..0.06));
-    let normal = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
-    let grad = Vector3::new(rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05));
+    let normal =
+        Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+    let grad = Vector3::new(
+        rng.random_range(-0.05..0.05),
+        rng.random_range(-0.05..0.05),
+        rng.random_range(-0.05..0.05),
+    );
     let q = [rng.random_range(-0.17..2.36), rng.random_range(-0.78..0.78), rng.random_range(-0.17..2.97)];
     let prev = [rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05)];
     (j, normal, grad, q, prev)
@@ -177,17 +195,28 @@ fn gait_lp_solutions_satisfy_9_6_and_match_clarabel() {
                 0.99 * grad.dot(&col) + 0.01 * w * (0.5 * (q_max[i] + q_min[i]) - q[i]) / (range * range)
             })
             .collect();
-        let a: Vec<f64> = (0..3).map(|i| normal.dot(&Vector3::new(j[(0, i)], j[(1, i)], j[(2, i)]))).collect();
+        let a: Vec<f64> =
+            (0..3).map(|i| normal.dot(&Vector3::new(j[(0, i)], j[(1, i)], j[(2, i)]))).collect();
         let l: Vec<f64> = prev.iter().map(|p| p - settings.sigma).collect();
         let u: Vec<f64> = prev.iter().map(|p| p + settings.sigma).collect();
         let obj = clarabel_lp(&c, &a, &[0.0], &l, &u).expect("feasible");
-        assert!((step.quality_rate - obj).abs() < 1e-7 * (1.0 + obj.abs()), "case {case}: {} vs {obj}", step.quality_rate);
+        assert!(
+            (step.quality_rate - obj).abs() < 1e-7 * (1.0 + obj.abs()),
+            "case {case}: {} vs {obj}",
+            step.quality_rate
+        );
     }
 }
 
 fn finger(tip: Point3<f64>, q: [f64; 3]) -> FingerState {
     let normal = Some(-Vector3::new(tip.x, tip.y, 0.0).normalize());
-    FingerState { q: q.to_vec(), q_min: vec![-0.17, -0.78, -0.17], q_max: vec![2.36, 0.78, 2.97], tip, normal }
+    FingerState {
+        q: q.to_vec(),
+        q_min: vec![-0.17, -0.78, -0.17],
+        q_max: vec![2.36, 0.78, 2.97],
+        tip,
+        normal,
+    }
 }
 
 fn on_cylinder(angle: f64, z: f64) -> Point3<f64> {
@@ -209,7 +238,11 @@ fn a_finger_is_never_released_when_the_rest_would_lose_force_closure() {
     let rest: Vec<&FingerState> = fingers[..3].iter().collect();
     assert!(!remaining_force_closure(&rest, settings.mu).unwrap());
     let loose = QualitySettings { require_force_closure: false, ..settings };
-    assert_eq!(select_free_finger(&fingers, &loose).unwrap(), Some(3), "score alone picks the opposite finger");
+    assert_eq!(
+        select_free_finger(&fingers, &loose).unwrap(),
+        Some(3),
+        "score alone picks the opposite finger"
+    );
     let k = select_free_finger(&fingers, &settings).unwrap();
     assert_ne!(k, Some(3));
 
@@ -222,7 +255,11 @@ fn a_finger_is_never_released_when_the_rest_would_lose_force_closure() {
             .map(|_| {
                 finger(
                     on_cylinder(rng.random_range(0.0..std::f64::consts::TAU), rng.random_range(-0.02..0.02)),
-                    [rng.random_range(-0.17..2.36), rng.random_range(-0.78..0.78), rng.random_range(-0.17..2.97)],
+                    [
+                        rng.random_range(-0.17..2.36),
+                        rng.random_range(-0.78..0.78),
+                        rng.random_range(-0.17..2.97),
+                    ],
                 )
             })
             .collect();
@@ -286,10 +323,12 @@ fn four_finger_gait_slides_the_free_tip_along_the_surface_and_raises_the_quality
     let robot = model.robot();
     let mut poses = vec![nalgebra::Isometry3::identity(); robot.num_links()];
     robot.link_poses(&nalgebra::Isometry3::identity(), &q, &mut poses).unwrap();
-    let centres: Vec<Point3<f64>> = model.fingers().iter().zip(&tips).map(|(f, p)| poses[f.tip] * p).collect();
+    let centres: Vec<Point3<f64>> =
+        model.fingers().iter().zip(&tips).map(|(f, p)| poses[f.tip] * p).collect();
     let axis = centres.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / centres.len() as f64;
     let radial = |p: &Point3<f64>| Vector3::new(p.x - axis.x, p.y - axis.y, 0.0);
-    let contact = |p: Point3<f64>| Some(TipContact { point: p, normal: -radial(&p).normalize(), normal_force: 1.0 });
+    let contact =
+        |p: Point3<f64>| Some(TipContact { point: p, normal: -radial(&p).normalize(), normal_force: 1.0 });
     let mut contacts: Vec<Option<TipContact>> = centres.iter().map(|&p| contact(p)).collect();
     let mut tau = vec![0.0; n];
     let first = planner.tick(&q, &contacts, &mut tau).unwrap();
@@ -316,7 +355,9 @@ fn four_finger_gait_slides_the_free_tip_along_the_surface_and_raises_the_quality
         assert!((radial(&p).norm() - r0).abs() < 5e-4, "tip left the surface: {} vs {r0}", radial(&p).norm());
         contacts[k] = contact(p);
         if step % 50 == 49 {
-            let q_o = grasp_quality(&planner.finger_states(&q, &contacts).unwrap(), &settings.quality).unwrap().object;
+            let q_o = grasp_quality(&planner.finger_states(&q, &contacts).unwrap(), &settings.quality)
+                .unwrap()
+                .object;
             assert!(q_o > q_o_prev, "Q_o fell from {q_o_prev} to {q_o} by step {step}");
             q_o_prev = q_o;
         }
