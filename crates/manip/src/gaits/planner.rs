@@ -83,7 +83,8 @@ pub struct GaitTick {
     pub ended: bool,
 }
 
-/// The gait stage (owns its buffers; see the module docs).
+/// The gait stage (see the module docs). A tick allocates a few small per-finger vectors; the LP
+/// inside it does not.
 #[derive(Debug, Clone)]
 pub struct GaitPlanner {
     model: HandModel,
