@@ -56,11 +56,11 @@ fn gait_lp(c: &mut Criterion) {
                 cols.push(i);
                 vals.push(v);
             }
-            for i in 0..3 {
+            for (i, p) in prev.iter().enumerate() {
                 rows.extend([1 + 2 * i, 2 + 2 * i]);
                 cols.extend([i, i]);
                 vals.extend([-1.0, 1.0]);
-                rhs.extend([-(prev[i] - 0.002), prev[i] + 0.002]);
+                rhs.extend([-(p - 0.002), p + 0.002]);
             }
             let am = CscMatrix::new_from_triplets(7, 3, rows, cols, vals);
             let p = CscMatrix::<f64>::zeros((3, 3));

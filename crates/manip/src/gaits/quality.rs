@@ -30,13 +30,16 @@ pub struct QualitySettings {
     pub w1: f64,
     /// `w2`, weight of `Q_h` (0.01).
     pub w2: f64,
-    /// Friction coefficient of the force-closure check of the remaining contacts.
+    /// Friction coefficient of the force-closure check of the remaining contacts (thesis 9.4:
+    /// the planner's nominal 0.5236).
     pub mu: f64,
     /// Release a finger only if the remaining contacts are in force closure.
     pub require_force_closure: bool,
 }
 
 impl Default for QualitySettings {
+    // 0.5236 is the thesis' planner friction coefficient (9.4), not pi/6.
+    #[allow(clippy::approx_constant)]
     fn default() -> Self {
         Self { w1: 0.99, w2: 0.01, mu: 0.5236, require_force_closure: true }
     }

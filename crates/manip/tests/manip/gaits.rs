@@ -143,10 +143,11 @@ fn dense_lp_survives_degenerate_instances() {
     }
 }
 
+/// Jacobian, normal, quality gradient, joint angles, previous velocity.
+type GaitInstance = (DMatrix<f64>, Vector3<f64>, Vector3<f64>, [f64; 3], [f64; 3]);
+
 /// A random 3-joint finger state for (9.6).
-fn random_gait_instance(
-    rng: &mut ChaCha8Rng,
-) -> (DMatrix<f64>, Vector3<f64>, Vector3<f64>, [f64; 3], [f64; 3]) {
+fn random_gait_instance(rng: &mut ChaCha8Rng) -> GaitInstance {
     let j = DMatrix::from_fn(3, 3, |_, _| rng.random_range(-0.06..0.06));
     let normal =
         Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
