@@ -1,7 +1,7 @@
 //! Python binding of the ch. 9 finger-gait planner step (`dexplan.manip.gait_step`).
 
 use dexplan_manip::gaits::{GaitSettings, TipContact, gait_step as step};
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -13,13 +13,14 @@ use crate::sim::hand_arg;
 /// analysis (9.1) per finger, the free finger (never one whose release loses force closure) and
 /// its LP (9.6) joint velocity and velocity-force (9.7) torques. `points` / `normals` (F, 3):
 /// one contact per finger in the palm frame, normals into the object; `in_contact` (F,) marks
-/// the touching fingertips (default all), `forces` (F,) their measured normal forces (N).
+/// the touching fingertips (default all), `forces` (F,) their measured normal forces (N), `mu`
+/// the friction coefficient of the force-closure check (default: the thesis planner's 0.5236).
 /// Returns a dict: `quality`, `q_o`, `q_h`, `free_finger` (int or None), `free_dofs`,
 /// `qdot_des` (numpy), `torque` (numpy, every DOF), `quality_rate`, `tangency_relaxed`, and
 /// `fingers` (list of dicts: name, in_contact, manipulability, remaining_quality,
 /// remaining_force_closure).
 #[pyfunction]
-#[pyo3(signature = (hand, q, points, normals, in_contact=None, forces=None, mu=0.5236))]
+#[pyo3(signature = (hand, q, points, normals, in_contact=None, forces=None, mu=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn gait_step<'py>(
     py: Python<'py>,
@@ -29,7 +30,7 @@ pub(crate) fn gait_step<'py>(
     normals: &Bound<'py, PyAny>,
     in_contact: Option<Vec<bool>>,
     forces: Option<Vec<f64>>,
-    mu: f64,
+    mu: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = hand_arg(hand)?;
     let pts = points_from_py(points, "points")?;
@@ -45,6 +46,8 @@ pub(crate) fn gait_step<'py>(
             forces.len()
         )));
     }
+    let mut settings = GaitSettings::default();
+    let mu = mu.unwrap_or(settings.quality.mu);
     if !(mu.is_finite() && mu >= 0.0) {
         return Err(invalid(format!("mu {mu} must be finite and >= 0")));
     }
@@ -53,7 +56,6 @@ pub(crate) fn gait_step<'py>(
             in_contact[i].then_some(TipContact { point: pts[i], normal: nrm[i], normal_force: forces[i] })
         })
         .collect();
-    let mut settings = GaitSettings::default();
     settings.quality.mu = mu;
     let r =
         guard(|| py.detach(|| step(&model, &q, &contacts, &settings)).map_err(|e| invalid(e.to_string())))?;

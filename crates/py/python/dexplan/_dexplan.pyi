@@ -366,5 +366,5 @@ def gait_step(
     normals: _ArrayLike,
     in_contact: Optional[Sequence[bool]] = None,
     forces: Optional[Sequence[float]] = None,
-    mu: float = 0.5236,
+    mu: Optional[float] = None,
 ) -> dict[str, Any]: ...

@@ -23,9 +23,9 @@ pub(crate) struct GaitArgs {
     /// "force": N} or null, one per finger]}`, palm frame, normals into the object.
     #[arg(long, value_name = "JSON")]
     state: PathBuf,
-    /// Friction coefficient of the force-closure check (thesis planner value 0.5236).
-    #[arg(long, default_value_t = 0.5236)]
-    mu: f64,
+    /// Friction coefficient of the force-closure check (default: the thesis planner value 0.5236).
+    #[arg(long)]
+    mu: Option<f64>,
     /// Write the report (schema dexplan.gait_step/1) as JSON.
     #[arg(long, value_name = "JSON")]
     out: Option<PathBuf>,
@@ -57,9 +57,12 @@ pub(crate) fn run(a: GaitArgs) -> anyhow::Result<()> {
     if let Some(out) = &a.out {
         check_writable(out, a.force, &[&a.state])?;
     }
-    if !(a.mu.is_finite() && a.mu >= 0.0) {
-        return Err(input_error(format!("--mu {}: must be finite and >= 0", a.mu)));
+    let mut settings = GaitSettings::default();
+    let mu = a.mu.unwrap_or(settings.quality.mu);
+    if !(mu.is_finite() && mu >= 0.0) {
+        return Err(input_error(format!("--mu {mu}: must be finite and >= 0")));
     }
+    settings.quality.mu = mu;
     let model = HandModel::load(&a.hand).map_err(|e| input_error(format!("--hand {}: {e}", a.hand)))?;
     let text = std::fs::read_to_string(&a.state)
         .map_err(|e| input_error(format!("{}: cannot read: {e}", a.state.display())))?;
@@ -76,8 +79,6 @@ pub(crate) fn run(a: GaitArgs) -> anyhow::Result<()> {
             })
         })
         .collect();
-    let mut settings = GaitSettings::default();
-    settings.quality.mu = a.mu;
     let report = gait_step(&model, &state.q, &contacts, &settings)
         .map_err(|e| input_error(format!("{}: {e}", a.state.display())))?;
     if let Some(out) = &a.out {
