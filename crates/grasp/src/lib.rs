@@ -12,6 +12,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod explorer;
 pub mod grasp;
 pub mod isf;
 pub mod precision;
@@ -22,4 +23,4 @@ pub mod view;
 
 pub use error::{GraspError, Result};
 pub use grasp::{ContactPatch, Grasp, GraspFile, QualitySummary};
-pub use sampling::{PlanResult, PlanStats, Planner};
+pub use sampling::{ArmPrior, PlanResult, PlanStats, Planner};

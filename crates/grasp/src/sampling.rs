@@ -126,6 +126,20 @@ pub struct Planner {
     /// Jaw width at `d0`.
     d0_width: f64,
     settings: IsfSettings,
+    /// Initial regret and trial count per centre ([`Self::set_arm_prior`]).
+    prior: Option<ArmPrior>,
+}
+
+/// Initial regrets and trial counts of the k-means centres (Alg. 3's arms): an external
+/// prior on where to sample first, such as the learned explorer's (ch. 3). Alg. 3 starts
+/// from zero regrets and trials; a prior arm with `trials = t` counts as `t` samples of
+/// average error `regret` in the update `regret_k <- (regret_k trial_k + error) / (trial_k + 1)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmPrior {
+    /// Initial regret per centre (m, same scale as the fitting error).
+    pub regret: Vec<f64>,
+    /// Initial trial count per centre.
+    pub trials: Vec<usize>,
 }
 
 impl Planner {
@@ -164,7 +178,44 @@ impl Planner {
             widths,
             d0_width,
             settings: *settings,
+            prior: None,
         })
+    }
+
+    /// Starts Alg. 3 from `prior` instead of zero regrets (`None`: Alg. 3 as printed).
+    /// Errors when its lengths differ from the number of centres or a regret is negative
+    /// or not finite.
+    pub fn set_arm_prior(&mut self, prior: Option<ArmPrior>) -> Result<()> {
+        if let Some(p) = &prior {
+            let k = self.centres.len();
+            if p.regret.len() != k || p.trials.len() != k {
+                return Err(GraspError::invalid(format!(
+                    "arm prior: {} regrets and {} trial counts for {k} centres",
+                    p.regret.len(),
+                    p.trials.len()
+                )));
+            }
+            if p.regret.iter().any(|r| !(r.is_finite() && *r >= 0.0)) {
+                return Err(GraspError::invalid("arm prior: regrets must be finite and >= 0"));
+            }
+        }
+        self.prior = prior;
+        Ok(())
+    }
+
+    /// Evaluates sample `index` started at centre `arm` outside the bandit: the start pose,
+    /// ISF, repair and collision check of one Alg. 3 sample (the same grasp [`Self::plan`]
+    /// gives a sample of that index on that arm). For data generation (ch. 3 explorer labels).
+    pub fn sample_at(&self, index: usize, arm: usize) -> Result<Grasp> {
+        if arm >= self.centres.len() {
+            return Err(GraspError::invalid(format!(
+                "sample_at: centre {arm} out of range ({} centres)",
+                self.centres.len()
+            )));
+        }
+        let mut ws = IsfWorkspace::new(&self.hand);
+        let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws)?;
+        Ok(self.sample(index as u64, arm, &centre, &mut ws)?.grasp)
     }
 
     /// The settings in use (after [`IsfSettings::for_hand`]).
@@ -180,6 +231,16 @@ impl Planner {
     /// The k-means centres (candidate positions).
     pub fn centres(&self) -> &[Point3<f64>] {
         &self.centres
+    }
+
+    /// The object cloud's tree.
+    pub fn object_tree(&self) -> &KdTree {
+        self.object.tree()
+    }
+
+    /// The collision-only scene's tree, if any.
+    pub fn scene_tree(&self) -> Option<&KdTree> {
+        self.scene.as_ref()
     }
 
     /// The antipodal axes of every centre used for surface-guided orientations.
@@ -275,7 +336,11 @@ impl Planner {
         let s = &self.settings;
         let mut ws0 = IsfWorkspace::new(&self.hand);
         let centre = self.hand.grasp_centre(self.hand.q0(), &mut ws0)?;
-        Bandit::new(self.centres.len(), s.gamma).run(
+        let bandit = match &self.prior {
+            Some(p) => Bandit::with_prior(p.regret.clone(), p.trials.clone(), s.gamma),
+            None => Bandit::new(self.centres.len(), s.gamma),
+        };
+        bandit.run(
             &Schedule { limit, batch_size: s.batch_size },
             || IsfWorkspace::new(&self.hand),
             |ws, i, arm| self.sample(i as u64, arm, &centre, ws),

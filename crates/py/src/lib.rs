@@ -5,6 +5,7 @@
 mod arrays;
 mod cloud;
 mod errors;
+mod explorer;
 mod geometry_fns;
 mod hand;
 mod lti;

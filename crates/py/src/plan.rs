@@ -253,9 +253,11 @@ pub(crate) fn cloud_arg(cloud: &Bound<'_, PyAny>) -> PyResult<PointCloud> {
 /// seed, batch_size, alpha, levels, max_iterations, gamma. `scene` is an optional cloud (e.g. the
 /// table) used for collision checks only. `quality=True` also evaluates every valid grasp's ch. 6
 /// quality (`Grasp.quality`, as `dexplan plan --quality`: soft contacts, the defaults of
-/// `evaluate_grasps`). Releases the GIL while planning.
+/// `evaluate_grasps`). `explorer` (isf only): a learned explorer model (`dexplan explorer train`,
+/// thesis ch. 3) whose region proposals and scores start the guided sampling (its proposals
+/// replace `clusters`). Releases the GIL while planning.
 #[pyfunction]
-#[pyo3(signature = (cloud, hand, method="isf", scene=None, quality=false, **settings))]
+#[pyo3(signature = (cloud, hand, method="isf", scene=None, quality=false, explorer=None, **settings))]
 pub(crate) fn plan(
     py: Python<'_>,
     cloud: &Bound<'_, PyAny>,
@@ -263,8 +265,12 @@ pub(crate) fn plan(
     method: &str,
     scene: Option<&Bound<'_, PyAny>>,
     quality: bool,
+    explorer: Option<std::path::PathBuf>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyPlanResult> {
+    if explorer.is_some() && method != "isf" {
+        return Err(invalid(format!("explorer= works with method=\"isf\", not {method:?}")));
+    }
     if method != "isf" && method != "precision" {
         return Err(invalid(format!("method {method:?} is not available; available: isf, precision")));
     }
@@ -307,7 +313,16 @@ pub(crate) fn plan(
             if !object.has_normals() {
                 object = estimate_normals(&object, NORMAL_K, NormalOrientation::Outward)?;
             }
-            let mut result = Planner::new(&hand_model, &object, scene.as_ref(), &s)?.plan()?;
+            let planner = match &explorer {
+                Some(path) => {
+                    let (p, used) =
+                        crate::explorer::primed_planner(path, &hand_model, &object, scene.as_ref(), &s)?;
+                    s = used;
+                    p
+                }
+                None => Planner::new(&hand_model, &object, scene.as_ref(), &s)?,
+            };
+            let mut result = planner.plan()?;
             if quality {
                 let normals = object.normals().unwrap_or_default();
                 GraspEvaluator::new(&hand_model, object.points(), normals, &EvaluatorSettings::default())?

@@ -40,6 +40,8 @@ use serde_json::{Value, json};
 use crate::failure::input_error;
 use crate::output::print_json;
 
+#[path = "bench_explorer.rs"]
+mod explorer;
 #[path = "bench_grasp.rs"]
 mod grasp;
 #[path = "bench_lift.rs"]
@@ -67,6 +69,8 @@ enum Suite {
     Grasp(grasp::GraspBenchArgs),
     /// Table 5.1 of thesis ch. 5: PPO-JPO precision grasps of the BarrettHand on 12 objects.
     Precision(precision::PrecisionBenchArgs),
+    /// Thesis ch. 3: baseline ISF vs the learned explorer on held-out heavy-clutter bin scenes.
+    Explorer(explorer::ExplorerBenchArgs),
 }
 
 /// Options every suite shares.
@@ -251,6 +255,7 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
         Suite::Lift(a) => lift::run_lift(a),
         Suite::Grasp(a) => grasp::run_grasp(a),
         Suite::Precision(a) => precision::run_precision(a),
+        Suite::Explorer(a) => explorer::run_explorer(a),
     }
 }
 

@@ -4,6 +4,7 @@ mod bench;
 mod cloud;
 mod common;
 mod demo;
+mod explorer;
 mod hand;
 mod hand_args;
 mod hand_check;
@@ -56,6 +57,9 @@ pub(crate) enum Command {
     View(view::ViewArgs),
     /// Train a small dense network on a CSV table, and predict with it.
     Nn(nn::NnArgs),
+    /// The learned grasp explorer for heavy clutter (thesis ch. 3): `explorer train` trains the
+    /// region scorer on simulated bin scenes.
+    Explorer(explorer::ExplorerArgs),
 }
 
 /// Runs a parsed command.
@@ -75,5 +79,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Verify(a) => verify::run(a),
         Command::View(a) => view::run(a),
         Command::Nn(a) => nn::run(a),
+        Command::Explorer(a) => explorer::run(a),
     }
 }

@@ -89,6 +89,11 @@ pub(crate) struct PlanArgs {
     /// Overwrite the output files if they exist.
     #[arg(long)]
     pub(crate) force: bool,
+    /// `--method isf`: start ISF where this learned explorer model (`dexplan explorer train`,
+    /// thesis ch. 3) expects grasps: its region proposals become the k-means centres (overriding
+    /// --clusters) and its scores their initial regrets.
+    #[arg(long, value_name = "MODEL")]
+    pub(crate) explorer: Option<PathBuf>,
     /// `--method precision`: no ground plane (by default the object rests on the plane z = its lowest point).
     #[arg(long)]
     no_ground: bool,
@@ -273,6 +278,9 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     if a.method == Method::Precision {
         return run_precision(a);
     }
+    if let Some(model) = a.explorer.as_ref().filter(|_| a.cloud.is_dir()) {
+        return Err(input_error(format!("{}: --explorer plans one cloud, not a folder", model.display())));
+    }
     if a.cloud.is_dir() {
         check_folder_args(&a)?;
     } else {
@@ -291,10 +299,7 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     let scene = load_scene(&a)?;
     let (cloud, scene, notes) = move_support_planes(&a, cloud, scene, &a.cloud)?;
     notes.iter().for_each(|n| eprintln!("{n}"));
-    let planner = Planner::new(&hand, &cloud, scene.as_ref(), &settings).map_err(|e| {
-        let hint = if hand.fingers().len() >= 3 { " (multi-fingered hands: --method precision)" } else { "" };
-        if e.is_input_error() { input_error(format!("{e}{hint}")) } else { e.into() }
-    })?;
+    let (planner, settings) = super::explorer::planner_for(&a, &hand, &cloud, scene.as_ref(), settings)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     let planned = pool.install(|| plan_with(&planner, &hand, &cloud, a.quality))?;
     // The best valid grasps; without any, the best rejected samples (to see why).

@@ -5,6 +5,7 @@ mod bench;
 mod bench_grasp;
 mod bench_lift;
 mod common;
+mod explorer;
 mod general;
 mod hand_zoo;
 mod nn;

@@ -62,6 +62,13 @@ impl<T: Send> Bandit<T> {
         }
     }
 
+    /// A bandit whose arms start from `regret` and `trial` (an external prior, e.g. the
+    /// learned explorer's scores, ch. 3) instead of zeros; lengths give the arm count.
+    pub(crate) fn with_prior(regret: Vec<f64>, trial: Vec<usize>, gamma: f64) -> Self {
+        let arms = regret.len();
+        Self { regret, trial, results: Vec::new(), last: vec![None; arms], latest: None, gamma }
+    }
+
     /// Runs `schedule.limit` samples. `sample(workspace, index, arm)` evaluates
     /// one (with a per-thread or per-task workspace from `init`), `feedback`
     /// reads its regret inputs; `progress(done)` is called on the calling

@@ -1,6 +1,7 @@
 //! Integration tests of the ISF planner (thesis ch. 2): one test binary (one link)
 //! for every ISF module.
 
+mod explorer;
 mod fit;
 mod guided;
 mod plan;

@@ -145,6 +145,7 @@ def plan(
     method: str = "isf",
     scene: Optional[Union[PointCloud, _ArrayLike]] = None,
     quality: bool = False,
+    explorer: Optional[Union[str, PathLike[str]]] = None,
     **settings: Any,
 ) -> PlanResult: ...
 def rank_grasps(

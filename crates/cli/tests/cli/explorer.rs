@@ -1,0 +1,143 @@
+//! End-to-end tests of `dexplan explorer train`, `dexplan plan --explorer` and
+//! `dexplan bench explorer` (thesis ch. 3) on real files.
+
+use std::process::Output;
+
+use crate::common::{assert_ok, dexplan, stderr};
+
+fn assert_input_error(out: &Output, needle: &str) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert!(
+        err.lines().last().unwrap_or("").starts_with("error: ") && err.contains(needle),
+        "{needle:?} not in {err:?}"
+    );
+}
+
+/// `explorer train` on two tiny scenes.
+fn tiny_train(d: &std::path::Path, out: &str, threads: &str) -> Output {
+    let args = [
+        "explorer",
+        "train",
+        "--scenes",
+        "2",
+        "--seed",
+        "5",
+        "--proposals",
+        "8",
+        "--samples-per-region",
+        "1",
+        "--epochs",
+        "20",
+        "--threads",
+        threads,
+        "--out",
+        out,
+        "--curve",
+        &format!("{out}.png"),
+    ];
+    dexplan(&args, d)
+}
+
+#[test]
+fn explorer_train_writes_a_model_and_curve_that_do_not_depend_on_threads_and_plan_uses_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = tiny_train(d, "a.json", "1");
+    assert_ok(&out);
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["schema"], "dexplan.explorer-train/1");
+    assert_eq!(summary["rows"], 16);
+    assert_eq!(summary["isf_samples"], 16);
+    assert_eq!(summary["scene_seeds"], serde_json::json!([5, 6]));
+    assert!(summary["final_loss"].as_f64().unwrap() < summary["first_epoch_loss"].as_f64().unwrap());
+    assert!(std::fs::read(d.join("a.json.png")).unwrap().starts_with(b"\x89PNG"));
+    assert_ok(&tiny_train(d, "b.json", "2"));
+    let a = std::fs::read_to_string(d.join("a.json")).unwrap();
+    assert_eq!(
+        a,
+        std::fs::read_to_string(d.join("b.json")).unwrap(),
+        "the model depends on the thread count"
+    );
+    let model: serde_json::Value = serde_json::from_str(&a).unwrap();
+    assert_eq!(model["schema"], "dexplan.explorer/1");
+    assert_eq!(model["scorer"]["schema"], "dexplan.mlp/1");
+    // No overwrite without --force.
+    assert_input_error(&tiny_train(d, "a.json", "1"), "a.json");
+
+    // Plan on a bin scene with it: the proposals become the centres.
+    assert_ok(&dexplan(&["sim", "bin", "--n", "8", "--seed", "2000000", "--out", "bin.ply"], d));
+    let plan = [
+        "plan",
+        "--hand",
+        "parallel-curved",
+        "--cloud",
+        "bin.ply",
+        "--support-planes",
+        "6",
+        "--samples",
+        "10",
+        "--explorer",
+        "a.json",
+        "--out",
+        "g.json",
+    ];
+    let out = dexplan(&plan, d);
+    assert!(matches!(out.status.code(), Some(0 | 3)), "{}", stderr(&out));
+    assert!(stderr(&out).contains("explorer a.json: 8 regions"), "{}", stderr(&out));
+    let grasps: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("g.json")).unwrap()).unwrap();
+    assert_eq!(grasps["settings"]["clusters"], 8);
+    assert_eq!(grasps["grasps"].as_array().unwrap().len(), 10);
+
+    // The benchmark refuses held-out seeds the model was trained on, and runs on others.
+    let bench = ["bench", "explorer", "--model", "a.json", "--scenes", "1", "--samples", "5", "--json"];
+    let mut overlap = bench.to_vec();
+    overlap.extend(["--seed", "6"]);
+    assert_input_error(&dexplan(&overlap, d), "overlap");
+    let out = dexplan(&bench, d);
+    assert_ok(&out);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["schema"], "dexplan.bench.explorer/1");
+    let methods = &doc["scenes"][0]["methods"];
+    for m in ["isf", "isf-8", "explorer"] {
+        let valid = methods[m]["valid"].as_u64().unwrap();
+        assert!(valid <= 5 && methods[m]["valid_in_budget"].as_u64().unwrap() <= valid, "{m}: {methods}");
+        assert!(methods[m]["total_seconds"].as_f64().unwrap() > 0.0);
+    }
+}
+
+#[test]
+fn a_corrupt_or_wrong_schema_explorer_model_exits_2_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let make =
+        ["object", "gen", "cylinder", "--param", "radius=0.01", "--param", "height=0.05", "--out", "cyl.stl"];
+    assert_ok(&dexplan(&make, d));
+    assert_ok(&dexplan(&["cloud", "sample", "cyl.stl", "-n", "500", "--out", "cyl.ply"], d));
+    std::fs::write(d.join("corrupt.json"), "{\"schema\": \"dexplan.explorer/1\", \"settings\": ").unwrap();
+    std::fs::write(d.join("mlp.json"), "{\"schema\": \"dexplan.mlp/1\", \"layers\": []}").unwrap();
+    for (file, needle) in [
+        ("corrupt.json", "not a valid JSON"),
+        ("mlp.json", "expected \"dexplan.explorer/1\""),
+        ("missing.json", "cannot read"),
+    ] {
+        let plan = [
+            "plan",
+            "--hand",
+            "parallel-curved",
+            "--cloud",
+            "cyl.ply",
+            "--explorer",
+            file,
+            "--out",
+            "g.json",
+        ];
+        let out = dexplan(&plan, d);
+        assert_input_error(&out, &format!("{file}: "));
+        assert!(stderr(&out).contains(needle), "{}", stderr(&out));
+        assert!(!d.join("g.json").exists());
+        let bench = ["bench", "explorer", "--model", file, "--scenes", "1"];
+        assert_input_error(&dexplan(&bench, d), file);
+    }
+}
