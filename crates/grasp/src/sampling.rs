@@ -151,10 +151,26 @@ impl Planner {
         scene: Option<&PointCloud>,
         settings: &IsfSettings,
     ) -> Result<Self> {
-        let isf_hand = IsfHand::new(hand, settings)?;
-        let obj = IsfObject::new(object)?;
         let k = settings.clusters.min(object.len());
         let km = kmeans(object, k, &KMeansSettings { seed: settings.seed, ..Default::default() })?;
+        Self::with_centres(hand, object, scene, km.centres, settings)
+    }
+
+    /// [`Self::new`] with the candidate positions (Alg. 3's arms) given instead of the
+    /// k-means centres, e.g. the learned explorer's region proposals (ch. 3);
+    /// `settings.clusters` is ignored. Errors when `centres` is empty or not finite.
+    pub fn with_centres(
+        hand: &HandModel,
+        object: &PointCloud,
+        scene: Option<&PointCloud>,
+        centres: Vec<Point3<f64>>,
+        settings: &IsfSettings,
+    ) -> Result<Self> {
+        if centres.is_empty() || centres.iter().any(|c| !c.coords.iter().all(|v| v.is_finite())) {
+            return Err(GraspError::invalid("planner: the centres must be finite and at least one"));
+        }
+        let isf_hand = IsfHand::new(hand, settings)?;
+        let obj = IsfObject::new(object)?;
         let scene = scene.map(|s| KdTree::new(s.points())).transpose()?;
         let mut ws = IsfWorkspace::new(&isf_hand);
         let [lo, hi] = isf_hand.q_range();
@@ -164,15 +180,15 @@ impl Planner {
         let settings = &settings.for_hand(isf_hand.flat_pads());
         let pregrasps = if settings.surface_orientation && opening.is_some() {
             let [w_lo, w_hi] = widths;
-            km.centres.iter().map(|c| antipodal_axes(obj.tree(), c, w_lo.min(w_hi), w_lo.max(w_hi))).collect()
+            centres.iter().map(|c| antipodal_axes(obj.tree(), c, w_lo.min(w_hi), w_lo.max(w_hi))).collect()
         } else {
-            vec![Vec::new(); km.centres.len()]
+            vec![Vec::new(); centres.len()]
         };
         Ok(Self {
             hand: isf_hand,
             object: obj,
             scene,
-            centres: km.centres,
+            centres,
             pregrasps,
             opening,
             widths,

@@ -9,7 +9,7 @@ use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::{GraspError, Planner};
 
 /// The planner of `plan(..., explorer=path)` and the settings it plans with (`clusters` = the
-/// model's proposals).
+/// number of region proposals).
 pub(crate) fn primed_planner(
     path: &Path,
     hand: &HandModel,
@@ -19,5 +19,6 @@ pub(crate) fn primed_planner(
 ) -> Result<(Planner, IsfSettings), GraspError> {
     let model = ExplorerModel::load(path)?;
     let e = model.explore(hand, object, scene, settings)?;
-    Ok((e.planner, IsfSettings { clusters: model.settings.proposals, ..*settings }))
+    let clusters = e.planner.centres().len();
+    Ok((e.planner, IsfSettings { clusters, ..*settings }))
 }

@@ -5,8 +5,8 @@
 //! cloud to the first valid (collision-free, every finger touching) grasp, counting the
 //! planner's set-up (k-d trees, k-means, antipodal axes and, for the explorer, region
 //! features and scoring), and the valid grasps found within the time budget. Methods:
-//! `isf` (Alg. 3 as `dexplan plan` runs it, K = 6), `isf-K` (guided sampling over the
-//! explorer's K proposals, no scores: what the scores add) and `explorer`. A method that
+//! `isf` (Alg. 3 as `dexplan plan` runs it, K = 6), `isf-regions` (guided sampling
+//! over the explorer's region proposals without its scores: what the scores add) and `explorer`. A method that
 //! finds nothing in its samples counts its whole run as the time to a first grasp (a lower
 //! bound, marked `>`). Nothing is lift-tested.
 
@@ -15,6 +15,7 @@ use std::time::Instant;
 use clap::Args;
 use dexplan_geometry::robot::HandModel;
 use dexplan_grasp::explorer::ExplorerScene;
+use dexplan_grasp::explorer::proposals::propose;
 use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::{Grasp, Planner};
 use serde_json::{Value, json};
@@ -145,7 +146,6 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
     bar.finish();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let isf = IsfSettings { samples: a.samples, ..Default::default() };
-    let wide = IsfSettings { clusters: model.settings.proposals, ..isf };
     let bar = Progress::new(a.scenes as u64, "planning");
     let mut rows = Vec::new();
     for s in &scenes {
@@ -155,8 +155,8 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
             let base = Planner::new(&hand, &s.object, s.scene.as_ref(), &settings)?;
             let base = timed(&base, t0, a.budget, false)?;
             let t0 = Instant::now();
-            let k = Planner::new(&hand, &s.object, s.scene.as_ref(), &IsfSettings { seed: s.seed, ..wide })?;
-            let k = timed(&k, t0, a.budget, false)?;
+            let p = propose(&hand, &s.object, s.scene.as_ref(), &settings, &model.settings)?;
+            let k = timed(&p.planner, t0, a.budget, false)?;
             let t0 = Instant::now();
             let e = model.explore(&hand, &s.object, s.scene.as_ref(), &settings)?;
             let e = timed(&e.planner, t0, a.budget, e.fallback)?;
@@ -166,7 +166,7 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
         rows.push((s.seed, s.object.len(), runs));
     }
     bar.finish();
-    let names = ["isf".to_string(), format!("isf-{}", model.settings.proposals), "explorer".to_string()];
+    let names = ["isf", "isf-regions", "explorer"].map(String::from);
     let med = |m: usize| median(rows.iter().map(|r| r.2[m].first_or_total()).collect());
     let found = |m: usize| rows.iter().filter(|r| r.2[m].first.is_some()).count();
     let budget_sum = |m: usize| rows.iter().map(|r| r.2[m].in_budget).sum::<usize>();

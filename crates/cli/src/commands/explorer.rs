@@ -3,13 +3,15 @@
 //!
 //! Scene `s` is `dexplan sim bin --n (8 + s mod 5) --seed s` (8-12 procedural objects in
 //! the default bin, default camera): ISF plans on the camera points of the objects
-//! (unsegmented clutter) and checks collisions against those of the bin and the ground.
+//! (unsegmented clutter, voxel-downsampled to 2 mm) and checks collisions against those of
+//! the bin and the ground (4 mm).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Args, Subcommand};
 use dexplan_geometry::PointCloud;
+use dexplan_geometry::process::voxel_downsample;
 use dexplan_geometry::robot::HandModel;
 use dexplan_grasp::explorer::{
     ExplorerModel, ExplorerScene, ExplorerSettings, TrainSettings, generate, train,
@@ -50,9 +52,12 @@ struct TrainArgs {
     /// Hand (built-in name or URDF path).
     #[arg(long, default_value = "parallel-curved")]
     hand: String,
-    /// Region proposals per scene (k-means centres).
-    #[arg(long, default_value_t = ExplorerSettings::default().proposals)]
-    proposals: usize,
+    /// Side of the region-proposal cubes, in the hand's widest jaw openings.
+    #[arg(long, default_value_t = ExplorerSettings::default().region_size)]
+    region_size: f64,
+    /// Below this best score the explorer falls back to plain guided sampling.
+    #[arg(long, default_value_t = ExplorerSettings::default().confidence)]
+    confidence: f64,
     /// ISF samples per region for the labels.
     #[arg(long, default_value_t = ExplorerSettings::default().samples_per_region)]
     samples_per_region: usize,
@@ -80,6 +85,12 @@ pub(crate) fn run(args: ExplorerArgs) -> anyhow::Result<()> {
     }
 }
 
+/// Voxel size of the object points (m): a fifth of the smallest jaw opening of the thesis
+/// gripper (1 cm), well below the camera's spacing at the far end of the bin.
+const OBJECT_VOXEL: f64 = 0.002;
+/// Voxel size of the collision-only bin and ground points (m).
+const SCENE_VOXEL: f64 = 0.004;
+
 /// The object count of scene `seed` (8-12).
 pub(crate) fn scene_objects(seed: u64) -> usize {
     8 + (seed % 5) as usize
@@ -94,8 +105,8 @@ pub(crate) fn bin_clutter(seed: u64) -> anyhow::Result<ExplorerScene> {
         (0..scene.labels.len()).filter(|&i| matches!(scene.labels[i], SceneLabel::Object(_))).collect();
     let rest: Vec<usize> =
         (0..scene.labels.len()).filter(|&i| !matches!(scene.labels[i], SceneLabel::Object(_))).collect();
-    let object = scene.cloud.select(&objects)?;
-    let support: PointCloud = scene.cloud.select(&rest)?;
+    let object = voxel_downsample(&scene.cloud.select(&objects)?, OBJECT_VOXEL)?;
+    let support: PointCloud = voxel_downsample(&scene.cloud.select(&rest)?, SCENE_VOXEL)?;
     Ok(ExplorerScene { object, scene: Some(support), seed })
 }
 
@@ -130,7 +141,8 @@ fn run_train(a: TrainArgs) -> anyhow::Result<()> {
     let last =
         a.seed.checked_add(a.scenes as u64 - 1).ok_or_else(|| input_error("--seed + --scenes overflows"))?;
     let settings = ExplorerSettings {
-        proposals: a.proposals,
+        region_size: a.region_size,
+        confidence: a.confidence,
         samples_per_region: a.samples_per_region,
         ..Default::default()
     };
@@ -196,8 +208,8 @@ fn run_train(a: TrainArgs) -> anyhow::Result<()> {
 }
 
 /// The planner of `dexplan plan` (`--method isf`): ISF's, or primed by `--explorer` (its
-/// proposals as the k-means centres and its scores as their initial regrets); returns the
-/// settings it plans with.
+/// region proposals as Alg. 3's arms and its scores as their initial regrets); returns the
+/// settings it plans with (`clusters` = the number of proposals).
 pub(crate) fn planner_for(
     a: &super::plan::PlanArgs,
     hand: &HandModel,
@@ -222,5 +234,6 @@ pub(crate) fn planner_for(
         e.seconds * 1e3,
         if e.fallback { " (below its confidence: plain guided sampling)" } else { "" }
     );
-    Ok((e.planner, IsfSettings { clusters: model.settings.proposals, ..settings }))
+    let clusters = e.planner.centres().len();
+    Ok((e.planner, IsfSettings { clusters, ..settings }))
 }

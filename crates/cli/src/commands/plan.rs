@@ -90,8 +90,8 @@ pub(crate) struct PlanArgs {
     #[arg(long)]
     pub(crate) force: bool,
     /// `--method isf`: start ISF where this learned explorer model (`dexplan explorer train`,
-    /// thesis ch. 3) expects grasps: its region proposals become the k-means centres (overriding
-    /// --clusters) and its scores their initial regrets.
+    /// thesis ch. 3) expects grasps: its region proposals replace the k-means centres (and
+    /// --clusters) and its scores become their initial regrets.
     #[arg(long, value_name = "MODEL")]
     pub(crate) explorer: Option<PathBuf>,
     /// `--method precision`: no ground plane (by default the object rests on the plane z = its lowest point).

@@ -23,8 +23,6 @@ fn tiny_train(d: &std::path::Path, out: &str, threads: &str) -> Output {
         "2",
         "--seed",
         "5",
-        "--proposals",
-        "8",
         "--samples-per-region",
         "1",
         "--epochs",
@@ -47,8 +45,9 @@ fn explorer_train_writes_a_model_and_curve_that_do_not_depend_on_threads_and_pla
     assert_ok(&out);
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["schema"], "dexplan.explorer-train/1");
-    assert_eq!(summary["rows"], 16);
-    assert_eq!(summary["isf_samples"], 16);
+    let rows = summary["rows"].as_u64().unwrap();
+    assert!(rows >= 20, "{rows} regions in two bins");
+    assert_eq!(summary["isf_samples"].as_u64().unwrap(), rows);
     assert_eq!(summary["scene_seeds"], serde_json::json!([5, 6]));
     assert!(summary["final_loss"].as_f64().unwrap() < summary["first_epoch_loss"].as_f64().unwrap());
     assert!(std::fs::read(d.join("a.json.png")).unwrap().starts_with(b"\x89PNG"));
@@ -84,10 +83,17 @@ fn explorer_train_writes_a_model_and_curve_that_do_not_depend_on_threads_and_pla
     ];
     let out = dexplan(&plan, d);
     assert!(matches!(out.status.code(), Some(0 | 3)), "{}", stderr(&out));
-    assert!(stderr(&out).contains("explorer a.json: 8 regions"), "{}", stderr(&out));
+    let err = stderr(&out);
+    let regions: u64 = err
+        .split("explorer a.json: ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(regions >= 10, "{err}");
     let grasps: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("g.json")).unwrap()).unwrap();
-    assert_eq!(grasps["settings"]["clusters"], 8);
+    assert_eq!(grasps["settings"]["clusters"].as_u64(), Some(regions));
     assert_eq!(grasps["grasps"].as_array().unwrap().len(), 10);
 
     // The benchmark refuses held-out seeds the model was trained on, and runs on others.
@@ -100,7 +106,7 @@ fn explorer_train_writes_a_model_and_curve_that_do_not_depend_on_threads_and_pla
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(doc["schema"], "dexplan.bench.explorer/1");
     let methods = &doc["scenes"][0]["methods"];
-    for m in ["isf", "isf-8", "explorer"] {
+    for m in ["isf", "isf-regions", "explorer"] {
         let valid = methods[m]["valid"].as_u64().unwrap();
         assert!(valid <= 5 && methods[m]["valid_in_budget"].as_u64().unwrap() <= valid, "{m}: {methods}");
         assert!(methods[m]["total_seconds"].as_f64().unwrap() > 0.0);

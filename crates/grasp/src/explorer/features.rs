@@ -11,7 +11,7 @@
 //! follow: the antipodal axes ISF would start from ([`crate::isf::pregrasp`]), their
 //! narrowest width, the local normal's z, the point density, the height above the lowest
 //! scene point and the clearance around the region. Every length is divided by the hand's
-//! widest jaw opening, and the patch spans four openings, so the features follow the hand,
+//! widest jaw opening, and the patch spans three openings, so the features follow the hand,
 //! not one benchmark object.
 
 use dexplan_geometry::KdTree;
@@ -22,7 +22,7 @@ pub const GEOMETRIC_FEATURES: usize = 7;
 /// Patch heights are clamped to this many jaw openings (below the centre: also empty cells).
 const HEIGHT_CLAMP: f64 = 4.0;
 /// Half the patch side, in jaw openings.
-const PATCH_HALF_OPENINGS: f64 = 2.0;
+const PATCH_HALF_OPENINGS: f64 = 1.5;
 
 /// Number of scorer inputs for a `cells x cells` patch.
 pub fn feature_count(cells: usize) -> usize {
@@ -56,7 +56,7 @@ pub fn region_features(
     let cell = 2.0 * half / g as f64;
     let start = out.len();
     out.resize(start + g * g, f64::NEG_INFINITY);
-    // Clearance: the highest point in the ring between one and two openings from the centre.
+    // Clearance: the highest point in the ring between one and 1.5 openings from the centre.
     let (mut ring_top, mut near, mut nz, mut nz_count) = (f64::NEG_INFINITY, 0usize, 0.0, 0usize);
     let mut visit = |tree: &KdTree, is_object: bool| {
         let normals = tree.normals();
@@ -69,7 +69,7 @@ pub fn region_features(
                 *slot = slot.max(d.z / scale);
             }
             let r = d.norm();
-            if r > scale && r <= 2.0 * scale {
+            if r > scale && r <= half {
                 ring_top = ring_top.max(d.z / scale);
             }
             if is_object && r <= scale {
@@ -135,10 +135,10 @@ mod tests {
         assert!((f[16 + 2] - 1.0).abs() < 1e-12);
         assert!((f[16 + 4] - 0.05 / 0.03).abs() < 1e-9);
         assert_eq!(f[16 + 6], 0.0);
-        // A wall 3 cm high on the +x side fills the patch's +x column (cells index x fastest).
+        // A wall 2.7 cm high at x = 4 cm fills the patch's +x column (cells index x fastest).
         let wall: Vec<Point3<f64>> = (0..40)
             .flat_map(|j| {
-                (0..10).map(move |k| Point3::new(0.05, -0.1 + 0.005 * j as f64, 0.05 + 0.003 * k as f64))
+                (0..10).map(move |k| Point3::new(0.04, -0.1 + 0.005 * j as f64, 0.05 + 0.003 * k as f64))
             })
             .collect();
         let wall = KdTree::new(&wall).unwrap();

@@ -5,7 +5,7 @@
 //! first grasp in heavy clutter, the explorer found seven in 1.52 s. This module does the
 //! same with the in-workspace network crate and our own simulated experience:
 //!
-//! * [`proposals`]: region proposals (k-means centres of the cloud, ISF's arms);
+//! * [`proposals`]: region proposals (centroids of occupied cubes of the cloud, ISF's arms);
 //! * [`features`]: a depth patch (orthographic height map) plus geometric features per region;
 //! * [`data`]: labels from baseline ISF samples in each region, generated in parallel and
 //!   deterministically from a seed;

@@ -20,8 +20,10 @@ pub const EXPLORER_SCHEMA: &str = "dexplan.explorer/1";
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExplorerSettings {
-    /// Region proposals: k-means centres of the object cloud (ISF's arms); default 64.
-    pub proposals: usize,
+    /// Side of the proposal cubes, in the hand's widest jaw openings; default 1.
+    pub region_size: f64,
+    /// Fewest cloud points of a proposal cube; default 20.
+    pub min_points: usize,
     /// Depth-patch cells per side; default 8.
     pub cells: usize,
     /// ISF samples per region when labelling training data; default 2.
@@ -35,17 +37,30 @@ pub struct ExplorerSettings {
 
 impl Default for ExplorerSettings {
     fn default() -> Self {
-        Self { proposals: 64, cells: 8, samples_per_region: 2, confidence: 0.05, prior_trials: 1 }
+        Self {
+            region_size: 1.0,
+            min_points: 20,
+            cells: 8,
+            samples_per_region: 2,
+            confidence: 0.05,
+            prior_trials: 1,
+        }
     }
 }
 
 impl ExplorerSettings {
     /// Checks ranges.
     pub fn validate(&self) -> Result<()> {
-        if self.proposals == 0 || self.cells == 0 || self.samples_per_region == 0 || self.prior_trials == 0 {
+        if self.cells == 0 || self.samples_per_region == 0 || self.prior_trials == 0 {
             return Err(GraspError::invalid(
-                "explorer: proposals, cells, samples_per_region and prior_trials must be at least 1",
+                "explorer: cells, samples_per_region and prior_trials must be at least 1",
             ));
+        }
+        if !(self.region_size.is_finite() && self.region_size > 0.0) {
+            return Err(GraspError::invalid(format!(
+                "explorer: region_size must be positive, got {}",
+                self.region_size
+            )));
         }
         if !(0.0..=1.0).contains(&self.confidence) {
             return Err(GraspError::invalid(format!(

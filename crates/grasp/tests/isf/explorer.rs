@@ -4,6 +4,7 @@
 use dexplan_geometry::PointCloud;
 use dexplan_geometry::robot::HandModel;
 use dexplan_geometry::shapes::{BoxParams, CylinderParams, ShapeSpec};
+use dexplan_grasp::explorer::proposals::propose;
 use dexplan_grasp::explorer::{
     Dataset, ExplorerModel, ExplorerScene, ExplorerSettings, TrainSettings, generate, train,
 };
@@ -20,8 +21,22 @@ fn shape(spec: ShapeSpec, n: usize, seed: u64, at: Vector3<f64>) -> PointCloud {
 /// A small clutter scene on a table: two thin objects a 1-3 cm gripper can take (a 2 cm
 /// cylinder, a 1.5 cm slab) among two blocks it cannot (6 and 8 cm), shifted by `seed`.
 fn clutter(seed: u64) -> ExplorerScene {
+    let parts = clutter_parts(seed);
+    let object = parts[1..].iter().fold(parts[0].clone(), |a, b| a.concat(b));
+    let table: Vec<Point3<f64>> = (0..40)
+        .flat_map(|i| {
+            (0..40).map(move |j| Point3::new(-0.2 + 0.01 * i as f64, -0.2 + 0.01 * j as f64, -0.001))
+        })
+        .collect();
+    let n = table.len();
+    let scene = PointCloud::with_normals(table, vec![Vector3::z(); n]).unwrap();
+    ExplorerScene { object, scene: Some(scene), seed }
+}
+
+/// The four objects of [`clutter`], thin ones first.
+fn clutter_parts(seed: u64) -> [PointCloud; 4] {
     let dx = 0.01 * (seed % 3) as f64;
-    let parts = [
+    [
         shape(
             ShapeSpec::Cylinder(CylinderParams { radius: 0.01, height: 0.07, segments: 32 }),
             900,
@@ -46,20 +61,11 @@ fn clutter(seed: u64) -> ExplorerScene {
             seed + 3,
             Vector3::new(0.1, -0.03, 0.0),
         ),
-    ];
-    let object = parts[1..].iter().fold(parts[0].clone(), |a, b| a.concat(b));
-    let table: Vec<Point3<f64>> = (0..40)
-        .flat_map(|i| {
-            (0..40).map(move |j| Point3::new(-0.2 + 0.01 * i as f64, -0.2 + 0.01 * j as f64, -0.001))
-        })
-        .collect();
-    let n = table.len();
-    let scene = PointCloud::with_normals(table, vec![Vector3::z(); n]).unwrap();
-    ExplorerScene { object, scene: Some(scene), seed }
+    ]
 }
 
 fn small() -> ExplorerSettings {
-    ExplorerSettings { proposals: 12, cells: 4, samples_per_region: 2, ..Default::default() }
+    ExplorerSettings { cells: 4, samples_per_region: 2, min_points: 10, ..Default::default() }
 }
 
 #[test]
@@ -95,12 +101,14 @@ fn data_generation_is_the_same_at_any_thread_count_and_finds_both_labels() {
     };
     let one = run(1);
     assert_eq!(one, run(3));
-    assert_eq!(one.rows(), 36);
-    assert_eq!(one.samples, 72);
-    assert_eq!(one.inputs.len(), 36 * one.cols);
+    let rows = one.rows();
+    assert_eq!(one.scene_rows.iter().sum::<usize>(), rows);
+    assert!(one.scene_rows.iter().all(|&r| r >= 8), "{:?}", one.scene_rows);
+    assert_eq!(one.samples, 2 * rows);
+    assert_eq!(one.inputs.len(), rows * one.cols);
     assert!(one.targets.iter().all(|t| (0.0..=1.0).contains(t)));
     let positive = one.targets.iter().filter(|&&t| t > 0.0).count();
-    assert!(positive > 0 && positive < 36, "{positive} of 36 regions gave a grasp");
+    assert!(positive > 0 && positive < rows, "{positive} of {rows} regions gave a grasp");
 }
 
 /// A synthetic region data set: the target is 1 exactly when the first patch cell is
@@ -184,8 +192,8 @@ fn the_explorer_starts_inside_the_scene_and_prefers_the_thin_objects() {
         let e = model
             .explore(&hand, &s.object, s.scene.as_ref(), &IsfSettings { seed, ..Default::default() })
             .unwrap();
-        assert_eq!(e.scores.len(), 12);
-        assert_eq!(e.starts.len(), 12);
+        assert_eq!(e.scores.len(), e.planner.centres().len());
+        assert_eq!(e.starts.len(), e.scores.len());
         let bounds = s.object.aabb().unwrap();
         for p in &e.starts {
             for k in 0..3 {
@@ -196,9 +204,11 @@ fn the_explorer_starts_inside_the_scene_and_prefers_the_thin_objects() {
             }
         }
         assert!(e.scores.iter().all(|p| (0.0..=1.0).contains(p)));
-        // The best start lies on one of the thin objects (cylinder at x < -0.03 or slab at y > 0.04).
+        // The best start is nearest to one of the thin objects.
         let best = e.starts[0];
-        assert!(best.x < -0.03 || best.y > 0.04, "best start {best:?}, scores {:?}", e.scores);
+        let gap = |c: &PointCloud| c.points().iter().map(|p| (p - best).norm()).fold(f64::INFINITY, f64::min);
+        let gaps: Vec<f64> = clutter_parts(seed).iter().map(gap).collect();
+        assert!(gaps[0].min(gaps[1]) < gaps[2].min(gaps[3]), "best start {best:?}, gaps {gaps:?}");
     }
     // Without confidence the planner is Alg. 3's: same grasps as plain ISF over the proposals.
     let unsure = ExplorerModel { settings: ExplorerSettings { confidence: 1.0, ..settings }, ..model };
@@ -206,7 +216,8 @@ fn the_explorer_starts_inside_the_scene_and_prefers_the_thin_objects() {
     let isf = IsfSettings { samples: 10, seed: 10, ..Default::default() };
     let e = unsure.explore(&hand, &s.object, s.scene.as_ref(), &isf).unwrap();
     assert!(e.fallback);
-    let plain =
-        Planner::new(&hand, &s.object, s.scene.as_ref(), &IsfSettings { clusters: 12, ..isf }).unwrap();
-    assert_eq!(e.planner.plan().unwrap().grasps, plain.plan().unwrap().grasps);
+    let plain = propose(&hand, &s.object, s.scene.as_ref(), &isf, &unsure.settings).unwrap().planner;
+    assert_eq!(plain.centres(), e.planner.centres());
+    let (a, b) = (e.planner.plan().unwrap(), plain.plan().unwrap());
+    assert!(a.grasps == b.grasps, "the fallback planner differs from plain guided sampling");
 }
