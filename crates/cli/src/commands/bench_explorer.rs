@@ -41,7 +41,7 @@ pub(crate) struct ExplorerBenchArgs {
     #[arg(long, default_value_t = 1_000_000)]
     seed: u64,
     /// ISF samples per scene and method.
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, default_value_t = 1000)]
     samples: usize,
     /// Time budget for counting grasps (s).
     #[arg(long, default_value_t = 0.2)]
@@ -172,6 +172,9 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
     let budget_sum = |m: usize| rows.iter().map(|r| r.2[m].in_budget).sum::<usize>();
     let valid_sum = |m: usize| rows.iter().map(|r| r.2[m].valid).sum::<usize>();
     let ratio = |m: usize| med(m) / med(2);
+    // Samples to the first valid grasp (samples + 1 when none): independent of the machine's load.
+    let med_samples =
+        |m: usize| median(rows.iter().map(|r| r.2[m].first_sample.unwrap_or(a.samples + 1) as f64).collect());
     let doc = json!({
         "schema": EXPLORER_SCHEMA,
         "model": a.model.display().to_string(),
@@ -188,6 +191,7 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
         })).collect::<Vec<_>>(),
         "summary": names.iter().enumerate().map(|(m, n)| (n.clone(), json!({
             "median_first_valid_seconds": med(m),
+            "median_first_valid_sample": med_samples(m),
             "scenes_with_a_valid_grasp": found(m),
             "valid_in_budget": budget_sum(m),
             "valid": valid_sum(m),
@@ -228,8 +232,9 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
     }
     for (m, n) in names.iter().enumerate() {
         println!(
-            "{n:>10}: median first valid {:.1} ms ({} of {} scenes found one), {} valid within budget, {} valid in all{}",
+            "{n:>11}: median first valid {:.1} ms (sample {}; {} of {} scenes found one), {} valid within budget, {} valid in all{}",
             med(m) * 1e3,
+            med_samples(m),
             found(m),
             rows.len(),
             budget_sum(m),

@@ -29,7 +29,8 @@ pub struct ExplorerSettings {
     /// ISF samples per region when labelling training data; default 2.
     pub samples_per_region: usize,
     /// Fallback: below this best score the explorer leaves Alg. 3's guided sampling
-    /// unbiased; default 0.05 (a 5 % chance of a valid grasp per sample).
+    /// unbiased; default 0.02 (a 2 % chance of a valid grasp per sample, twice the
+    /// rate of a random region in the training bins).
     pub confidence: f64,
     /// Weight of the prior in Alg. 3's regret average, in samples; default 1.
     pub prior_trials: usize,
@@ -42,7 +43,7 @@ impl Default for ExplorerSettings {
             min_points: 20,
             cells: 8,
             samples_per_region: 2,
-            confidence: 0.05,
+            confidence: 0.02,
             prior_trials: 1,
         }
     }
