@@ -258,6 +258,7 @@ pub(crate) fn cloud_arg(cloud: &Bound<'_, PyAny>) -> PyResult<PointCloud> {
 /// replace `clusters`). Releases the GIL while planning.
 #[pyfunction]
 #[pyo3(signature = (cloud, hand, method="isf", scene=None, quality=false, explorer=None, **settings))]
+#[allow(clippy::too_many_arguments)] // Python's keyword signature, one Rust argument per keyword
 pub(crate) fn plan(
     py: Python<'_>,
     cloud: &Bound<'_, PyAny>,
