@@ -7,8 +7,9 @@
 //! surface fitting for customised grippers with guided sampling), [`precision`] (ch. 5:
 //! PPO-JPO precision grasps for multi-fingered hands) and the
 //! [`grasp`] result type, and [`view`] (the self-contained 3-D HTML page of
-//! planned grasps). Planned (see `docs/architecture.md`): `explorer` (ch. 3),
-//! `splitting` (ch. 4), `mdisf`, `gto` and `pipeline` (ch. 6).
+//! planned grasps), and [`explorer`] (ch. 3: the learned grasp explorer for heavy clutter,
+//! starting ISF where a trained region scorer expects grasps). Planned (see
+//! `docs/architecture.md`): `splitting` (ch. 4), `mdisf`, `gto` and `pipeline` (ch. 6).
 #![warn(missing_docs)]
 
 pub mod error;
