@@ -8,11 +8,13 @@
 //! PPO-JPO precision grasps for multi-fingered hands), [`splitting`] (ch. 4: finger splitting
 //! by iterative CPO-PPO from a parallel grasp) and the
 //! [`grasp`] result type, and [`view`] (the self-contained 3-D HTML page of
-//! planned grasps). Planned (see `docs/architecture.md`): `explorer` (ch. 3),
-//! `mdisf`, `gto` and `pipeline` (ch. 6).
+//! planned grasps), and [`explorer`] (ch. 3: the learned grasp explorer for heavy clutter,
+//! starting ISF where a trained region scorer expects grasps). Planned (see
+//! `docs/architecture.md`): `mdisf`, `gto` and `pipeline` (ch. 6).
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod explorer;
 pub mod grasp;
 pub mod isf;
 pub mod precision;
@@ -24,4 +26,4 @@ pub mod view;
 
 pub use error::{GraspError, Result};
 pub use grasp::{ContactPatch, Grasp, GraspFile, QualitySummary};
-pub use sampling::{PlanResult, PlanStats, Planner};
+pub use sampling::{ArmPrior, PlanResult, PlanStats, Planner};

@@ -6,6 +6,7 @@ mod arrays;
 mod cloud;
 mod errors;
 mod gait;
+mod explorer;
 mod geometry_fns;
 mod hand;
 mod lti;

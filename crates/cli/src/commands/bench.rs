@@ -40,6 +40,8 @@ use serde_json::{Value, json};
 use crate::failure::input_error;
 use crate::output::print_json;
 
+#[path = "bench_explorer.rs"]
+mod explorer;
 #[path = "bench_grasp.rs"]
 mod grasp;
 #[path = "bench_lift.rs"]
@@ -71,6 +73,8 @@ enum Suite {
     Precision(precision::PrecisionBenchArgs),
     /// Tables 4.1/4.2 and Fig. 4.9 of thesis ch. 4: finger splitting of ISF parallel grasps.
     Split(split::SplitBenchArgs),
+    /// Thesis ch. 3: baseline ISF vs the learned explorer on held-out heavy-clutter bin scenes.
+    Explorer(explorer::ExplorerBenchArgs),
 }
 
 /// Options every suite shares.
@@ -256,6 +260,7 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
         Suite::Grasp(a) => grasp::run_grasp(a),
         Suite::Precision(a) => precision::run_precision(a),
         Suite::Split(a) => split::run_split(a),
+        Suite::Explorer(a) => explorer::run_explorer(a),
     }
 }
 

@@ -4,6 +4,7 @@ mod bench;
 mod cloud;
 mod common;
 mod demo;
+mod explorer;
 mod hand;
 mod hand_args;
 mod hand_check;
@@ -60,6 +61,9 @@ pub(crate) enum Command {
     /// Split parallel grasps into precision grasps of a multi-fingered hand (CPO-PPO, thesis ch. 4).
     #[command(after_help = plan::EXIT_CODES)]
     Split(split::SplitArgs),
+    /// The learned grasp explorer for heavy clutter (thesis ch. 3): `explorer train` trains the
+    /// region scorer on simulated bin scenes.
+    Explorer(explorer::ExplorerArgs),
 }
 
 /// Runs a parsed command.
@@ -80,5 +84,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::View(a) => view::run(a),
         Command::Nn(a) => nn::run(a),
         Command::Split(a) => split::run(a),
+        Command::Explorer(a) => explorer::run(a),
     }
 }

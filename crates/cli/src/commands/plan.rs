@@ -92,6 +92,11 @@ pub(crate) struct PlanArgs {
     /// Overwrite the output files if they exist.
     #[arg(long)]
     pub(crate) force: bool,
+    /// `--method isf`: start ISF where this learned explorer model (`dexplan explorer train`,
+    /// thesis ch. 3) expects grasps: its region proposals replace the k-means centres (and
+    /// --clusters) and its scores become their initial regrets.
+    #[arg(long, value_name = "MODEL")]
+    pub(crate) explorer: Option<PathBuf>,
     /// `--method precision`: no ground plane (by default the object rests on the plane z = its lowest point).
     #[arg(long)]
     no_ground: bool,
@@ -276,6 +281,9 @@ pub(crate) const EXIT_CODES: &str = "Exit codes: 0 valid grasps found; 3 planned
 when any object failed, else 3 when any object has no valid grasp, else 0.";
 
 pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
+    if let Some(model) = a.explorer.as_ref().filter(|_| a.method != Method::Isf) {
+        return Err(input_error(format!("{}: --explorer works with --method isf", model.display())));
+    }
     if a.method == Method::Precision {
         return run_precision(a);
     }
@@ -283,6 +291,9 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
         check_outputs(&a)?;
         let isf = settings(&a)?;
         return super::split::run_plan(&a, &isf);
+    }
+    if let Some(model) = a.explorer.as_ref().filter(|_| a.cloud.is_dir()) {
+        return Err(input_error(format!("{}: --explorer plans one cloud, not a folder", model.display())));
     }
     if a.cloud.is_dir() {
         check_folder_args(&a)?;
@@ -302,10 +313,7 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     let scene = load_scene(&a)?;
     let (cloud, scene, notes) = move_support_planes(&a, cloud, scene, &a.cloud)?;
     notes.iter().for_each(|n| eprintln!("{n}"));
-    let planner = Planner::new(&hand, &cloud, scene.as_ref(), &settings).map_err(|e| {
-        let hint = if hand.fingers().len() >= 3 { " (multi-fingered hands: --method precision)" } else { "" };
-        if e.is_input_error() { input_error(format!("{e}{hint}")) } else { e.into() }
-    })?;
+    let (planner, settings) = super::explorer::planner_for(&a, &hand, &cloud, scene.as_ref(), settings)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     let planned = pool.install(|| plan_with(&planner, &hand, &cloud, a.quality))?;
     // The best valid grasps; without any, the best rejected samples (to see why).

@@ -6,6 +6,7 @@ mod bench_grasp;
 mod bench_lift;
 mod common;
 mod gait;
+mod explorer;
 mod general;
 mod hand_zoo;
 mod nn;
