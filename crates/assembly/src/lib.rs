@@ -1,5 +1,36 @@
-//! dexplan-assembly: learned industrial assembly.
+//! dexplan-assembly: learned industrial assembly (thesis ch. 10).
 //!
-//! Status: skeleton. Nothing is implemented in this crate yet. Planned (see
-//! `docs/architecture.md`): DDPG and TD3 baselines, trajectory optimisation and guided-DDPG
-//! for peg-in-hole insertion (thesis ch. 10).
+//! - [`agent`]: DDPG (eqs. 10.2-10.5) and TD3 actor-critic learners on `dexplan-nn`.
+//! - [`replay`]: the replay buffer (Alg. 10's R2).
+//! - [`task`]: the learner-facing task interface, the Lego insertion task over
+//!   `dexplan_sim::scenarios::insertion`, and a 1-D point mass for tests.
+//! - [`train`](mod@train): training and evaluation loops, learning curves.
+//! - [`policy`]: policy files (`dexplan.assembly-policy/1`).
+//!
+//! Not yet: the iLQG/LQG semi-supervisor (10.11-10.12) and guided-DDPG (Alg. 10).
+//!
+//! ```
+//! use dexplan_assembly::{Algo, AgentSettings, PointMass, TrainSettings, train};
+//! let mut task = PointMass::default();
+//! let mut settings = TrainSettings::new(AgentSettings::new(Algo::Ddpg));
+//! settings.episodes = 2;
+//! settings.warmup_steps = 50;
+//! let (_, report) = train(&mut task, &settings, 1, |_, _| {}).unwrap();
+//! assert_eq!(report.episodes.len(), 2);
+//! assert_eq!(report.env_steps, 100);
+//! ```
+#![warn(missing_docs)]
+
+pub mod agent;
+mod error;
+pub mod policy;
+pub mod replay;
+pub mod task;
+pub mod train;
+
+pub use agent::{Agent, AgentSettings, Algo, actor_network};
+pub use error::{AssemblyError, Result};
+pub use policy::{POLICY_SCHEMA, Policy};
+pub use replay::{Batch, ReplayBuffer};
+pub use task::{LegoTask, Outcome, PointMass, Task};
+pub use train::{EpisodeStat, EvalReport, TrainReport, TrainSettings, evaluate, train};

@@ -40,6 +40,8 @@ use serde_json::{Value, json};
 use crate::failure::input_error;
 use crate::output::print_json;
 
+#[path = "bench_env.rs"]
+mod env;
 #[path = "bench_grasp.rs"]
 mod grasp;
 #[path = "bench_lift.rs"]
@@ -67,6 +69,8 @@ enum Suite {
     Grasp(grasp::GraspBenchArgs),
     /// Table 5.1 of thesis ch. 5: PPO-JPO precision grasps of the BarrettHand on 12 objects.
     Precision(precision::PrecisionBenchArgs),
+    /// Issue 20: steps per second of the lego-2x2 insertion environment (target >= 5,000).
+    Env(env::EnvBenchArgs),
 }
 
 /// Options every suite shares.
@@ -251,6 +255,7 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
         Suite::Lift(a) => lift::run_lift(a),
         Suite::Grasp(a) => grasp::run_grasp(a),
         Suite::Precision(a) => precision::run_precision(a),
+        Suite::Env(a) => env::run_env(a),
     }
 }
 

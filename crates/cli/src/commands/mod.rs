@@ -1,5 +1,6 @@
 //! The subcommands of `dexplan`, one module each.
 
+mod assembly;
 mod bench;
 mod cloud;
 mod common;
@@ -56,6 +57,9 @@ pub(crate) enum Command {
     View(view::ViewArgs),
     /// Train a small dense network on a CSV table, and predict with it.
     Nn(nn::NnArgs),
+    /// Learned assembly (thesis ch. 10): `assembly train` a DDPG/TD3 insertion policy, `assembly eval` it.
+    #[command(subcommand_required = true)]
+    Assembly(assembly::AssemblyArgs),
 }
 
 /// Runs a parsed command.
@@ -75,5 +79,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Verify(a) => verify::run(a),
         Command::View(a) => view::run(a),
         Command::Nn(a) => nn::run(a),
+        Command::Assembly(a) => assembly::run(a),
     }
 }

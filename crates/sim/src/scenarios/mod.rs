@@ -7,7 +7,10 @@
 //!
 //! - [`planar`]: the planar two-finger 4-DOF hand holding a box (thesis
 //!   ch. 7.3 and 8.5, Fig. 7.4(a) / 8.5(b)).
+//! - [`insertion`]: peg-in-hole with a UR5-class arm and a wrist F/T sensor
+//!   (thesis ch. 10.4: Lego 2x2 brick and its variants).
 
+pub mod insertion;
 pub mod planar;
 
 pub use planar::{Fingertip, PlanarEnv, PlanarPose, PlanarReadings, PlanarScenario, planar_pose};

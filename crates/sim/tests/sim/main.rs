@@ -4,3 +4,4 @@
 mod bin_scene;
 mod lift;
 mod palm_frame;
+mod insertion;
