@@ -3,6 +3,7 @@
 //! release the GIL; every error is a `dexplan.DexplanError` subclass.
 
 mod arrays;
+mod assembly;
 mod cloud;
 mod errors;
 mod geometry_fns;
@@ -43,6 +44,9 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::_lift_result_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(view::view_html, m)?)?;
     m.add_class::<nn::PyMlp>()?;
+    m.add_class::<assembly::PyInsertionEnv>()?;
+    m.add_function(wrap_pyfunction!(assembly::assembly_train, m)?)?;
+    m.add_function(wrap_pyfunction!(assembly::assembly_evaluate, m)?)?;
     use geometry_fns as g;
     m.add_function(wrap_pyfunction!(g::read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(g::write_cloud, m)?)?;

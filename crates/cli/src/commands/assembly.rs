@@ -80,6 +80,9 @@ struct EvalArgs {
     /// Policy file written by `dexplan assembly train`.
     #[arg(long)]
     policy: PathBuf,
+    /// Require the policy to be trained on this task (default: the policy's own task).
+    #[arg(long)]
+    task: Option<String>,
     /// Task variants to evaluate on (comma-separated; default nominal).
     #[arg(long, value_delimiter = ',', default_value = "nominal")]
     variant: Vec<String>,
@@ -202,7 +205,11 @@ fn write_curve(path: &Path, report: &dexplan_assembly::TrainReport, title: &str)
 }
 
 fn run_eval(a: EvalArgs) -> anyhow::Result<()> {
-    let policy = Policy::load(&a.policy).map_err(policy_error)?;
+    let policy = match &a.task {
+        Some(t) => Policy::load_for(&a.policy, t),
+        None => Policy::load(&a.policy),
+    }
+    .map_err(policy_error)?;
     for v in &a.variant {
         if !INSERTION_VARIANTS.contains(&v.as_str()) {
             return Err(input_error(format!(

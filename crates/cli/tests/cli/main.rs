@@ -1,6 +1,7 @@
 //! End-to-end tests of the `dexplan` binary: one test binary (one link) with a module per
 //! command family. Each test runs the built binary in a temporary directory.
 
+mod assembly;
 mod bench;
 mod bench_grasp;
 mod bench_lift;

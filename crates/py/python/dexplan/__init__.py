@@ -46,6 +46,7 @@ from dexplan._dexplan import (
 )
 from dexplan import batch
 from dexplan import lti, manip, nn
+from dexplan import assembly
 
 __all__ = [
     "DexplanError",
@@ -89,6 +90,7 @@ __all__ = [
     "lti",
     "manip",
     "nn",
+    "assembly",
 ]
 
 

@@ -31,7 +31,7 @@ const COMPLIANCE_BANDWIDTH: f64 = 200.0;
 /// Cost distance unit (m): the thesis's ||FK(s) - p_tgt|| in centimetres.
 const COST_UNIT: f64 = 0.01;
 /// Feature scales: position (m), force (N), torque (N m).
-const FEATURE_SCALES: [f64; 3] = [0.01, 10.0, 0.5];
+const FEATURE_SCALES: [f64; 3] = [0.001, 10.0, 0.5];
 
 /// What the environment reports after a step.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,7 +61,7 @@ pub struct InsertionObservation {
 }
 
 impl InsertionObservation {
-    /// The learner's state vector: tip from the nominal target (cm), force
+    /// The learner's state vector: tip from the nominal target (mm), force
     /// (per 10 N), torque (per 0.5 N m), each clamped to [-10, 10].
     pub fn features(&self) -> [f64; OBSERVATION_DIM] {
         let mut out = [0.0; OBSERVATION_DIM];
