@@ -172,7 +172,9 @@ impl Agent {
             actor_target: actor.clone(),
             critic_targets: critics.clone(),
             actor_opt: Adam::new(settings.actor_lr)?,
-            critic_opts: (0..n_critics).map(|_| Adam::new(settings.critic_lr)).collect::<std::result::Result<_, _>>()?,
+            critic_opts: (0..n_critics)
+                .map(|_| Adam::new(settings.critic_lr))
+                .collect::<std::result::Result<_, _>>()?,
             actor,
             critics,
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x5eed_a55e),
@@ -253,17 +255,17 @@ impl Agent {
         self.d_out.resize(n, 0.0);
         for (c, opt) in self.critics.iter_mut().zip(&mut self.critic_opts) {
             let q = c.forward(&self.sa, n, &mut self.ws_critic)?;
-            for i in 0..n {
-                let e = q[i] - self.target_q[i];
+            for ((d, qi), y) in self.d_out.iter_mut().zip(q).zip(&self.target_q) {
+                let e = qi - y;
                 loss += e * e / n as f64;
-                self.d_out[i] = 2.0 * e / n as f64;
+                *d = 2.0 * e / n as f64;
             }
             c.backward(&self.sa, &self.d_out, &mut self.ws_critic, Grads::Params)?;
             opt.step(c.params_mut(), self.ws_critic.grad());
         }
         self.updates += 1;
         let delay = if s.algo == Algo::Td3 { s.policy_delay as u64 } else { 1 };
-        if self.updates % delay == 0 {
+        if self.updates.is_multiple_of(delay) {
             self.update_actor(batch)?;
             let tau = self.settings.tau;
             self.actor_target.soft_update_from(&self.actor, tau)?;

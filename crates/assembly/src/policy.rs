@@ -63,7 +63,8 @@ impl Policy {
     /// Parses a policy document; `source` names it in errors.
     pub fn from_json(text: &str, source: &str) -> Result<Self> {
         let bad = |message: String| AssemblyError::Policy { file: source.to_string(), message };
-        let doc: Value = serde_json::from_str(text).map_err(|e| bad(format!("not a JSON policy file ({e})")))?;
+        let doc: Value =
+            serde_json::from_str(text).map_err(|e| bad(format!("not a JSON policy file ({e})")))?;
         match doc.get("schema").and_then(Value::as_str) {
             Some(POLICY_SCHEMA) => {}
             Some(other) => return Err(bad(format!("schema '{other}' is not {POLICY_SCHEMA}"))),
@@ -74,15 +75,18 @@ impl Policy {
         let algo = Algo::from_name(algo).map_err(|e| bad(e.to_string()))?;
         let seed = doc.get("seed").and_then(Value::as_u64).unwrap_or(0);
         let actor = doc.get("actor").ok_or_else(|| bad("no \"actor\" network".into()))?;
-        let actor = Mlp::from_json(&actor.to_string(), source).map_err(|e| bad(format!("actor network: {e}")))?;
+        let actor =
+            Mlp::from_json(&actor.to_string(), source).map_err(|e| bad(format!("actor network: {e}")))?;
         Ok(Self { task: task.to_string(), algo, seed, actor })
     }
 
     /// Reads a policy file.
     pub fn load(path: &Path) -> Result<Self> {
         let name = path.display().to_string();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| AssemblyError::Policy { file: name.clone(), message: format!("cannot read: {e}") })?;
+        let text = std::fs::read_to_string(path).map_err(|e| AssemblyError::Policy {
+            file: name.clone(),
+            message: format!("cannot read: {e}"),
+        })?;
         Self::from_json(&text, &name)
     }
 

@@ -138,7 +138,10 @@ impl Task for LegoTask {
     }
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Outcome> {
         if action.len() != 3 {
-            return Err(AssemblyError::invalid(format!("lego task: 3 action values expected, got {}", action.len())));
+            return Err(AssemblyError::invalid(format!(
+                "lego task: 3 action values expected, got {}",
+                action.len()
+            )));
         }
         let step = self.env.step(&[action[0], action[1], action[2]])?;
         obs.copy_from_slice(&step.observation.features());

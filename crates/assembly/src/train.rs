@@ -98,7 +98,10 @@ pub fn train(
             }
             let out = task.step(&act, &mut next)?;
             if !out.reward.is_finite() || !next.iter().all(|v| v.is_finite()) {
-                return Err(AssemblyError::Sim(format!("task '{}' returned a non-finite transition", task.name())));
+                return Err(AssemblyError::Sim(format!(
+                    "task '{}' returned a non-finite transition",
+                    task.name()
+                )));
             }
             buffer.push(&obs, &act, out.reward, &next, out.terminated);
             obs.copy_from_slice(&next);
@@ -148,7 +151,12 @@ impl EvalReport {
 
 /// Runs `episodes` deterministic episodes of `actor` on `task` with reset
 /// seeds `seed, seed + 1, ...`.
-pub fn evaluate(task: &mut dyn Task, actor: &dexplan_nn::Mlp, episodes: usize, seed: u64) -> Result<EvalReport> {
+pub fn evaluate(
+    task: &mut dyn Task,
+    actor: &dexplan_nn::Mlp,
+    episodes: usize,
+    seed: u64,
+) -> Result<EvalReport> {
     let (o, a) = (task.obs_dim(), task.act_dim());
     if actor.inputs() != o || actor.outputs() != a {
         return Err(AssemblyError::invalid(format!(

@@ -4,7 +4,9 @@
 
 use std::path::PathBuf;
 
-use dexplan_assembly::{AgentSettings, Algo, AssemblyError, LegoTask, Policy, TrainSettings, evaluate, train};
+use dexplan_assembly::{
+    AgentSettings, Algo, AssemblyError, LegoTask, Policy, TrainSettings, evaluate, train,
+};
 use dexplan_sim::env::Env;
 use dexplan_sim::scenarios::insertion::{ACTION_DIM, InsertionEnv, InsertionScenario, OBSERVATION_DIM};
 use numpy::PyArray1;
@@ -133,23 +135,27 @@ pub(crate) fn assembly_train<'py>(
         && p.exists()
         && !force
     {
-        return Err(FileError::new_err(format!("{}: file exists; pass force=True to overwrite it", p.display())));
+        return Err(FileError::new_err(format!(
+            "{}: file exists; pass force=True to overwrite it",
+            p.display()
+        )));
     }
     let s = scenario(task, "nominal", "ur5")?;
     let task_name = task.to_string();
-    let (policy, report) = py.detach(|| -> Result<_, AssemblyError> {
-        let mut t = LegoTask::new(s)?;
-        let mut settings = TrainSettings::new(AgentSettings::new(algo));
-        settings.episodes = episodes;
-        settings.stop_after_successes = stop_after;
-        let (agent, report) = train(&mut t, &settings, seed, |_, _| {})?;
-        let policy = Policy { task: task_name, algo, seed, actor: agent.actor().clone() };
-        if let Some(p) = &out {
-            policy.save(p, Some(&report))?;
-        }
-        Ok((policy, report))
-    })
-    .map_err(assembly_err)?;
+    let (policy, report) = py
+        .detach(|| -> Result<_, AssemblyError> {
+            let mut t = LegoTask::new(s)?;
+            let mut settings = TrainSettings::new(AgentSettings::new(algo));
+            settings.episodes = episodes;
+            settings.stop_after_successes = stop_after;
+            let (agent, report) = train(&mut t, &settings, seed, |_, _| {})?;
+            let policy = Policy { task: task_name, algo, seed, actor: agent.actor().clone() };
+            if let Some(p) = &out {
+                policy.save(p, Some(&report))?;
+            }
+            Ok((policy, report))
+        })
+        .map_err(assembly_err)?;
     let d = PyDict::new(py);
     d.set_item("task", &policy.task)?;
     d.set_item("algo", policy.algo.name())?;

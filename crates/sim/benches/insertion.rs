@@ -7,12 +7,18 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use dexplan_sim::env::Env;
-use dexplan_sim::scenarios::insertion::{InsertionEnv, InsertionObservation, InsertionScenario, scripted_servo};
+use dexplan_sim::scenarios::insertion::{
+    InsertionEnv, InsertionObservation, InsertionScenario, scripted_servo,
+};
 use rand::{RngExt, SeedableRng};
 use std::hint::black_box;
 
 /// Runs `steps` env steps with `policy`; returns the number of successes.
-fn run(env: &mut InsertionEnv, steps: usize, mut policy: impl FnMut(&InsertionObservation) -> [f64; 3]) -> usize {
+fn run(
+    env: &mut InsertionEnv,
+    steps: usize,
+    mut policy: impl FnMut(&InsertionObservation) -> [f64; 3],
+) -> usize {
     let mut o = env.reset(0).expect("reset");
     let (mut episodes, mut successes) = (0, 0);
     for _ in 0..steps {

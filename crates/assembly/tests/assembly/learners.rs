@@ -3,7 +3,7 @@
 //! 20 held-out starts; the trained
 //! policies must beat -6 over 20 held-out starts within 120 episodes.
 
-use dexplan_assembly::{AgentSettings, Algo, PointMass, TrainSettings, Task, evaluate, train};
+use dexplan_assembly::{AgentSettings, Algo, PointMass, Task, TrainSettings, evaluate, train};
 use dexplan_nn::Mlp;
 
 fn settings(algo: Algo) -> TrainSettings {

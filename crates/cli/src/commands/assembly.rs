@@ -242,7 +242,10 @@ fn run_eval(a: EvalArgs) -> anyhow::Result<()> {
             "variants": variants,
         }))?;
     } else {
-        println!("{:<16} {:>9} {:>9} {:>12} {:>10}", "variant", "episodes", "success", "mean return", "mean steps");
+        println!(
+            "{:<16} {:>9} {:>9} {:>12} {:>10}",
+            "variant", "episodes", "success", "mean return", "mean steps"
+        );
         for (v, r) in &rows {
             println!(
                 "{:<16} {:>9} {:>8.0}% {:>12.2} {:>10.1}",

@@ -76,8 +76,10 @@ pub(crate) fn run_env(a: EnvBenchArgs) -> anyhow::Result<()> {
         let random = run_stream(&scenario, a.steps, |_| [0; 3].map(|_: u8| rng.random_range(-1.0..1.0)))?;
         rows.push((v.clone(), servo, random));
     }
+    // The target is the lego-2x2 task's (nominal); other variants are reported alongside.
     let min = rows
         .iter()
+        .filter(|(v, _, _)| v == "nominal")
         .flat_map(|(_, s, r)| [s.steps_per_second, r.steps_per_second])
         .fold(f64::INFINITY, f64::min);
     if a.json {
@@ -95,19 +97,28 @@ pub(crate) fn run_env(a: EnvBenchArgs) -> anyhow::Result<()> {
             "steps_per_stream": a.steps,
             "control_period_s": InsertionScenario::default().control_period,
             "target_steps_per_second": TARGET_STEPS_PER_SECOND,
-            "min_steps_per_second": min,
+            "nominal_min_steps_per_second": if min.is_finite() { json!(min) } else { json!(null) },
             "variants": variants,
         }))?;
     } else {
-        println!("lego-2x2 env, {} steps per stream, one thread (target >= {TARGET_STEPS_PER_SECOND:.0} steps/s)", a.steps);
-        println!("{:<16} {:>14} {:>20} {:>14}", "variant", "servo steps/s", "servo insertions", "random steps/s");
+        println!(
+            "lego-2x2 env, {} steps per stream, one thread (target >= {TARGET_STEPS_PER_SECOND:.0} steps/s)",
+            a.steps
+        );
+        println!(
+            "{:<16} {:>14} {:>20} {:>14}",
+            "variant", "servo steps/s", "servo insertions", "random steps/s"
+        );
         for (v, s, r) in &rows {
             println!(
                 "{:<16} {:>14.0} {:>13}/{:<6} {:>14.0}",
                 v, s.steps_per_second, s.insertions, s.episodes, r.steps_per_second
             );
         }
-        println!("slowest: {min:.0} steps/s ({})", if min >= TARGET_STEPS_PER_SECOND { "meets the target" } else { "BELOW the target" });
+        if min.is_finite() {
+            let verdict = if min >= TARGET_STEPS_PER_SECOND { "meets the target" } else { "BELOW the target" };
+            println!("lego-2x2 (nominal), slower stream: {min:.0} steps/s ({verdict})");
+        }
     }
     Ok(())
 }

@@ -9,8 +9,23 @@ use crate::common::{assert_ok, dexplan, stderr};
 fn train_writes_a_policy_and_curve_that_eval_reads() {
     let dir = tempfile::tempdir().unwrap();
     let args = [
-        "assembly", "train", "--task", "lego-2x2", "--algo", "td3", "--seed", "3", "--episodes", "3",
-        "--stop-after", "0", "--out", "policy.json", "--curve", "curve.png", "--json",
+        "assembly",
+        "train",
+        "--task",
+        "lego-2x2",
+        "--algo",
+        "td3",
+        "--seed",
+        "3",
+        "--episodes",
+        "3",
+        "--stop-after",
+        "0",
+        "--out",
+        "policy.json",
+        "--curve",
+        "curve.png",
+        "--json",
     ];
     let out = dexplan(&args, dir.path());
     assert_ok(&out);
@@ -35,7 +50,17 @@ fn train_writes_a_policy_and_curve_that_eval_reads() {
     };
     assert_eq!(strip(&a), strip(&b));
     let eval = dexplan(
-        &["assembly", "eval", "--policy", "policy.json", "--variant", "nominal,clearance-0", "--episodes", "2", "--json"],
+        &[
+            "assembly",
+            "eval",
+            "--policy",
+            "policy.json",
+            "--variant",
+            "nominal,clearance-0",
+            "--episodes",
+            "2",
+            "--json",
+        ],
         dir.path(),
     );
     assert_ok(&eval);
@@ -45,7 +70,11 @@ fn train_writes_a_policy_and_curve_that_eval_reads() {
     // A policy of another task exits 2 naming the file and both tasks.
     let wrong = dexplan(&["assembly", "eval", "--policy", "policy.json", "--task", "ujoint"], dir.path());
     assert_eq!(wrong.status.code(), Some(2));
-    assert!(stderr(&wrong).contains("policy.json") && stderr(&wrong).contains("lego-2x2"), "{}", stderr(&wrong));
+    assert!(
+        stderr(&wrong).contains("policy.json") && stderr(&wrong).contains("lego-2x2"),
+        "{}",
+        stderr(&wrong)
+    );
     // Refuses to overwrite.
     let again = dexplan(&args, dir.path());
     assert_eq!(again.status.code(), Some(2));
@@ -73,14 +102,17 @@ fn bad_policy_files_and_variants_exit_2_naming_them() {
 #[test]
 fn bench_env_reports_steps_per_second_and_servo_insertions() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dexplan(&["bench", "env", "--steps", "2000", "--variants", "nominal,clearance-0", "--json"], dir.path());
+    let out = dexplan(
+        &["bench", "env", "--steps", "2000", "--variants", "nominal,clearance-0", "--json"],
+        dir.path(),
+    );
     assert_ok(&out);
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(r["schema"], "dexplan.bench.env/1");
     let nominal = &r["variants"][0]["servo"];
     assert!(nominal["insertions"].as_u64().unwrap() >= 5, "{nominal}");
     assert_eq!(r["variants"][1]["servo"]["insertions"], 0);
-    assert!(r["min_steps_per_second"].as_f64().unwrap() > 0.0);
+    assert!(r["nominal_min_steps_per_second"].as_f64().unwrap() > 0.0);
     let out = dexplan(&["bench", "env", "--variants", "bogus"], dir.path());
     assert_eq!(out.status.code(), Some(2));
 }

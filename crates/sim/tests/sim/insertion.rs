@@ -3,7 +3,9 @@
 //! random actions never produce NaN, and resets are deterministic.
 
 use dexplan_sim::env::Env;
-use dexplan_sim::scenarios::insertion::{InsertionEnv, InsertionObservation, InsertionScenario, scripted_servo};
+use dexplan_sim::scenarios::insertion::{
+    InsertionEnv, InsertionObservation, InsertionScenario, scripted_servo,
+};
 use rand::{RngExt, SeedableRng};
 
 fn run_servo(env: &mut InsertionEnv, seed: u64) -> InsertionObservation {
@@ -33,7 +35,11 @@ fn zero_clearance_blocks_at_the_mouth() {
     let mut env = s.build().unwrap();
     let o = run_servo(&mut env, 1);
     assert!(!o.inserted);
-    assert!(o.tip_from_nominal.z > s.hole_depth - 1e-3, "the peg went {} m deep", s.hole_depth - o.tip_from_nominal.z);
+    assert!(
+        o.tip_from_nominal.z > s.hole_depth - 1e-3,
+        "the peg went {} m deep",
+        s.hole_depth - o.tip_from_nominal.z
+    );
     // Pushing on the rim: the F/T sensor reads an upward force.
     assert!(o.wrench.force.z > 1.0, "F/T force {:?}", o.wrench.force);
 }
@@ -59,4 +65,3 @@ fn random_actions_stay_finite_and_resets_repeat() {
     }
     assert!(episodes > 0);
 }
-

@@ -2,6 +2,6 @@
 //! lift test and the moving palm frame.
 
 mod bin_scene;
+mod insertion;
 mod lift;
 mod palm_frame;
-mod insertion;

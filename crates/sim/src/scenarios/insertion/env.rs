@@ -8,9 +8,9 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier3d_f64::prelude::RigidBodyHandle;
 
+use super::InsertionScenario;
 use super::arm::{Arm, tool_down};
 use super::socket::{add_peg, add_socket};
-use super::InsertionScenario;
 use crate::convert::{iso_from, vec_to};
 use crate::env::{Env, Step};
 use crate::error::{Result, SimError};
@@ -204,8 +204,20 @@ impl Env for InsertionEnv {
         let n = ((s.control_period / dt).round() as usize).max(1);
         let down = tool_down();
         let (k, kr) = (s.stiffness, s.rot_stiffness);
+        let max_deflection = s.max_force / k;
         for _ in 0..n {
-            self.arm.advance(&v, &self.tip_in_flange, &down, K_ROT, 3.15, dt)?;
+            // Force limit (the arm controller's guard): no motion that deflects the wrist further
+            // once the spring force reaches `max_force`.
+            let deflection = -ep.wrench.force / k;
+            let mut v_arm = v;
+            if deflection.norm() > max_deflection {
+                let d = deflection.normalize();
+                let along = v_arm.dot(&d);
+                if along > 0.0 {
+                    v_arm -= d * along;
+                }
+            }
+            self.arm.advance(&v_arm, &self.tip_in_flange, &down, K_ROT, 3.15, dt)?;
             let target = self.arm.flange()? * self.flange_from_peg;
             let body = ep
                 .world
@@ -218,7 +230,7 @@ impl Env for InsertionEnv {
             let dr = (target.rotation * pose.rotation.inverse()).scaled_axis();
             // First-order compliance: the wrist's spring-damper with its
             // bandwidth (stable at any stiffness); contacts then correct the velocity.
-            body.set_linvel(vec_to(&(v + dx * COMPLIANCE_BANDWIDTH)), true);
+            body.set_linvel(vec_to(&(v_arm + dx * COMPLIANCE_BANDWIDTH)), true);
             body.set_angvel(vec_to(&(dr * COMPLIANCE_BANDWIDTH)), true);
             ep.wrench = Wrench { force: -dx * k, torque: -dr * kr };
             ep.world.step();
@@ -232,8 +244,12 @@ impl Env for InsertionEnv {
 
     fn observation(&self) -> Result<InsertionObservation> {
         let ep = self.episode()?;
-        let body =
-            ep.world.physics.bodies.get(ep.peg).ok_or_else(|| SimError::invalid("insertion: the peg vanished"))?;
+        let body = ep
+            .world
+            .physics
+            .bodies
+            .get(ep.peg)
+            .ok_or_else(|| SimError::invalid("insertion: the peg vanished"))?;
         let peg_pose = iso_from(body.position());
         let tip = peg_pose * Point3::new(0.0, 0.0, -self.scenario.peg_height / 2.0);
         let distance = (tip - ep.target).norm();

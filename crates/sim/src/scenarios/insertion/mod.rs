@@ -108,6 +108,8 @@ pub struct InsertionScenario {
     pub stiffness: f64,
     /// Wrist compliance: rotational stiffness (N m/rad).
     pub rot_stiffness: f64,
+    /// Force limit of the arm controller (N): motion that would press harder stops.
+    pub max_force: f64,
     /// Mass of peg + holder (kg).
     pub peg_mass: f64,
     /// Control period (s; 200 Hz).
@@ -136,6 +138,7 @@ impl Default for InsertionScenario {
             max_speed: 0.03,
             stiffness: 5000.0,
             rot_stiffness: 20.0,
+            max_force: 20.0,
             peg_mass: 0.2,
             control_period: 0.005,
             horizon: 200,
@@ -198,7 +201,9 @@ impl InsertionScenario {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(SimError::invalid(format!("insertion scenario: {what} must be positive and finite, got {v}")))
+                Err(SimError::invalid(format!(
+                    "insertion scenario: {what} must be positive and finite, got {v}"
+                )))
             }
         };
         match self.peg {
@@ -216,13 +221,16 @@ impl InsertionScenario {
             (self.max_speed, "max speed"),
             (self.stiffness, "stiffness"),
             (self.rot_stiffness, "rotational stiffness"),
+            (self.max_force, "force limit"),
             (self.peg_mass, "peg mass"),
             (self.control_period, "control period"),
         ] {
             pos(v, what)?;
         }
         let nonneg = [self.clearance, self.start_height, self.start_spread];
-        if !nonneg.iter().all(|v| v.is_finite() && *v >= 0.0) || !self.hole_offset.iter().all(|v| v.is_finite()) {
+        if !nonneg.iter().all(|v| v.is_finite() && *v >= 0.0)
+            || !self.hole_offset.iter().all(|v| v.is_finite())
+        {
             return Err(SimError::invalid(
                 "insertion scenario: clearance, start height and spread must be >= 0, the offset finite",
             ));

@@ -58,20 +58,22 @@ pub(super) fn add_socket(world: &mut World, s: &InsertionScenario, centre: &Poin
 /// Adds the peg as a dynamic body at `world_from_peg` (centre of the peg),
 /// without gravity (the F/T sensor is tared) and with the holder's mass
 /// properties; returns its handle.
-pub(super) fn add_peg(world: &mut World, s: &InsertionScenario, world_from_peg: &Isometry3<f64>) -> RigidBodyHandle {
+pub(super) fn add_peg(
+    world: &mut World,
+    s: &InsertionScenario,
+    world_from_peg: &Isometry3<f64>,
+) -> RigidBodyHandle {
     let h = s.peg_height / 2.0;
     // Holder inertia: the peg's mass on a 5 cm stick (radius of gyration 3.2 cm).
     let inertia = s.peg_mass * 1e-3;
     let props = MassProperties::new(Vector::ZERO, s.peg_mass, Vector::new(inertia, inertia, inertia));
-    let body = RigidBodyBuilder::dynamic()
-        .pose(iso_to(world_from_peg))
-        .gravity_scale(0.0)
-        .can_sleep(false);
+    let body = RigidBodyBuilder::dynamic().pose(iso_to(world_from_peg)).gravity_scale(0.0).can_sleep(false);
     let handle = world.physics.bodies.insert(body);
     let collider = match s.peg {
         PegShape::Brick { half_x, half_y } => ColliderBuilder::cuboid(half_x, half_y, h),
-        PegShape::Cylinder { radius } => ColliderBuilder::cylinder(h, radius)
-            .rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0)),
+        PegShape::Cylinder { radius } => {
+            ColliderBuilder::cylinder(h, radius).rotation(Vector::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0))
+        }
     }
     .mass_properties(props)
     .friction(0.3)
