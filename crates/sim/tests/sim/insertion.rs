@@ -51,7 +51,7 @@ fn random_actions_stay_finite_and_resets_repeat() {
     let a = env.reset(7).unwrap();
     let b = env.reset(7).unwrap();
     assert_eq!(a, b);
-    let steps = if cfg!(debug_assertions) { 20_000 } else { 100_000 };
+    let steps = 100_000;
     let mut episodes = 0;
     for _ in 0..steps {
         let action = [0; 3].map(|_: i32| rng.random_range(-1.0..1.0));
