@@ -72,3 +72,11 @@ def test_gymnasium_env_passes_check_env():
     obs2, _ = env.reset(seed=5)
     assert np.array_equal(obs, obs2)
     assert env.observation_space.contains(obs)
+
+
+def test_envs_module_example_runs():
+    pytest.importorskip("gymnasium", reason="gymnasium is not installed")
+    import dexplan.envs
+
+    failures, tried = doctest.testmod(dexplan.envs)
+    assert tried > 0 and failures == 0

@@ -116,7 +116,8 @@ pub(crate) fn run_env(a: EnvBenchArgs) -> anyhow::Result<()> {
             );
         }
         if min.is_finite() {
-            let verdict = if min >= TARGET_STEPS_PER_SECOND { "meets the target" } else { "BELOW the target" };
+            let verdict =
+                if min >= TARGET_STEPS_PER_SECOND { "meets the target" } else { "BELOW the target" };
             println!("lego-2x2 (nominal), slower stream: {min:.0} steps/s ({verdict})");
         }
     }

@@ -26,8 +26,8 @@ import numpy as np
 try:
     import gymnasium
     from gymnasium import spaces
-except ImportError as e:  # pragma: no cover - exercised only without gymnasium
-    raise ImportError("dexplan.envs needs gymnasium: pip install gymnasium") from e
+except ImportError:  # pragma: no cover - exercised only without gymnasium
+    raise ImportError("dexplan.envs needs gymnasium: pip install gymnasium") from None
 
 from dexplan._dexplan import InsertionEnv
 
@@ -63,4 +63,4 @@ class LegoInsertEnv(gymnasium.Env):  # type: ignore[misc]
         return obs, float(reward), bool(terminated), bool(truncated), info
 
 
-gymnasium.register(id="dexplan/LegoInsert-v0", entry_point=LegoInsertEnv)
+gymnasium.register(id="dexplan/LegoInsert-v0", entry_point="dexplan.envs:LegoInsertEnv")
