@@ -32,6 +32,9 @@ fn scenario(task: &str, variant: &str, arm: &str) -> PyResult<InsertionScenario>
     Ok(InsertionScenario { arm: arm.to_string(), ..s })
 }
 
+/// (observation, reward, terminated, truncated, info) of a step.
+type StepResult<'py> = (Bound<'py, PyArray1<f64>>, f64, bool, bool, Bound<'py, PyDict>);
+
 /// The Lego-brick insertion environment (thesis ch. 10.4): a UR5-class arm
 /// driven by Cartesian velocity actions in [-1, 1]^3, observing the peg tip
 /// relative to the nominal target (mm) and the wrist F/T (per 10 N, per
@@ -93,7 +96,7 @@ impl PyInsertionEnv {
         &mut self,
         py: Python<'py>,
         action: Vec<f64>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64, bool, bool, Bound<'py, PyDict>)> {
+    ) -> PyResult<StepResult<'py>> {
         guard(|| {
             if action.len() != ACTION_DIM || !action.iter().all(|v| v.is_finite()) {
                 return Err(invalid(format!("action: expected {ACTION_DIM} finite values, got {action:?}")));
