@@ -92,11 +92,7 @@ impl PyInsertionEnv {
     }
 
     /// One control period with `action` (3 floats, clipped to [-1, 1]).
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        action: Vec<f64>,
-    ) -> PyResult<StepResult<'py>> {
+    fn step<'py>(&mut self, py: Python<'py>, action: Vec<f64>) -> PyResult<StepResult<'py>> {
         guard(|| {
             if action.len() != ACTION_DIM || !action.iter().all(|v| v.is_finite()) {
                 return Err(invalid(format!("action: expected {ACTION_DIM} finite values, got {action:?}")));
