@@ -6,8 +6,10 @@
 //!   `dexplan_sim::scenarios::insertion`, and a 1-D point mass for tests.
 //! - [`train`](mod@train): training and evaluation loops, learning curves.
 //! - [`policy`]: policy files (`dexplan.assembly-policy/1`).
+//! - [`trajopt`]: the LQG/iLQG trajectory update of the semi-supervisor (10.11), checked
+//!   against the Riccati recursion.
 //!
-//! Not yet: the iLQG/LQG semi-supervisor (10.11-10.12) and guided-DDPG (Alg. 10).
+//! Not yet: dynamics fitting, the KL trust region and eta dual (10.11-10.12), guided-DDPG (Alg. 10).
 //!
 //! ```
 //! use dexplan_assembly::{Algo, AgentSettings, PointMass, TrainSettings, train};
@@ -27,6 +29,7 @@ pub mod policy;
 pub mod replay;
 pub mod task;
 pub mod train;
+pub mod trajopt;
 
 pub use agent::{Agent, AgentSettings, Algo, actor_network};
 pub use error::{AssemblyError, Result};

@@ -3,3 +3,4 @@
 
 mod learners;
 mod policy_files;
+mod trajopt;
