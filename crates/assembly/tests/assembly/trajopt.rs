@@ -35,9 +35,8 @@ fn ilqg_step_matches_the_riccati_solution() {
     for (t, (g, k)) in gains.iter().zip(&step.gains).enumerate() {
         assert!((g - k).amax() < 1e-9, "gain {t} differs by {}", (g - k).amax());
     }
-    for t in 0..p.a.len() {
-        let u = &gains[t] * &step.states[t];
-        assert!((&u - &step.controls[t]).amax() < 1e-9, "control {t}");
+    for (t, (g, (x, u))) in gains.iter().zip(step.states.iter().zip(&step.controls)).enumerate() {
+        assert!((g * x - u).amax() < 1e-9, "control {t}");
     }
     // Optimal: a second step does not improve, and perturbing the controls costs more.
     let again = ilqg_step(&p, &x0, &step.controls).unwrap();
