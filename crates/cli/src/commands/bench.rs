@@ -42,6 +42,8 @@ use crate::output::print_json;
 
 #[path = "bench_explorer.rs"]
 mod explorer;
+#[path = "bench_env.rs"]
+mod env;
 #[path = "bench_grasp.rs"]
 mod grasp;
 #[path = "bench_lift.rs"]
@@ -75,6 +77,8 @@ enum Suite {
     Split(split::SplitBenchArgs),
     /// Thesis ch. 3: baseline ISF vs the learned explorer on held-out heavy-clutter bin scenes.
     Explorer(explorer::ExplorerBenchArgs),
+    /// Issue 20: steps per second of the lego-2x2 insertion environment (target >= 5,000).
+    Env(env::EnvBenchArgs),
 }
 
 /// Options every suite shares.
@@ -261,6 +265,7 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
         Suite::Precision(a) => precision::run_precision(a),
         Suite::Split(a) => split::run_split(a),
         Suite::Explorer(a) => explorer::run_explorer(a),
+        Suite::Env(a) => env::run_env(a),
     }
 }
 

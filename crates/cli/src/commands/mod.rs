@@ -1,5 +1,6 @@
 //! The subcommands of `dexplan`, one module each.
 
+mod assembly;
 mod bench;
 mod cloud;
 mod common;
@@ -64,6 +65,9 @@ pub(crate) enum Command {
     /// The learned grasp explorer for heavy clutter (thesis ch. 3): `explorer train` trains the
     /// region scorer on simulated bin scenes.
     Explorer(explorer::ExplorerArgs),
+    /// Learned assembly (thesis ch. 10): `assembly train` a DDPG/TD3 insertion policy, `assembly eval` it.
+    #[command(subcommand_required = true)]
+    Assembly(assembly::AssemblyArgs),
 }
 
 /// Runs a parsed command.
@@ -85,5 +89,6 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::Nn(a) => nn::run(a),
         Command::Split(a) => split::run(a),
         Command::Explorer(a) => explorer::run(a),
+        Command::Assembly(a) => assembly::run(a),
     }
 }
