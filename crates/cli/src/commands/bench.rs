@@ -40,10 +40,10 @@ use serde_json::{Value, json};
 use crate::failure::input_error;
 use crate::output::print_json;
 
-#[path = "bench_explorer.rs"]
-mod explorer;
 #[path = "bench_env.rs"]
 mod env;
+#[path = "bench_explorer.rs"]
+mod explorer;
 #[path = "bench_grasp.rs"]
 mod grasp;
 #[path = "bench_lift.rs"]

@@ -13,6 +13,7 @@ use dexplan_geometry::KdTree;
 use dexplan_geometry::robot::PosedSurface;
 use nalgebra::{Point3, Unit, Vector3};
 
+use crate::grasp::ContactPatch;
 use crate::precision::hand_points::HandPoints;
 use crate::precision::terms::{Term, TermKind, Terms};
 
@@ -205,6 +206,27 @@ impl CollisionScene {
                 idx.sort_unstable();
                 idx.dedup();
                 idx
+            })
+            .collect()
+    }
+
+    /// [`Self::contact_patches`] as the grasp's contact patches: the object points and normals
+    /// near each finger's pads.
+    pub fn grasp_contacts(
+        &self,
+        points: &HandPoints,
+        posed: &PosedSurface,
+        distance: f64,
+    ) -> Vec<ContactPatch> {
+        let cloud = self.object.points();
+        let normals = self.object.normals().unwrap_or_default();
+        self.contact_patches(points, posed, distance)
+            .iter()
+            .enumerate()
+            .map(|(f, idx)| ContactPatch {
+                finger: f,
+                points: idx.iter().map(|&j| cloud[j].coords.into()).collect(),
+                normals: idx.iter().map(|&j| normals.get(j).copied().unwrap_or_default().into()).collect(),
             })
             .collect()
     }

@@ -14,7 +14,7 @@ use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use rand::RngExt;
 
 use crate::error::{GraspError, Result};
-use crate::grasp::{ContactPatch, Grasp};
+use crate::grasp::Grasp;
 use crate::precision::PrecisionSettings;
 use crate::precision::hand_points::HandPoints;
 use crate::precision::penalty::{CollisionScene, Ground};
@@ -206,17 +206,7 @@ impl PrecisionPlanner {
         let s = &self.settings;
         update(&self.points, &self.scene, &self.p_com, config, s.w0, s, ws)?;
         let depth = self.scene.penetration(&ws.posed);
-        let patches = self.scene.contact_patches(&self.points, &ws.posed, s.contact_distance);
-        let normals = self.scene.object.normals().unwrap_or_default();
-        let contacts = patches
-            .iter()
-            .enumerate()
-            .map(|(f, idx)| ContactPatch {
-                finger: f,
-                points: idx.iter().map(|&j| self.scene.object.points()[j].coords.into()).collect(),
-                normals: idx.iter().map(|&j| normals.get(j).copied().unwrap_or_default().into()).collect(),
-            })
-            .collect();
+        let contacts = self.scene.grasp_contacts(&self.points, &ws.posed, s.contact_distance);
         let tips: Vec<Point3<f64>> = ws.contacts.iter().map(|c| c.p_f).collect();
         let width = tips
             .iter()

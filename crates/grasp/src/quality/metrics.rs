@@ -45,30 +45,46 @@ pub fn contact_polygon_quality(points: &[Point3<f64>]) -> f64 {
     2.0 * convex_polygon_area(&mut flat)
 }
 
-/// Area of the convex hull of 2-D points (Andrew's monotone chain; sorts `pts`).
+/// Area of the convex hull of 2-D points.
 fn convex_polygon_area(pts: &mut [[f64; 2]]) -> f64 {
+    let mut hull = pts.to_vec();
+    convex_hull_2d(&mut hull);
+    let n = hull.len();
+    if n < 3 {
+        return 0.0;
+    }
+    let twice: f64 = (0..n).map(|i| cross_2d([0.0, 0.0], hull[i], hull[(i + 1) % n])).sum();
+    0.5 * twice.abs()
+}
+
+/// `(a - o) x (b - o)`: positive when `o, a, b` turn counter-clockwise.
+pub fn cross_2d(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+/// Replaces `pts` by their counter-clockwise convex hull (Andrew's monotone
+/// chain; duplicate and collinear points dropped; fewer than 3 distinct
+/// points are left sorted as they are).
+pub fn convex_hull_2d(pts: &mut Vec<[f64; 2]>) {
     pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    let cross =
-        |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    pts.dedup();
+    if pts.len() < 3 {
+        return;
+    }
     let mut hull: Vec<[f64; 2]> = Vec::with_capacity(pts.len() + 1);
     for pass in 0..2 {
         let start = hull.len();
         let iter: Box<dyn Iterator<Item = &[f64; 2]>> =
             if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
         for &p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+            while hull.len() >= start + 2 && cross_2d(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
                 hull.pop();
             }
             hull.push(p);
         }
         hull.pop();
     }
-    let n = hull.len();
-    if n < 3 {
-        return 0.0;
-    }
-    let twice: f64 = (0..n).map(|i| cross([0.0, 0.0], hull[i], hull[(i + 1) % n])).sum();
-    0.5 * twice.abs()
+    *pts = hull;
 }
 
 /// Hand manipulability `Q_h` (<= 0; 0 with every joint at its centre).

@@ -50,7 +50,7 @@ pub use gsp::{GspQuality, GspSettings, gsp_quality, gsp_quality_with};
 pub use hull::WrenchHull;
 pub use hull6::{Hull6, Hull6Status};
 pub use linf::{ferrari_canny_epsilon_inf, ferrari_canny_epsilon_inf_with};
-pub use metrics::{contact_polygon_quality, joint_centre_quality};
+pub use metrics::{contact_polygon_quality, convex_hull_2d, cross_2d, joint_centre_quality};
 pub use report::{EvaluatorSettings, GraspEvaluator, GraspMetrics, RobustMetrics};
 pub use robust::{RobustSettings, robust_quality, robust_quality_per_dof};
 

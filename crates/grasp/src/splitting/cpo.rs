@@ -28,6 +28,19 @@ pub enum StopReason {
     MaxIterations,
 }
 
+impl StopReason {
+    /// Why a rejected step stopped a stage: collision first, then misalignment, else no gain.
+    pub(crate) fn rejected(collide: bool, misaligned: bool) -> Self {
+        if collide {
+            Self::Collision
+        } else if misaligned {
+            Self::Misaligned
+        } else {
+            Self::NoGain
+        }
+    }
+}
+
 /// Outcome of one CPO or PPO call.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StageResult {
@@ -125,13 +138,7 @@ pub fn cpo(
         let (collide, _) = ctx.collides(ws.depth_bound, &trial_config, &mut ws.trial)?;
         times.collision += lap.lap();
         if gain <= s.delta_c || misaligned || collide {
-            out.stop = if collide {
-                StopReason::Collision
-            } else if misaligned {
-                StopReason::Misaligned
-            } else {
-                StopReason::NoGain
-            };
+            out.stop = StopReason::rejected(collide, misaligned);
             break;
         }
         state.config.q = t.q;

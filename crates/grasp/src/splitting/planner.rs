@@ -11,7 +11,7 @@ use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 
 use crate::error::{GraspError, Result};
-use crate::grasp::{ContactPatch, Grasp};
+use crate::grasp::Grasp;
 use crate::precision::CollisionScene;
 use crate::quality::{
     Contact, ContactModel, EvaluatorSettings, GraspMap, WrenchSettings, WrenchSpace, characteristic_length,
@@ -214,17 +214,7 @@ impl Splitter {
         let s = &self.settings;
         self.hand.points().pose(&state.config, posed)?;
         let depth = self.scene.penetration(posed);
-        let patches = self.scene.contact_patches(self.hand.points(), posed, s.contact_distance);
-        let normals = self.scene.object.normals().unwrap_or_default();
-        let contacts = patches
-            .iter()
-            .enumerate()
-            .map(|(f, idx)| ContactPatch {
-                finger: f,
-                points: idx.iter().map(|&j| self.scene.object.points()[j].coords.into()).collect(),
-                normals: idx.iter().map(|&j| normals.get(j).copied().unwrap_or_default().into()).collect(),
-            })
-            .collect();
+        let contacts = self.scene.grasp_contacts(self.hand.points(), posed, s.contact_distance);
         self.hand.fingertips(&state.config, &state.tip_points, &mut ws.trial)?;
         let tips = &ws.trial.f;
         let fitting_error =

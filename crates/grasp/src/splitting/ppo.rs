@@ -119,13 +119,7 @@ pub fn ppo(
         let (collide, _) = ctx.collides(ws.depth_bound, &trial, &mut ws.trial)?;
         times.collision += lap.lap();
         if gain <= s.delta_p || misaligned || collide {
-            out.stop = if collide {
-                StopReason::Collision
-            } else if misaligned {
-                StopReason::Misaligned
-            } else {
-                StopReason::NoGain
-            };
+            out.stop = StopReason::rejected(collide, misaligned);
             break;
         }
         state.config = trial;

@@ -16,7 +16,8 @@
 //!   in force closure (`require_force_closure`, linearised Coulomb cones).
 
 use dexplan_grasp::quality::{
-    Contact, WrenchSettings, contact_polygon_quality, is_force_closure, joint_centre_quality,
+    Contact, WrenchSettings, contact_polygon_quality, convex_hull_2d, cross_2d as cross, is_force_closure,
+    joint_centre_quality,
 };
 use nalgebra::{Matrix3, Point3, SymmetricEigen, Vector3};
 use serde::{Deserialize, Serialize};
@@ -97,7 +98,7 @@ pub fn object_quality_gradient(others: &[Point3<f64>], p_k: &Point3<f64>) -> Vec
     let flat = |p: &Point3<f64>| [(p - origin).dot(&u), (p - origin).dot(&v)];
     let p = flat(p_k);
     let mut hull: Vec<[f64; 2]> = others.iter().map(flat).collect();
-    convex_hull_ccw(&mut hull);
+    convex_hull_2d(&mut hull);
     let g2 = match hull.len() {
         0 | 1 => [0.0, 0.0],
         2 => {
@@ -205,39 +206,12 @@ fn plane_of(others: &[Point3<f64>], p_k: &Point3<f64>) -> Option<(Point3<f64>, V
     Some((others[0], u, v))
 }
 
-fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-}
-
 fn edge_distance(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
     let d = [b[0] - a[0], b[1] - a[1]];
     let len2 = d[0] * d[0] + d[1] * d[1];
     let t =
         if len2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
     ((a[0] + t * d[0] - p[0]).powi(2) + (a[1] + t * d[1] - p[1]).powi(2)).sqrt()
-}
-
-/// In-place counter-clockwise convex hull (monotone chain; collinear points dropped).
-fn convex_hull_ccw(pts: &mut Vec<[f64; 2]>) {
-    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    pts.dedup();
-    if pts.len() < 3 {
-        return;
-    }
-    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(pts.len() + 1);
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &[f64; 2]>> =
-            if pass == 0 { Box::new(pts.iter()) } else { Box::new(pts.iter().rev()) };
-        for &p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(p);
-        }
-        hull.pop();
-    }
-    *pts = hull;
 }
 
 #[cfg(test)]
