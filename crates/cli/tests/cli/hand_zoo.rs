@@ -188,6 +188,16 @@ fn xacro_and_missing_meshes_are_reported() {
     assert_input_error(&dexplan(&["hand", "info", "c.urdf"], d), "pad.stl");
 }
 
+/// Writes `o.stl` (the random object `seed`), `o.ply` (2500 points, cloud seed 1) and `g.json` (the
+/// 2F-85-class gripper's plan with `samples` samples, planner seed 1) into `d`.
+fn plan_flat_2f85_on_random_object(d: &std::path::Path, seed: &str, samples: &str) {
+    let seed = format!("seed={seed}");
+    assert_ok(&dexplan(&["object", "gen", "random", "--param", &seed, "--out", "o.stl"], d));
+    assert_ok(&dexplan(&["cloud", "sample", "o.stl", "-n", "2500", "--seed", "1", "--out", "o.ply"], d));
+    let plan = ["plan", "--hand", "zoo/flat-2f85", "--cloud", "o.ply", "--samples", samples, "--seed", "1"];
+    assert_ok(&dexplan(&[&plan[..], &["--out", "g.json"]].concat(), d));
+}
+
 /// Regression: the 2F-85-class gripper's URDF effort (235 N m at the knuckle, about 4 kN at the
 /// pads) squeezed objects out of the simulator, so its valid grasps dropped (35 of 661 held in
 /// `bench grasp`). The lift test now caps each fingertip's force (`--grip-force`, 100 N).
@@ -195,10 +205,7 @@ fn xacro_and_missing_meshes_are_reported() {
 fn flat_2f85_grasps_hold_under_the_grip_force_limit() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    assert_ok(&dexplan(&["object", "gen", "random", "--param", "seed=10003", "--out", "o.stl"], d));
-    assert_ok(&dexplan(&["cloud", "sample", "o.stl", "-n", "2500", "--out", "o.ply"], d));
-    let plan = ["plan", "--hand", "zoo/flat-2f85", "--cloud", "o.ply", "--samples", "12", "--out", "g.json"];
-    assert_ok(&dexplan(&plan, d));
+    plan_flat_2f85_on_random_object(d, "10003", "12");
     let verify = [
         "verify",
         "--hand",
@@ -229,22 +236,7 @@ fn flat_2f85_grasps_hold_under_the_grip_force_limit() {
 fn light_objects_squeezed_hard_hold_with_more_solver_substeps() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    assert_ok(&dexplan(&["object", "gen", "random", "--param", "seed=10011", "--out", "o.stl"], d));
-    assert_ok(&dexplan(&["cloud", "sample", "o.stl", "-n", "2500", "--seed", "1", "--out", "o.ply"], d));
-    let plan = [
-        "plan",
-        "--hand",
-        "zoo/flat-2f85",
-        "--cloud",
-        "o.ply",
-        "--samples",
-        "60",
-        "--seed",
-        "1",
-        "--out",
-        "g.json",
-    ];
-    assert_ok(&dexplan(&plan, d));
+    plan_flat_2f85_on_random_object(d, "10011", "60");
     let verify = |mass: &str| {
         let args = [
             "verify",
