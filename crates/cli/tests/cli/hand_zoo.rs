@@ -198,15 +198,14 @@ fn plan_flat_2f85_on_random_object(d: &std::path::Path, seed: &str, samples: &st
     assert_ok(&dexplan(&[&plan[..], &["--out", "g.json"]].concat(), d));
 }
 
-/// Regression: the 2F-85-class gripper's URDF effort (235 N m at the knuckle, about 4 kN at the
-/// pads) squeezed objects out of the simulator, so its valid grasps dropped (35 of 661 held in
-/// `bench grasp`). The lift test now caps each fingertip's force (`--grip-force`, 100 N).
-#[test]
-fn flat_2f85_grasps_hold_under_the_grip_force_limit() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
-    plan_flat_2f85_on_random_object(d, "10003", "12");
-    let verify = [
+/// `dexplan verify --json` of the first `max_grasps` valid grasps of `g.json` on `o.stl` at `mass` kg.
+fn verify_flat_2f85(
+    d: &std::path::Path,
+    max_grasps: &str,
+    mass: &str,
+    extra: &[&str],
+) -> std::process::Output {
+    let args = [
         "verify",
         "--hand",
         "zoo/flat-2f85",
@@ -216,16 +215,27 @@ fn flat_2f85_grasps_hold_under_the_grip_force_limit() {
         "g.json",
         "--valid-only",
         "--max-grasps",
-        "3",
+        max_grasps,
         "--mass",
-        "0.05",
+        mass,
         "--json",
     ];
-    let r = json(&dexplan(&verify, d));
+    dexplan(&[&args[..], extra].concat(), d)
+}
+
+/// Regression: the 2F-85-class gripper's URDF effort (235 N m at the knuckle, about 4 kN at the
+/// pads) squeezed objects out of the simulator, so its valid grasps dropped (35 of 661 held in
+/// `bench grasp`). The lift test now caps each fingertip's force (`--grip-force`, 100 N).
+#[test]
+fn flat_2f85_grasps_hold_under_the_grip_force_limit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    plan_flat_2f85_on_random_object(d, "10003", "12");
+    let r = json(&verify_flat_2f85(d, "3", "0.05", &[]));
     assert_eq!(r["valid"], 3, "{r}");
     // Measured: 3 of 3 (and 8 of 8 over the first eight); without the limit 0 of 8.
     assert!(r["valid_held"].as_u64().unwrap() >= 2, "{r}");
-    let bad = dexplan(&[&verify[..], &["--grip-force=-1"]].concat(), d);
+    let bad = verify_flat_2f85(d, "3", "0.05", &["--grip-force=-1"]);
     assert_input_error(&bad, "--grip-force");
 }
 
@@ -237,24 +247,7 @@ fn light_objects_squeezed_hard_hold_with_more_solver_substeps() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     plan_flat_2f85_on_random_object(d, "10011", "60");
-    let verify = |mass: &str| {
-        let args = [
-            "verify",
-            "--hand",
-            "zoo/flat-2f85",
-            "--object",
-            "o.stl",
-            "--grasps",
-            "g.json",
-            "--valid-only",
-            "--max-grasps",
-            "6",
-            "--mass",
-            mass,
-            "--json",
-        ];
-        json(&dexplan(&args, d))
-    };
+    let verify = |mass: &str| json(&verify_flat_2f85(d, "6", mass, &[]));
     let light = verify("0.005");
     assert_eq!(light["valid"], 6, "{light}");
     // Measured: 6 of 6 (1 of 6 at 3 substeps).
