@@ -113,6 +113,31 @@ def test_plan_result_is_a_sequence_with_valid_and_best(cylinder_cloud):
         dexplan.plan(cylinder_cloud, "parallel-curved", samples=4, seed=1).best(by="q_gsp")
     with pytest.raises(dexplan.InvalidInputError, match="expected"):
         result.best(by="width")
+    errors = [g.fitting_error for g in result.best(len(valid), by="fitting_error")]
+    assert errors == sorted(errors)
+
+
+def test_plan_orders_grasps_physically_by_default_and_by_fit_on_request(cylinder_cloud):
+    ranked = dexplan.plan(cylinder_cloud, "parallel-curved", samples=12, seed=1)
+    by_fit = dexplan.plan(cylinder_cloud, "parallel-curved", samples=12, seed=1, order="fit")
+    scores = [g.ranking["score"] for g in ranked.valid]
+    assert scores and scores == sorted(scores, reverse=True)
+    assert set(ranked.valid[0].ranking) == {"gravity", "epsilon", "com_offset", "score"}
+    assert all(g.ranking is None for g in by_fit)
+    errors = [g.fitting_error for g in by_fit.valid]
+    assert errors == sorted(errors)
+    # The same grasps, only reordered; the order agrees with rank_grasps on the fit-ordered plan.
+    key = lambda g: (tuple(g.q), g.width, g.fitting_error)
+    assert sorted(map(key, ranked.valid)) == sorted(map(key, by_fit.valid))
+    again = [g for g, q in dexplan.rank_grasps(by_fit, cylinder_cloud) if q is not None]
+    assert list(map(key, again)) == list(map(key, ranked.valid))
+    # Gravity along -x ranks for a cloud whose "down" is -x.
+    sideways = dexplan.plan(cylinder_cloud, "parallel-curved", samples=12, seed=1, gravity=(-9.81, 0.0, 0.0))
+    assert sorted(map(key, sideways.valid)) == sorted(map(key, by_fit.valid))
+    with pytest.raises(dexplan.InvalidInputError, match="order"):
+        dexplan.plan(cylinder_cloud, "parallel-curved", samples=4, order="best")
+    with pytest.raises(dexplan.InvalidInputError, match="gravity"):
+        dexplan.plan(cylinder_cloud, "parallel-curved", samples=4, gravity=(0.0, float("nan"), 1.0))
 
 
 def test_view_html_writes_one_self_contained_page(cylinder_cloud, tmp_path):

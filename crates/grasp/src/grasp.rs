@@ -8,12 +8,15 @@
 //!              "width_feasible": true, "iterations": n,
 //!              "contacts": [{"finger": 0, "points": [[x,y,z],..], "normals": [[x,y,z],..]}],
 //!              "quality": {"contacts": 4, "epsilon": e, "volume": v, "force_closure": true,
-//!                          "force_closure_exact": true, "q_vol": q, "isotropy": i, "q_gsp": g}}]}
+//!                          "force_closure_exact": true, "q_vol": q, "isotropy": i, "q_gsp": g},
+//!              "ranking": {"gravity": t, "epsilon": e, "com_offset": m, "score": s}}]}
 //! ```
 //!
 //! Units are metres; `palm` is `world_from_palm`, `q` the actuated DOFs.
 //! `quality` (thesis ch. 6, [`QualitySummary`]) is optional: present when the
 //! planner was asked to evaluate the grasp (`dexplan plan --quality`).
+//! `ranking` ([`PhysicalQuality`]) is optional: present when the grasps were
+//! ordered by [`crate::ranking::rank_grasps`] (`dexplan plan`'s default order).
 
 use dexplan_geometry::robot::HandConfig;
 use nalgebra::{DVector, Isometry3, Quaternion, Translation3, UnitQuaternion};
@@ -22,6 +25,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{GraspError, Result};
 use crate::isf::IsfSettings;
 use crate::quality::GraspMetrics;
+use crate::ranking::PhysicalQuality;
 
 /// Schema tag of grasp files.
 pub const GRASPS_SCHEMA: &str = "dexplan.grasps/1";
@@ -59,6 +63,8 @@ pub struct Grasp {
     pub sample: Option<usize>,
     /// Its ch. 6 quality on the object cloud, when it was evaluated.
     pub quality: Option<QualitySummary>,
+    /// Its physical ranking score ([`crate::ranking`]), when the grasps were ranked by it.
+    pub ranking: Option<PhysicalQuality>,
 }
 
 /// The headline ch. 6 metrics of a planned grasp (from [`GraspMetrics`],
@@ -164,6 +170,8 @@ struct GraspRecord {
     contacts: Vec<ContactPatch>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     quality: Option<QualitySummary>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    ranking: Option<PhysicalQuality>,
 }
 
 impl From<&Grasp> for GraspRecord {
@@ -181,6 +189,7 @@ impl From<&Grasp> for GraspRecord {
             iterations: g.iterations,
             contacts: g.contacts.clone(),
             quality: g.quality,
+            ranking: g.ranking,
         }
     }
 }
@@ -217,6 +226,7 @@ impl GraspRecord {
             iterations: self.iterations,
             sample: self.sample,
             quality: self.quality,
+            ranking: self.ranking,
         })
     }
 }
@@ -306,6 +316,7 @@ mod tests {
                 isotropy: 0.1,
                 q_gsp: 11.0,
             }),
+            ranking: Some(PhysicalQuality { gravity: 0.4, epsilon: 0.07, com_offset: 0.003, score: 0.47 }),
         };
         let f = GraspFile {
             hand: "parallel-curved".into(),
@@ -323,6 +334,7 @@ mod tests {
         assert!((back.grasps[0].config.palm.rotation.angle_to(&f.grasps[0].config.palm.rotation)) < 1e-12);
         assert_eq!(back.grasps[0].contacts, f.grasps[0].contacts);
         assert_eq!(back.grasps[0].quality, f.grasps[0].quality);
+        assert_eq!(back.grasps[0].ranking, f.grasps[0].ranking);
         // Files without quality read as `None`, and `None` writes no key.
         let plain = GraspFile { grasps: vec![Grasp { quality: None, ..f.grasps[0].clone() }], ..f.clone() };
         let plain_text = plain.to_json();
@@ -349,6 +361,7 @@ mod tests {
             iterations: 3,
             sample: None,
             quality: None,
+            ranking: None,
         };
         assert!(g.is_valid() && g.rejection().is_none());
         let idle = Grasp { contacts: vec![patch(0, 5), patch(1, 1)], collision: true, ..g.clone() };

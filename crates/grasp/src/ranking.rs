@@ -16,7 +16,7 @@
 //! * `gravity`: the largest multiple `t` of the object's weight (with unit
 //!   total normal force, L1 model) that the contacts can balance, i.e. the
 //!   distance along the ray of the wrench opposing gravity, `[-g; 0]`, to the
-//!   wrench-space boundary; `1/t` is the grip force needed per newton of
+//!   wrench-space boundary (an LP, [`crate::quality::ray_depth`]); `1/t` is the grip force needed per newton of
 //!   weight. A grasp whose contacts cannot make a pure force through the
 //!   centre of mass (a pinch far from it, on point contacts) gets 0;
 //! * `epsilon`: Ferrari-Canny epsilon about the centre of mass with torques
@@ -29,11 +29,14 @@
 
 use dexplan_geometry::PointCloud;
 use nalgebra::{Point3, Vector3};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
 use crate::grasp::Grasp;
-use crate::quality::{Contact, WrenchSettings, WrenchSpace, characteristic_length};
+use crate::quality::{
+    Contact, WrenchSettings, characteristic_length, ferrari_canny_epsilon, primitive_wrenches, ray_depth,
+};
 
 /// Settings of [`rank_grasps`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -123,22 +126,6 @@ fn spread(points: &[[f64; 3]], k: usize) -> Vec<usize> {
     chosen
 }
 
-/// The largest `t` with `t d` inside the wrench space (0 if the origin is not inside).
-fn ray_depth(space: &WrenchSpace, d: &[f64; 6]) -> f64 {
-    let Some(hull) = space.hull() else { return 0.0 };
-    if !hull.contains_origin(0.0) {
-        return 0.0;
-    }
-    hull.facets()
-        .iter()
-        .filter_map(|f| {
-            let along: f64 = f.normal.iter().zip(d).map(|(a, b)| a * b).sum();
-            (along > 1e-12).then(|| -f.offset / along)
-        })
-        .fold(f64::INFINITY, f64::min)
-        .min(1e9)
-}
-
 /// The physical quality of `grasp` on an object with centre of mass `com`
 /// and radius `radius` (torque scale).
 pub fn physical_quality(
@@ -164,19 +151,25 @@ pub fn physical_quality(
     };
     let wrench =
         WrenchSettings { cone_edges: settings.cone_edges, torque_scale: radius.max(1e-6), center: *com };
-    let space = WrenchSpace::new(&contacts, &wrench)?;
-    let g = Vector3::from(settings.gravity);
-    let up = if g.norm() > 0.0 { -g / g.norm() } else { Vector3::z() };
-    let gravity = ray_depth(&space, &[up.x, up.y, up.z, 0.0, 0.0, 0.0]);
-    let gravity = if gravity.is_finite() { gravity } else { 0.0 };
-    let epsilon = space.epsilon();
+    let epsilon = ferrari_canny_epsilon(&contacts, &wrench)?;
+    // The ray opposing gravity only counts when the contacts can hold the object at all.
+    let gravity = if epsilon > 0.0 {
+        let mut wrenches = Vec::new();
+        primitive_wrenches(&contacts, &wrench, &mut wrenches)?;
+        let g = Vector3::from(settings.gravity);
+        let up = if g.norm() > 0.0 { -g / g.norm() } else { Vector3::z() };
+        ray_depth(&wrenches, &[up.x, up.y, up.z, 0.0, 0.0, 0.0])?.min(1e9)
+    } else {
+        0.0
+    };
     Ok(PhysicalQuality { gravity, epsilon, com_offset: offset, score: gravity + epsilon })
 }
 
-/// Scores every valid grasp of `grasps` on `cloud` and orders them: valid
-/// grasps first by descending score (ties by fitting error), then the
-/// invalid ones in their previous order. Returns the scores in the new order
-/// (`None` for invalid grasps).
+/// Scores every valid grasp of `grasps` on `cloud` (in parallel; the result
+/// does not depend on the thread count), stores each score in
+/// [`Grasp::ranking`] and orders them: valid grasps first by descending score
+/// (ties by fitting error), then the invalid ones in their previous order.
+/// Returns the scores in the new order (`None` for invalid grasps).
 pub fn rank_grasps(
     grasps: &mut Vec<Grasp>,
     cloud: &PointCloud,
@@ -184,11 +177,11 @@ pub fn rank_grasps(
 ) -> Result<Vec<Option<PhysicalQuality>>> {
     let com = centre_of_mass(cloud);
     let radius = characteristic_length(cloud.points(), &com);
-    let mut scored: Vec<(Grasp, Option<PhysicalQuality>)> = Vec::with_capacity(grasps.len());
-    for g in grasps.drain(..) {
-        let q = if g.is_valid() { Some(physical_quality(&g, &com, radius, settings)?) } else { None };
-        scored.push((g, q));
-    }
+    let scores: Vec<Option<PhysicalQuality>> = grasps
+        .par_iter()
+        .map(|g| g.is_valid().then(|| physical_quality(g, &com, radius, settings)).transpose())
+        .collect::<Result<_>>()?;
+    let mut scored: Vec<(Grasp, Option<PhysicalQuality>)> = grasps.drain(..).zip(scores).collect();
     // Stable: invalid grasps keep their order behind the valid ones.
     scored.sort_by(|(a, qa), (b, qb)| match (qa, qb) {
         (Some(x), Some(y)) => y.score.total_cmp(&x.score).then(a.fitting_error.total_cmp(&b.fitting_error)),
@@ -197,7 +190,8 @@ pub fn rank_grasps(
         (None, None) => std::cmp::Ordering::Equal,
     });
     let mut out = Vec::with_capacity(scored.len());
-    for (g, q) in scored {
+    for (mut g, q) in scored {
+        g.ranking = q;
         grasps.push(g);
         out.push(q);
     }
@@ -231,6 +225,7 @@ mod tests {
             iterations: 1,
             sample: Some(0),
             quality: None,
+            ranking: None,
         }
     }
 
@@ -276,8 +271,8 @@ mod tests {
         let a = physical_quality(&across, &com, 0.05, &settings).unwrap();
         let b = physical_quality(&rim, &com, 0.05, &settings).unwrap();
         // Across the centre: friction of both pads carries the weight, about mu per unit normal force
-        // (inscribed 8-edge pyramid: between mu cos(pi/8) and mu).
-        assert!(a.gravity > 0.45 && a.gravity <= 0.5 + 1e-9, "{a:?}");
+        // (inscribed 8-edge pyramid: between mu cos(pi/8) and mu; the LP is accurate to about 1e-8).
+        assert!(a.gravity > 0.45 && a.gravity <= 0.5 + 1e-7, "{a:?}");
         assert!(b.gravity < 0.5 * a.gravity, "{a:?} {b:?}");
         assert!(a.score > b.score && a.epsilon > b.epsilon);
         assert!(a.com_offset < 1e-12 && (b.com_offset - 0.04).abs() < 1e-12);
@@ -303,6 +298,7 @@ mod tests {
         let order: Vec<_> = grasps.iter().map(|g| g.sample.unwrap()).collect();
         assert_eq!(order, [2, 1, 3]);
         assert!(scores[0].unwrap().score > scores[1].unwrap().score && scores[2].is_none());
+        assert_eq!(grasps.iter().map(|g| g.ranking).collect::<Vec<_>>(), scores);
         let mut again = vec![across, colliding, rim];
         rank_grasps(&mut again, &cloud, &RankingSettings::default()).unwrap();
         assert_eq!(again.iter().map(|g| g.sample.unwrap()).collect::<Vec<_>>(), order);

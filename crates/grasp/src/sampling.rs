@@ -576,6 +576,7 @@ impl Planner {
             iterations,
             sample: None,
             quality: None,
+            ranking: None,
         })
     }
 }

@@ -4,6 +4,7 @@ use dexplan_geometry::PointCloud;
 use dexplan_geometry::process::{NormalOrientation, estimate_normals};
 use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
+use dexplan_grasp::ranking::{RankingSettings, rank_grasps};
 use dexplan_grasp::{Grasp, GraspFile, Planner};
 use numpy::PyArray2;
 use pyo3::exceptions::{PyIndexError, PyTypeError};
@@ -69,6 +70,15 @@ impl PyGrasp {
         }
         Ok(Some(self.to_dict(py)?.get_item("quality")?))
     }
+    /// Its physical ranking score (a dict: gravity, epsilon, com_offset, score; see `rank_grasps`)
+    /// when `plan` ordered the grasps by it (`order="physical"`) and it is valid, else `None`.
+    #[getter]
+    fn ranking<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        if self.inner.ranking.is_none() {
+            return Ok(None);
+        }
+        Ok(Some(self.to_dict(py)?.get_item("ranking")?))
+    }
     /// Contact points (M, 3) on the object, one array per finger.
     #[getter]
     fn contacts<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyArray2<f64>>> {
@@ -119,7 +129,7 @@ pub(crate) fn _grasp_from_json(text: &str) -> PyResult<PyGrasp> {
     Ok(PyGrasp { inner })
 }
 
-/// Result of `plan`: a sequence of the ranked grasps (valid first, then by fitting error) with
+/// Result of `plan`: a sequence of the ranked grasps (valid first, in the plan's order) with
 /// `stats`. `result[i]` (negative `i` counts from the end) is a `Grasp`, `result[a:b]` a list of
 /// them; `valid` lists the valid grasps and `best(k)` the best `k` valid ones.
 #[pyclass(name = "PlanResult", module = "dexplan", frozen, sequence)]
@@ -198,10 +208,11 @@ impl PyPlanResult {
     fn valid(&self) -> Vec<PyGrasp> {
         self.grasps.iter().filter(|g| g.inner.is_valid()).cloned().collect()
     }
-    /// The best `k` valid grasps (fewer if fewer are valid): by the planner's ranking (fitting
-    /// error, `by="fitting_error"`), or by a ch. 6 quality, highest first (`by="epsilon"` or
+    /// The best `k` valid grasps (fewer if fewer are valid): in the plan's order (`by="rank"`:
+    /// physical ranking or fitting error, as `plan(order=...)` chose), by fitting error, lowest
+    /// first (`by="fitting_error"`), or by a ch. 6 quality, highest first (`by="epsilon"` or
     /// `"q_gsp"`; needs `plan(..., quality=True)`).
-    #[pyo3(signature = (k=1, by="fitting_error"))]
+    #[pyo3(signature = (k=1, by="rank"))]
     fn best(&self, k: usize, by: &str) -> PyResult<Vec<PyGrasp>> {
         let mut valid = self.valid();
         let key = |g: &PyGrasp| -> PyResult<f64> {
@@ -211,7 +222,9 @@ impl PyPlanResult {
             Ok(if by == "epsilon" { q.epsilon } else { q.q_gsp })
         };
         match by {
-            "fitting_error" => {}
+            "rank" => {}
+            // Stable: ties keep the plan's order.
+            "fitting_error" => valid.sort_by(|a, b| a.inner.fitting_error.total_cmp(&b.inner.fitting_error)),
             "epsilon" | "q_gsp" => {
                 let keys = valid.iter().map(key).collect::<PyResult<Vec<f64>>>()?;
                 let mut order: Vec<usize> = (0..valid.len()).collect();
@@ -221,7 +234,7 @@ impl PyPlanResult {
             }
             other => {
                 return Err(invalid(format!(
-                    "best(by={other:?}): expected \"fitting_error\", \"epsilon\" or \"q_gsp\""
+                    "best(by={other:?}): expected \"rank\", \"fitting_error\", \"epsilon\" or \"q_gsp\""
                 )));
             }
         }
@@ -271,9 +284,11 @@ pub(crate) fn cloud_arg(cloud: &Bound<'_, PyAny>) -> PyResult<PointCloud> {
 /// quality (`Grasp.quality`, as `dexplan plan --quality`: soft contacts, the defaults of
 /// `evaluate_grasps`). `explorer` (isf only): a learned explorer model (`dexplan explorer train`,
 /// thesis ch. 3) whose region proposals and scores start the guided sampling (its proposals
-/// replace `clusters`). Releases the GIL while planning.
+/// replace `clusters`). `order` (isf): `"physical"` ranks the valid grasps by whether they hold
+/// (`rank_grasps`, with `gravity` in the cloud's frame; each grasp's `ranking`), `"fit"` by
+/// fitting error (thesis ch. 2). Releases the GIL while planning.
 #[pyfunction]
-#[pyo3(signature = (cloud, hand, method="isf", scene=None, quality=false, explorer=None, **settings))]
+#[pyo3(signature = (cloud, hand, method="isf", scene=None, quality=false, explorer=None, order="physical", gravity=(0.0, 0.0, -9.81), **settings))]
 #[allow(clippy::too_many_arguments)] // Python's keyword signature, one Rust argument per keyword
 pub(crate) fn plan(
     py: Python<'_>,
@@ -283,8 +298,21 @@ pub(crate) fn plan(
     scene: Option<&Bound<'_, PyAny>>,
     quality: bool,
     explorer: Option<std::path::PathBuf>,
+    order: &str,
+    gravity: (f64, f64, f64),
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyPlanResult> {
+    let ranking = match order {
+        "physical" => {
+            let g = [gravity.0, gravity.1, gravity.2];
+            if !g.iter().all(|v| v.is_finite()) {
+                return Err(invalid(format!("gravity {gravity:?}: expected three finite numbers")));
+            }
+            Some(RankingSettings { gravity: g, ..Default::default() })
+        }
+        "fit" => None,
+        other => return Err(invalid(format!("order {other:?}: expected \"physical\" or \"fit\""))),
+    };
     if explorer.is_some() && method != "isf" {
         return Err(invalid(format!("explorer= works with method=\"isf\", not {method:?}")));
     }
@@ -343,6 +371,9 @@ pub(crate) fn plan(
                 None => Planner::new(&hand_model, &object, scene.as_ref(), &s)?,
             };
             let mut result = planner.plan()?;
+            if let Some(r) = &ranking {
+                rank_grasps(&mut result.grasps, &object, r)?;
+            }
             if quality {
                 let normals = object.normals().unwrap_or_default();
                 GraspEvaluator::new(&hand_model, object.points(), normals, &EvaluatorSettings::default())?

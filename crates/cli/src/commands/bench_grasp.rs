@@ -10,7 +10,7 @@
 //! physical ranking ([`dexplan_grasp::ranking`]); the fitting-error order of
 //! the planner is reported next to it. Per gripper: objects that fit, objects
 //! with at least one valid grasp, top-1 and top-5 lift success, held fraction
-//! of all valid grasps, time per plan.
+//! of all valid grasps, time per plan (ISF and the ranking, as `dexplan plan`).
 //!
 //! An object fits a gripper when its thinnest side (principal axes of the
 //! mesh) is within the gripper's opening range with 2 mm to spare at the
@@ -326,7 +326,11 @@ fn summary(rows: &[Value]) -> Value {
     };
     let valid: u64 = rows.iter().filter_map(|r| r["valid"].as_u64()).sum();
     let held: u64 = rows.iter().filter_map(|r| r["held"].as_u64()).sum();
-    let plans: Vec<f64> = rows.iter().filter_map(|r| r["plan_seconds"].as_f64()).collect();
+    // Time per plan as `dexplan plan` spends it: ISF, then the physical ranking.
+    let plans: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| Some(r["plan_seconds"].as_f64()? + r["rank_seconds"].as_f64().unwrap_or(0.0)))
+        .collect();
     let valid_fraction = (fit > 0).then(|| with_valid.len() as f64 / fit as f64);
     let (top1, top5) = (mean(&per("held_ranked", 1)), mean(&per("held_ranked", 5)));
     json!({

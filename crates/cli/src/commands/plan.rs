@@ -9,6 +9,7 @@ use dexplan_geometry::process::{NormalOrientation, RansacSettings, estimate_norm
 use dexplan_geometry::robot::HandModel;
 use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
+use dexplan_grasp::ranking::{RankingSettings, rank_grasps};
 use dexplan_grasp::{GraspError, GraspFile, Planner};
 
 use super::common::InputCloud;
@@ -26,6 +27,26 @@ pub(crate) enum Method {
     /// ISF with the parallel gripper --split-gripper, then finger splitting of its valid grasps into
     /// grasps of --hand (iterative CPO-PPO, thesis ch. 4; hands with 3 or more fingers).
     Split,
+}
+
+/// How `dexplan plan` orders the valid grasps of its file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Order {
+    /// By whether they hold: the weight balanced per unit grip force with torques about the
+    /// centre of mass estimated from the cloud, plus Ferrari-Canny epsilon about it
+    /// (`dexplan_grasp::ranking`; each grasp records its `ranking` score).
+    Physical,
+    /// By ISF's fitting error (how well the pads match the surface; thesis ch. 2).
+    Fit,
+}
+
+/// Parses `x,y,z` (three finite numbers).
+fn parse_vec3(text: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<Result<f64, _>> = text.split(',').map(|t| t.trim().parse::<f64>()).collect();
+    match parts.as_slice() {
+        [Ok(x), Ok(y), Ok(z)] if [x, y, z].iter().all(|v| v.is_finite()) => Ok([*x, *y, *z]),
+        _ => Err(format!("expected three finite numbers x,y,z, got {text:?}")),
+    }
 }
 
 /// Plan grasps for a hand on an object cloud and write them as JSON (`dexplan.grasps/1`).
@@ -83,9 +104,16 @@ pub(crate) struct PlanArgs {
     mcap: Option<PathBuf>,
     /// Evaluate every valid grasp's ch. 6 quality on the object cloud (soft-finger contacts,
     /// as `dexplan quality` by default: epsilon, wrench-space volume, force closure, Q_vol,
-    /// isotropy, Q_gsp) and store it in the grasp file. The ranking stays by fitting error.
+    /// isotropy, Q_gsp) and store it in the grasp file (it does not change the order).
     #[arg(long)]
     pub(crate) quality: bool,
+    /// `--method isf`: order of the valid grasps in the file (invalid samples follow them).
+    #[arg(long, value_enum, default_value = "physical")]
+    pub(crate) order: Order,
+    /// Gravity in the cloud's frame (m/s^2) for `--order physical`, as x,y,z; a cloud in a
+    /// camera frame needs the camera's down direction here.
+    #[arg(long, value_name = "X,Y,Z", default_value = "0,0,-9.81", value_parser = parse_vec3, allow_hyphen_values = true)]
+    pub(crate) gravity: [f64; 3],
     /// How many of the best grasps --render and --mcap show.
     #[arg(long, default_value_t = 4)]
     top: usize,
@@ -315,7 +343,7 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     notes.iter().for_each(|n| eprintln!("{n}"));
     let (planner, settings) = super::explorer::planner_for(&a, &hand, &cloud, scene.as_ref(), settings)?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
-    let planned = pool.install(|| plan_with(&planner, &hand, &cloud, a.quality))?;
+    let planned = pool.install(|| plan_with(&planner, &hand, &cloud, a.quality, ranking(&a).as_ref()))?;
     // The best valid grasps; without any, the best rejected samples (to see why).
     let valid = planned.diagnosis.is_none();
     let top: Vec<&dexplan_grasp::Grasp> =
@@ -358,6 +386,8 @@ pub(crate) struct Planned {
     pub(crate) stats: dexplan_grasp::PlanStats,
     /// Why no grasp is valid (`None` when some are).
     pub(crate) diagnosis: Option<String>,
+    /// Time spent on the physical ranking (s; 0 in fitting-error order).
+    pub(crate) rank_seconds: f64,
 }
 
 impl Planned {
@@ -365,8 +395,14 @@ impl Planned {
     pub(crate) fn summary(&self) -> String {
         let s = &self.stats;
         let best = &self.grasps[0];
+        let (ranked, score) = match best.ranking {
+            Some(r) => {
+                (format!(" + {:.0} ms ranking", self.rank_seconds * 1e3), format!("score {:.2}, ", r.score))
+            }
+            None => (String::new(), String::new()),
+        };
         format!(
-            "{} of {} samples valid (collision-free, every finger touching) in {:.0} ms; best: width {:.2} cm, \
+            "{} of {} samples valid (collision-free, every finger touching) in {:.0} ms{ranked}; best: {score}width {:.2} cm, \
              fitting error {:.2} mm; mean error {:.2} -> {:.2} mm",
             s.collision_free,
             s.samples,
@@ -379,22 +415,33 @@ impl Planned {
     }
 }
 
-/// Plans with `planner` (in the current rayon pool), attaches the quality when asked, and
-/// diagnoses a plan without valid grasps.
+/// The physical ranking `--order` asks for (`None`: keep the fitting-error order).
+pub(crate) fn ranking(a: &PlanArgs) -> Option<RankingSettings> {
+    (a.order == Order::Physical).then(|| RankingSettings { gravity: a.gravity, ..Default::default() })
+}
+
+/// Plans with `planner` (in the current rayon pool), orders the grasps by `ranking` when given,
+/// attaches the quality when asked, and diagnoses a plan without valid grasps.
 pub(crate) fn plan_with(
     planner: &Planner,
     hand: &HandModel,
     cloud: &PointCloud,
     quality: bool,
+    ranking: Option<&RankingSettings>,
 ) -> anyhow::Result<Planned> {
     let result = planner.plan().map_err(grasp_error)?;
     let mut grasps = result.grasps;
+    let t = std::time::Instant::now();
+    if let Some(settings) = ranking {
+        rank_grasps(&mut grasps, cloud, settings).map_err(grasp_error)?;
+    }
+    let rank_seconds = if ranking.is_some() { t.elapsed().as_secs_f64() } else { 0.0 };
     if quality {
         attach_quality(hand, cloud, &mut grasps)?;
     }
     let diagnosis =
         if result.stats.collision_free == 0 { Some(diagnose(planner, cloud, &grasps)?) } else { None };
-    Ok(Planned { grasps, stats: result.stats, diagnosis })
+    Ok(Planned { grasps, stats: result.stats, diagnosis, rank_seconds })
 }
 
 /// Why none of the `grasps` is valid, in one sentence.

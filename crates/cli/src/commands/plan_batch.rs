@@ -81,7 +81,7 @@ fn plan_object(
     let (cloud, scene, more) = move_support_planes(a, cloud, scene.cloned(), cloud_path)?;
     notes.extend(more);
     let planner = Planner::new(hand, &cloud, scene.as_ref(), settings).map_err(grasp_error)?;
-    let planned = plan_with(&planner, hand, &cloud, a.quality)?;
+    let planned = plan_with(&planner, hand, &cloud, a.quality, super::plan::ranking(a).as_ref())?;
     let object = cloud_path.display().to_string();
     let summary = planned.diagnosis.clone().unwrap_or_else(|| planned.summary());
     write_grasps(out, hand, &object, settings, planned.grasps, planned.diagnosis.as_deref())?;

@@ -286,7 +286,7 @@ pub(crate) fn run_plan(a: &super::plan::PlanArgs, isf: &IsfSettings) -> anyhow::
     let planner = dexplan_grasp::Planner::new(&gripper, &cloud, scene.as_ref(), isf)
         .map_err(|e| input_error(format!("{object}: {e}")))?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
-    let planned = pool.install(|| super::plan::plan_with(&planner, &gripper, &cloud, false))?;
+    let planned = pool.install(|| super::plan::plan_with(&planner, &gripper, &cloud, false, None))?;
     if let Some(why) = &planned.diagnosis {
         return Err(input_error(format!("{object}: no parallel grasp to split ({}): {why}", gripper.name())));
     }

@@ -50,11 +50,56 @@ fn plan_a_2cm_cylinder_end_to_end() {
 }
 
 #[test]
+fn plan_orders_by_the_physical_ranking_unless_asked_for_fitting_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    cylinder_cloud(d, "1200");
+    let plan = ["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--samples", "12"];
+    let valid = |file: &str| -> Vec<serde_json::Value> {
+        let text = std::fs::read_to_string(d.join(file)).unwrap();
+        let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+        json["grasps"].as_array().unwrap().iter().filter(|g| g["collision"] == false).cloned().collect()
+    };
+    let out = dexplan(&[&plan[..], &["--out", "ranked.json"]].concat(), d);
+    assert_ok(&out);
+    assert!(stderr(&out).contains("ms ranking; best: score"), "{}", stderr(&out));
+    assert_ok(&dexplan(&[&plan[..], &["--order", "fit", "--out", "fit.json"]].concat(), d));
+    let (ranked, fit) = (valid("ranked.json"), valid("fit.json"));
+    let scores: Vec<f64> = ranked.iter().filter_map(|g| g["ranking"]["score"].as_f64()).collect();
+    assert!(scores.len() >= 4 && scores.windows(2).all(|w| w[0] >= w[1]), "{scores:?}");
+    assert!(fit.iter().all(|g| g.get("ranking").is_none()));
+    let errors: Vec<f64> = fit.iter().map(|g| g["fitting_error"].as_f64().unwrap()).collect();
+    assert!(errors.windows(2).all(|w| w[0] <= w[1]), "{errors:?}");
+    // The same valid grasps, reordered.
+    let key = |g: &serde_json::Value| g["fitting_error"].as_f64().unwrap().to_bits();
+    let (mut a, mut b): (Vec<u64>, Vec<u64>) =
+        (ranked.iter().map(key).collect(), fit.iter().map(key).collect());
+    a.sort_unstable();
+    b.sort_unstable();
+    assert_eq!(a, b);
+    let bad = dexplan(&[&plan[..], &["--gravity", "0,-9.81", "--out", "x.json"]].concat(), d);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    assert!(stderr(&bad).contains("x,y,z"), "{}", stderr(&bad));
+}
+
+#[test]
 fn plan_quality_stores_the_metrics_dexplan_quality_reports() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     cylinder_cloud(d, "1200");
-    let plan = ["plan", "--hand", "parallel-curved", "--cloud", "cyl.ply", "--samples", "8", "--quality"];
+    // Fitting-error order: the best fit of a thin cylinder is a 2-pad grasp across its side.
+    let plan = [
+        "plan",
+        "--hand",
+        "parallel-curved",
+        "--cloud",
+        "cyl.ply",
+        "--samples",
+        "8",
+        "--quality",
+        "--order",
+        "fit",
+    ];
     let out = dexplan(&[&plan[..], &["--out", "g.json"]].concat(), d);
     assert_ok(&out);
     assert!(stderr(&out).contains("best grasp quality:"), "{}", stderr(&out));

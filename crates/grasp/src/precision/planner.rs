@@ -229,6 +229,7 @@ impl PrecisionPlanner {
             iterations,
             sample: None,
             quality: None,
+            ranking: None,
         })
     }
 }

@@ -70,12 +70,7 @@ pub fn force_closure_lp(wrenches: &[[f64; 6]], delta: f64) -> Result<LpForceClos
     let mut b = vec![0.0; 7 + n];
     b[6] = 1.0;
     let cones = [ZeroConeT(7), NonnegativeConeT(n)];
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .build()
-        .map_err(|e| GraspError::Solver { solver: "clarabel LP", message: format!("{e:?}") })?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-        .map_err(|e| GraspError::Solver { solver: "clarabel LP", message: format!("{e:?}") })?;
+    let mut solver = lp_solver(&p, &q, &a, &b, &cones)?;
     solver.solve();
     match solver.solution.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => {
@@ -87,6 +82,72 @@ pub fn force_closure_lp(wrenches: &[[f64; 6]], delta: f64) -> Result<LpForceClos
         other => Err(GraspError::Solver {
             solver: "clarabel LP",
             message: format!("no verdict on {n} wrenches: status {other:?}"),
+        }),
+    }
+}
+
+/// A quiet clarabel solver of `min q.x  s.t.  A x + s = b, s in cones` (LPs: `p = 0`).
+fn lp_solver(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    cones: &[clarabel::solver::SupportedConeT<f64>],
+) -> Result<DefaultSolver<f64>> {
+    let solver_error = |e: String| GraspError::Solver { solver: "clarabel LP", message: e };
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .map_err(|e| solver_error(format!("{e:?}")))?;
+    DefaultSolver::new(p, q, a, b, cones, settings).map_err(|e| solver_error(format!("{e:?}")))
+}
+
+/// How far the ray `t d` (t >= 0) from the origin reaches inside `conv{w_i}`:
+/// `max t  s.t.  sum_i lambda_i w_i = t d, sum_i lambda_i = 1, lambda >= 0`
+/// (the boundary distance along `d` for unit `d`, when the origin is inside).
+/// 0 when the ray leaves the hull at once or the origin is outside it.
+pub fn ray_depth(wrenches: &[[f64; 6]], d: &[f64; 6]) -> Result<f64> {
+    let n = wrenches.len();
+    if n == 0 || !wrenches.iter().flatten().chain(d).all(|v| v.is_finite()) {
+        return Ok(0.0);
+    }
+    // Variables x = [lambda_1..lambda_n, t]; rows: 6 equalities sum lambda w - t d = 0,
+    // 1 simplex equality, n + 1 inequalities lambda_i >= 0 and t >= 0.
+    let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
+    for (i, w) in wrenches.iter().enumerate() {
+        for (r, &v) in w.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+            rows.push(r);
+            cols.push(i);
+            vals.push(v);
+        }
+        rows.extend([6, 7 + i]);
+        cols.extend([i, i]);
+        vals.extend([1.0, -1.0]);
+    }
+    for (r, &v) in d.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+        rows.push(r);
+        cols.push(n);
+        vals.push(-v);
+    }
+    rows.push(7 + n);
+    cols.push(n);
+    vals.push(-1.0);
+    let a = CscMatrix::new_from_triplets(8 + n, n + 1, rows, cols, vals);
+    let p = CscMatrix::<f64>::zeros((n + 1, n + 1));
+    let mut q = vec![0.0; n + 1];
+    q[n] = -1.0;
+    let mut b = vec![0.0; 8 + n];
+    b[6] = 1.0;
+    let mut solver = lp_solver(&p, &q, &a, &b, &[ZeroConeT(7), NonnegativeConeT(n + 1)])?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(solver.solution.x[n].max(0.0)),
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(0.0),
+        // Unbounded: the ray never leaves a hull of these wrenches (cannot happen for a
+        // bounded set; reported rather than guessed).
+        other => Err(GraspError::Solver {
+            solver: "clarabel LP",
+            message: format!("no ray depth on {n} wrenches: status {other:?}"),
         }),
     }
 }
@@ -119,6 +180,30 @@ pub fn is_force_closure(contacts: &[Contact], settings: &WrenchSettings) -> Resu
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ray_depth_matches_the_hull_facets() {
+        // The cross-polytope conv{+-e_i}: along e_1 the boundary is at 1, along the diagonal
+        // (1,1,0,0,0,0)/sqrt(2) at 1/sqrt(2) (facet sum |x_i| = 1).
+        let mut w = Vec::new();
+        for i in 0..6 {
+            let mut e = [0.0; 6];
+            e[i] = 1.0;
+            w.push(e);
+            e[i] = -1.0;
+            w.push(e);
+        }
+        let mut e1 = [0.0; 6];
+        e1[0] = 1.0;
+        assert!((ray_depth(&w, &e1).unwrap() - 1.0).abs() < 1e-6);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let diag = [h, h, 0.0, 0.0, 0.0, 0.0];
+        assert!((ray_depth(&w, &diag).unwrap() - h).abs() < 1e-6);
+        // Shifted so that the origin lies outside: nothing along -e_1 from the origin.
+        let shifted: Vec<[f64; 6]> = w.iter().map(|p| [p[0] + 3.0, p[1], p[2], p[3], p[4], p[5]]).collect();
+        let back = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert!(ray_depth(&shifted, &back).unwrap() < 1e-6);
+    }
 
     #[test]
     fn lp_on_cross_polytope() {

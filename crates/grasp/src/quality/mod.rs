@@ -44,7 +44,7 @@ pub use epsilon::{
 };
 pub use exact_cone::{ExactForceClosure, force_closure_exact, is_force_closure_exact};
 pub use extraction::{ContactExtractor, ExtractionSettings};
-pub use force_closure::{LpForceClosure, force_closure_lp, is_force_closure, is_force_closure_lp};
+pub use force_closure::{LpForceClosure, force_closure_lp, is_force_closure, is_force_closure_lp, ray_depth};
 pub use grasp_map::{GraspMap, hand_jacobian};
 pub use gsp::{GspQuality, GspSettings, gsp_quality, gsp_quality_with};
 pub use hull::WrenchHull;

@@ -239,6 +239,7 @@ impl Splitter {
             iterations,
             sample: None,
             quality: None,
+            ranking: None,
         })
     }
 }

@@ -233,6 +233,7 @@ mod tests {
             iterations: 4,
             sample: Some(0),
             quality: None,
+            ranking: None,
         }
     }
 

@@ -228,6 +228,7 @@ fn bad_parallel_grasps_are_refused_with_the_grasp_named() {
         iterations: 3,
         sample: None,
         quality: None,
+        ranking: None,
     };
     let p = parallel_from_grasp(&good, &gripper, 0, "g.json").unwrap();
     assert!((p.approach - Vector3::z()).norm() < 1e-12 && (p.c1.y - 0.02).abs() < 1e-12);
