@@ -23,6 +23,7 @@ use dexplan_geometry::shapes::{BoxParams, ShapeSpec};
 use dexplan_geometry::{Mesh, PointCloud};
 use dexplan_grasp::Planner;
 use dexplan_grasp::isf::IsfSettings;
+use dexplan_grasp::ranking::{RankingSettings, rank_grasps};
 use nalgebra::{Isometry3, Point3, Vector3};
 
 use crate::failure::input_error;
@@ -120,7 +121,7 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
     let hand = HandModel::builtin(DEMO_HAND)?;
     let settings = IsfSettings { seed: a.seed, ..IsfSettings::default() };
     let planner = Planner::new(&hand, &object_cloud, Some(&seg.plane_cloud), &settings)?;
-    let plan = planner.plan()?;
+    let mut plan = planner.plan()?;
     timed(
         "ISF grasp planning",
         t,
@@ -128,6 +129,14 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
             "{DEMO_HAND}: {} of {} samples valid (collision-free, both fingers touching)",
             plan.stats.collision_free, plan.stats.samples
         ),
+    );
+    let t = Instant::now();
+    // As `dexplan plan` orders them: by whether they hold (world z is up in the scan).
+    rank_grasps(&mut plan.grasps, &object_cloud, &RankingSettings::default())?;
+    timed(
+        "physical ranking",
+        t,
+        "weight carried per unit grip force about the centre of mass, + epsilon".into(),
     );
 
     println!("dexplan demo: a cylinder on a table, scanned, segmented and grasped (seed {})", a.seed);
@@ -139,16 +148,17 @@ pub(crate) fn run(a: DemoArgs) -> anyhow::Result<()> {
     for (i, c) in km.centres.iter().enumerate() {
         println!("  centre {i}: ({:.4}, {:.4}, {:.4}) m", c.x, c.y, c.z);
     }
-    println!("best grasps (palm position, jaw width, fitting error):");
+    println!("best grasps by the physical ranking (palm position, jaw width, fitting error, score):");
     for g in plan.grasps.iter().filter(|g| g.is_valid()).take(BEST_SHOWN) {
         let p = g.config.palm.translation.vector;
         println!(
-            "  ({:.4}, {:.4}, {:.4}) m  width {:.1} mm  error {:.2} mm",
+            "  ({:.4}, {:.4}, {:.4}) m  width {:.1} mm  error {:.2} mm  score {:.2}",
             p.x,
             p.y,
             p.z,
             g.width * 1e3,
-            g.fitting_error * 1e3
+            g.fitting_error * 1e3,
+            g.ranking.map_or(0.0, |r| r.score)
         );
     }
     if plan.stats.collision_free == 0 {
