@@ -156,7 +156,9 @@ pub struct LiftSettings {
 impl Default for LiftSettings {
     fn default() -> Self {
         Self {
-            world: WorldSettings::default(),
+            // The hand moves at most 0.2 mm per step, far less than any part's thickness, and an
+            // object that flies off has failed the test anyway: no sweeps needed.
+            world: WorldSettings { continuous_collision: false, ..Default::default() },
             hand: HandSimSettings { max_fingertip_force: Some(MAX_FINGERTIP_FORCE), ..Default::default() },
             object_mass: 0.1,
             object_material: Material::default(),

@@ -39,6 +39,11 @@ pub struct WorldSettings {
     pub length_unit: f64,
     /// Contact recycling (off for tight insertion scenes); default on.
     pub contact_recycling: bool,
+    /// Continuous collision detection of fast bodies (rapier's sweeps); default on. Off
+    /// (`max_ccd_substeps = 0`) where nothing moves far within a step: rapier 0.36
+    /// recomputes each swept convex piece's mass properties every step, which made up
+    /// 60% of a lift test.
+    pub continuous_collision: bool,
 }
 
 impl Default for WorldSettings {
@@ -51,6 +56,7 @@ impl Default for WorldSettings {
             substeps: 3,
             length_unit: 0.05,
             contact_recycling: true,
+            continuous_collision: true,
         }
     }
 }
@@ -130,6 +136,9 @@ impl World {
         p.num_solver_iterations = settings.substeps;
         p.length_unit = settings.length_unit;
         p.contact_recycling = settings.contact_recycling;
+        if !settings.continuous_collision {
+            p.max_ccd_substeps = 0;
+        }
         p.friction_model = FrictionModel::Coulomb;
         Ok(Self { physics, settings, time: 0.0, steps: 0, objects: Vec::new() })
     }
@@ -231,17 +240,15 @@ impl World {
                 message: format!("mass must be positive, got {mass}"),
             });
         }
-        let volume = shape.volume();
         let body = self.physics.bodies.insert(
             RigidBodyBuilder::dynamic().pose(iso_to(world_from_object)).ccd_enabled(true).can_sleep(false),
         );
-        for part in shape.parts() {
-            let col = ColliderBuilder::new(part.clone())
-                .density(mass / volume)
-                .friction(material.friction)
-                .restitution(material.restitution);
-            self.physics.colliders.insert_with_parent(col, body, &mut self.physics.bodies);
-        }
+        let (part, mass_properties) = shape.part_with_mass(mass);
+        let col = ColliderBuilder::new(part.clone())
+            .mass_properties(mass_properties)
+            .friction(material.friction)
+            .restitution(material.restitution);
+        self.physics.colliders.insert_with_parent(col, body, &mut self.physics.bodies);
         self.objects.push((name.to_string(), body));
         Ok(ObjectId(body))
     }
