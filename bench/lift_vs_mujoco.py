@@ -15,7 +15,8 @@ lift-tested by `dexplan verify --json` and by MuJoCo on the same scene and proto
   0.1 kg at uniform density; gravity off until the lift starts;
 * friction 0.9 (dexplan: hand 1.0, object 0.8, averaged); MuJoCo `condim=6` soft-finger contacts
   (torsional 0.005 m, rolling 1e-4 m, MuJoCo's defaults) and `condim=3` point contacts;
-  elliptic cones, 1 ms steps;
+  elliptic cones, 1 ms steps; `--noslip N` adds MuJoCo's noslip post-solver (N iterations),
+  which removes the creep its soft friction constraints allow under a sustained load;
 * protocol (dexplan's lift test, the pre-grasp it reports): approach from the pre-grasp at
   0.2 m/s, close for 0.3 s (position target 30% of the range beyond the plan), lift 10 cm in
   `--lift-seconds` (default 1 s, cosine profile), hold 2 s. Held: touching, risen by >= 5 cm,
@@ -28,7 +29,7 @@ of both (physics steps per second on one core: dexplan's whole `verify` process 
 object loading and scene building, MuJoCo's mj_step calls alone).
 
 Usage: python3 bench/lift_vs_mujoco.py [--hands parallel-curved,parallel-jaw] [--grasps 10]
-       [--objects NAME:P=V;P=V,...] [--mimic equality|servo] [--dexplan target/release/dexplan]
+       [--objects NAME:P=V;P=V,...] [--mimic equality|servo] [--noslip N] [--dexplan target/release/dexplan]
        [--json out.json]
 Needs MuJoCo: python3 -m venv .venv-bench && .venv-bench/bin/pip install -r bench/requirements-mujoco.txt
 and a release build: cargo build --release -p dexplan.
@@ -163,7 +164,7 @@ def prepare(dexplan, hand, spec, work, grasps, lift_seconds, samples, contacts, 
     return name, verify, planned, read_obj_pieces(pieces), kg
 
 
-def build(hand, pieces, condim, mimic, mass):
+def build(hand, pieces, condim, mimic, mass, noslip=0):
     """The MuJoCo model: mocap-carried hand from the URDF, free object from the convex pieces."""
     child = mujoco.MjSpec.from_file(str(hand_urdf(hand)))
     root = child.worldbody.first_body()
@@ -172,6 +173,7 @@ def build(hand, pieces, condim, mimic, mass):
     s.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     s.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     s.option.impratio = IMPRATIO
+    s.option.noslip_iterations = noslip
     # The palm follows its servo kinematically: three world-frame slides whose position and
     # velocity are set every step (a mocap body has no velocity, so friction would not carry
     # the object), then a wrist body with the grasp's orientation.
@@ -363,14 +365,17 @@ def main():
     ap.add_argument("--dexplan", default=str(ROOT / "target" / "release" / "dexplan"))
     ap.add_argument("--mass", default=str(MASS),
                     help="object mass in kg, or 'density' (bench grasp: 500 kg/m^3 x volume, 5 g-0.5 kg)")
+    ap.add_argument("--noslip", type=int, default=0,
+                    help="MuJoCo noslip iterations (0: off, MuJoCo's default)")
     ap.add_argument("--json", help="write every result to this file")
     a = ap.parse_args()
     work = pathlib.Path(tempfile.mkdtemp(prefix="lift_vs_mujoco_"))
     mass = f"{DENSITY:.0f} kg/m^3 x volume" if a.mass == "density" else f"{a.mass} kg"
     print(f"MuJoCo {mujoco.__version__}; protocol: floating object {mass}, friction {FRICTION}, "
           f"lift {LIFT_HEIGHT * 100:.0f} cm in {a.lift_seconds} s, hold {HOLD_TIME} s, "
-          f"mimic joints: {a.mimic}")
-    report = {"mujoco": mujoco.__version__, "mimic": a.mimic, "lift_seconds": a.lift_seconds, "hands": []}
+          f"mimic joints: {a.mimic}, noslip iterations: {a.noslip}")
+    report = {"mujoco": mujoco.__version__, "mimic": a.mimic, "noslip": a.noslip, "lift_seconds": a.lift_seconds,
+              "hands": []}
     for hand in a.hands.split(","):
         rows = []
         ours_steps = ours_wall = 0.0
@@ -379,7 +384,7 @@ def main():
         for spec in a.objects.split(","):
             name, verify, planned, pieces, kg = prepare(a.dexplan, hand, spec, work, a.grasps,
                                                         a.lift_seconds, a.samples, CONTACTS, a.mass)
-            models = {c: build(hand, pieces, c, a.mimic, kg) for c in (6, 3)}
+            models = {c: build(hand, pieces, c, a.mimic, kg, a.noslip) for c in (6, 3)}
             ours_wall += verify["wall_seconds"]["soft"]
             for k, r in enumerate(verify["soft"]["results"]):
                 grasp = planned[r["index"]]
