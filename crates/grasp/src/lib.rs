@@ -16,6 +16,7 @@
 pub mod error;
 pub mod explorer;
 pub mod grasp;
+pub mod gto;
 pub mod isf;
 pub mod precision;
 pub mod quality;

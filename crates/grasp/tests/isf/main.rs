@@ -3,6 +3,7 @@
 
 mod explorer;
 mod fit;
+mod gto;
 mod guided;
 mod plan;
 mod precision;
