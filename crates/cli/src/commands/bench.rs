@@ -46,6 +46,8 @@ mod env;
 mod explorer;
 #[path = "bench_grasp.rs"]
 mod grasp;
+#[path = "bench_gto.rs"]
+mod gto;
 #[path = "bench_lift.rs"]
 mod lift;
 #[path = "bench_precision.rs"]
@@ -75,6 +77,8 @@ enum Suite {
     Precision(precision::PrecisionBenchArgs),
     /// Tables 4.1/4.2 and Fig. 4.9 of thesis ch. 4: finger splitting of ISF parallel grasps.
     Split(split::SplitBenchArgs),
+    /// Table 6.1 of thesis ch. 6: grasp trajectory optimisation (GTO) to the top precision grasps.
+    Gto(gto::GtoBenchArgs),
     /// Thesis ch. 3: baseline ISF vs the learned explorer on held-out heavy-clutter bin scenes.
     Explorer(explorer::ExplorerBenchArgs),
     /// Issue 20: steps per second of the lego-2x2 insertion environment (target >= 5,000).
@@ -264,6 +268,7 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
         Suite::Grasp(a) => grasp::run_grasp(a),
         Suite::Precision(a) => precision::run_precision(a),
         Suite::Split(a) => split::run_split(a),
+        Suite::Gto(a) => gto::run_gto(a),
         Suite::Explorer(a) => explorer::run_explorer(a),
         Suite::Env(a) => env::run_env(a),
     }

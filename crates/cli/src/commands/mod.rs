@@ -20,6 +20,7 @@ mod register;
 mod scan;
 mod sim;
 mod split;
+mod trajectory;
 mod verify;
 mod view;
 
@@ -62,6 +63,9 @@ pub(crate) enum Command {
     /// Split parallel grasps into precision grasps of a multi-fingered hand (CPO-PPO, thesis ch. 4).
     #[command(after_help = plan::EXIT_CODES)]
     Split(split::SplitArgs),
+    /// Plan collision-free finger trajectories to planned grasps (GTO, thesis ch. 6).
+    #[command(after_help = plan::EXIT_CODES)]
+    Trajectory(trajectory::TrajectoryArgs),
     /// The learned grasp explorer for heavy clutter (thesis ch. 3): `explorer train` trains the
     /// region scorer on simulated bin scenes.
     Explorer(explorer::ExplorerArgs),
@@ -88,6 +92,7 @@ pub(crate) fn run(command: Command) -> anyhow::Result<()> {
         Command::View(a) => view::run(a),
         Command::Nn(a) => nn::run(a),
         Command::Split(a) => split::run(a),
+        Command::Trajectory(a) => trajectory::run(a),
         Command::Explorer(a) => explorer::run(a),
         Command::Assembly(a) => assembly::run(a),
     }

@@ -212,7 +212,7 @@ pub(crate) fn parallel_grasps(
 }
 
 /// Names the grasp and field of a malformed grasps file (serde would give only line and column).
-fn check_fields(text: &str, path: &str) -> anyhow::Result<()> {
+pub(crate) fn check_fields(text: &str, path: &str) -> anyhow::Result<()> {
     let Ok(doc) = serde_json::from_str::<serde_json::Value>(text) else { return Ok(()) };
     let Some(list) = doc.get("grasps").and_then(|g| g.as_array()) else {
         return Err(input_error(format!("{path}: no \"grasps\" list")));

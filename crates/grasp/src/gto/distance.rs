@@ -7,8 +7,8 @@
 //! outward face normal `n`, so that `sd(B_k, o) = (o - p)^T n` is negative inside. The
 //! `points_per_box` points of smallest `sd` (thesis: one, the critical point `l_k^*`) become rows
 //! `sd + g^T dq` with `g = -J_p^T n` (the box point moves with the link by `J_p dq`). Ground rows:
-//! the box corners closer than `d_check` to the plane, `sd = (p - q_g)^T n_g`, `g = J_p^T n_g`
-//! (a box's lowest point is a corner). Boxes of links that no DOF moves (the palm) give no rows:
+//! each box's lowest corner (its lowest point) when closer than `d_check` to the plane,
+//! `sd = (p - q_g)^T n_g`, `g = J_p^T n_g`. Boxes of links that no DOF moves (the palm) give no rows:
 //! the fingers cannot change them.
 
 use dexplan_geometry::robot::{HandModel, HandSurface, PosedSurface};
@@ -106,11 +106,14 @@ pub fn rows_at(
             push(link, p, &-n, *sd, out);
         }
         if let Some(g) = &scene.ground {
-            for c in b.corners() {
-                let h = (c - g.point).dot(&g.normal);
-                if h < d_check {
-                    push(link, &c, &g.normal, h, out);
-                }
+            // The lowest corner (the box's lowest point), when within d_check of the plane.
+            let lowest = b
+                .corners()
+                .into_iter()
+                .map(|c| ((c - g.point).dot(&g.normal), c))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some((h, c)) = lowest.filter(|(h, _)| *h < d_check) {
+                push(link, &c, &g.normal, h, out);
             }
         }
     }

@@ -47,6 +47,8 @@ struct TrajectoryRecord {
     naive_collision_free: bool,
     iterations: usize,
     lift: f64,
+    #[serde(default)]
+    rise: f64,
     max_penetration: f64,
     naive_max_penetration: f64,
     penetration: Vec<f64>,
@@ -104,6 +106,7 @@ impl TrajectoryFile {
                 naive_collision_free: t.naive_collision_free,
                 iterations: t.iterations,
                 lift: t.lift,
+                rise: t.rise,
                 max_penetration: t.max_penetration(),
                 naive_max_penetration: t.naive_max_penetration(),
                 penetration: t.penetration.clone(),
@@ -174,12 +177,14 @@ impl TrajectoryFile {
                     q,
                     naive_q,
                     lift: t.lift,
+                    rise: t.rise,
                     iterations: t.iterations,
                     penetration: t.penetration,
                     naive_penetration: t.naive_penetration,
                     collision_free: t.collision_free,
                     naive_collision_free: t.naive_collision_free,
                     seconds: 0.0,
+                    times: Default::default(),
                 },
             ));
         }

@@ -31,5 +31,5 @@ pub mod qp;
 pub mod settings;
 
 pub use file::{TRAJECTORY_SCHEMA, TrajectoryFile};
-pub use optimizer::{Trajectory, TrajectoryOptimizer};
+pub use optimizer::{GtoTimes, Trajectory, TrajectoryOptimizer};
 pub use settings::GtoSettings;

@@ -15,7 +15,9 @@ use nalgebra::{DVector, Isometry3, Matrix3xX, UnitQuaternion};
 use rayon::prelude::*;
 
 use super::distance::{DistanceRow, RowScratch, moving_boxes, rows_at};
-use super::pregrasp::{canonical_rotation, derived_lift, hand_radius, opening_signs, palm_path, pregrasp_q};
+use super::pregrasp::{
+    PalmPlan, canonical_rotation, derived_lift, ground_rise, hand_radius, opening_signs, palm_path, pregrasp_q,
+};
 use super::qp::{StepBounds, solve_step};
 use super::settings::GtoSettings;
 use crate::error::{GraspError, Result};
@@ -25,6 +27,17 @@ use crate::precision::{CollisionScene, Ground};
 const SURFACE_POINTS: usize = 450;
 /// Joint values may exceed the limits by this much in a grasp file (rounding), then are clamped.
 const LIMIT_SLACK: f64 = 1e-6;
+
+/// Where the time of one [`TrajectoryOptimizer::plan`] went (s).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GtoTimes {
+    /// Signed distances and their Jacobians (Fig. 6.5, (6.16)).
+    pub distances: f64,
+    /// The QPs (6.17).
+    pub qp: f64,
+    /// Penetration checks of the waypoints (start, after every step).
+    pub checks: f64,
+}
 
 /// A planned trajectory: `S` waypoints from the pre-grasp to the grasp.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,6 +50,8 @@ pub struct Trajectory {
     pub naive_q: Vec<DVector<f64>>,
     /// Lift of the pre-grasp along the approach axis (m).
     pub lift: f64,
+    /// Rise of the pre-grasp along the ground normal (m; 0 without ground).
+    pub rise: f64,
     /// Convexified steps solved.
     pub iterations: usize,
     /// Penetration (m) of every waypoint of the optimised trajectory.
@@ -49,6 +64,8 @@ pub struct Trajectory {
     pub naive_collision_free: bool,
     /// Wall-clock time of [`TrajectoryOptimizer::plan`] (s); not part of the result proper.
     pub seconds: f64,
+    /// Its breakdown.
+    pub times: GtoTimes,
 }
 
 impl Trajectory {
@@ -194,21 +211,28 @@ impl TrajectoryOptimizer {
         let approach = grasp.palm.rotation * self.hand.approach_axis().into_inner();
         let pre_rotation =
             if s.canonical_orientation { canonical_rotation(&grasp.palm.rotation) } else { grasp.palm.rotation };
-        let rotated = pre_rotation.angle_to(&grasp.palm.rotation) > 1e-9;
-        let lift = match s.lift {
+        let radius = hand_radius(&self.hand, &self.surface, &[&q_pre, &q_final])?;
+        let clear = match s.lift {
             Some(l) => l,
-            None => {
-                let radius = hand_radius(&self.hand, &self.surface, &[&q_pre, &q_final])?;
-                derived_lift(&grasp.palm, &approach, self.scene.object.points(), radius, s.d_check, rotated)
-            }
+            None => derived_lift(&grasp.palm, &approach, self.scene.object.points(), radius, s.d_check),
         };
-        let rotate_until = if rotated { 0.5 } else { 0.0 };
-        let palm = palm_path(&grasp.palm, &approach, lift, &pre_rotation, rotate_until, s.samples);
+        let (rise, up) = match &self.scene.ground {
+            Some(g) => {
+                let first = grasp.palm.translation.vector - approach * (2.0 * clear);
+                (ground_rise(&first, radius, s.d_check, &g.point, &g.normal), g.normal.into_inner())
+            }
+            None => (0.0, nalgebra::Vector3::z()),
+        };
+        let PalmPlan { lift, rise, path: palm } =
+            palm_path(&grasp.palm, &approach, clear, rise, &up, &pre_rotation, s.samples);
         let last = (s.samples - 1) as f64;
         let naive_q: Vec<DVector<f64>> =
             (0..s.samples).map(|k| &q_pre + (&q_final - &q_pre) * (k as f64 / last)).collect();
         let mut posed = self.surface.posed_buffers(&self.hand);
+        let mut times = GtoTimes::default();
+        let clock = Instant::now();
         let naive_penetration = self.penetrations(&palm, &naive_q, &mut posed)?;
+        times.checks += clock.elapsed().as_secs_f64();
         let tol = s.collision_tolerance;
         let naive_collision_free = before_grasp(&naive_penetration) <= tol;
         let mut q = naive_q.clone();
@@ -226,6 +250,7 @@ impl TrajectoryOptimizer {
         };
         while before_grasp(&penetration) > tol && iterations < s.max_iterations {
             rows.clear();
+            let clock = Instant::now();
             for k in 1..s.samples - 1 {
                 self.pose(&palm[k], &q[k], &mut posed)?;
                 rows_at(
@@ -242,10 +267,14 @@ impl TrajectoryOptimizer {
                     &mut rows,
                 );
             }
+            times.distances += clock.elapsed().as_secs_f64();
             if rows.is_empty() {
                 break;
             }
-            let Some(step) = solve_step(&q, &rows, c, &bounds)? else { break };
+            let clock = Instant::now();
+            let step = solve_step(&q, &rows, c, &bounds)?;
+            times.qp += clock.elapsed().as_secs_f64();
+            let Some(step) = step else { break };
             for (qk, dk) in q.iter_mut().zip(&step) {
                 *qk += dk;
                 for d in 0..qk.len() {
@@ -254,7 +283,9 @@ impl TrajectoryOptimizer {
             }
             iterations += 1;
             c *= s.mu;
+            let clock = Instant::now();
             penetration = self.penetrations(&palm, &q, &mut posed)?;
+            times.checks += clock.elapsed().as_secs_f64();
         }
         let collision_free = before_grasp(&penetration) <= tol;
         Ok(Trajectory {
@@ -262,12 +293,14 @@ impl TrajectoryOptimizer {
             q,
             naive_q,
             lift,
+            rise,
             iterations,
             penetration,
             naive_penetration,
             collision_free,
             naive_collision_free,
             seconds: start.elapsed().as_secs_f64(),
+            times,
         })
     }
 

@@ -134,46 +134,79 @@ pub fn hand_radius(hand: &HandModel, surface: &HandSurface, qs: &[&DVector<f64>]
 
 /// The clearance distance `L_c = p_g . a - min_o (o . a) + R + d_check` (m, at least 0): moving
 /// the palm back by `L_c` along the world approach `a` puts the hand sphere of radius `R` (around
-/// the palm origin `p_g`) `d_check` behind the object's nearest point along `a`. The derived lift
-/// is `L_c` when the pre-grasp keeps the grasp orientation and `2 L_c` when it turns (see the
-/// module docs).
+/// the palm origin `p_g`) `d_check` behind the object's nearest point along `a`. The lift is
+/// `L_c`, or `2 L_c` when the pre-grasp turns or rises ([`palm_path`]).
 pub fn derived_lift(
     palm: &Isometry3<f64>,
     approach_world: &Vector3<f64>,
     object: &[Point3<f64>],
     radius: f64,
     d_check: f64,
-    rotated: bool,
 ) -> f64 {
     let near = object.iter().map(|o| o.coords.dot(approach_world)).fold(f64::INFINITY, f64::min);
     let near = if near.is_finite() { near } else { palm.translation.vector.dot(approach_world) };
-    let clear = (palm.translation.vector.dot(approach_world) - near + radius + d_check).max(0.0);
-    if rotated { 2.0 * clear } else { clear }
+    (palm.translation.vector.dot(approach_world) - near + radius + d_check).max(0.0)
 }
 
-/// The palm path: `samples` poses from the pre-grasp (palm moved back by `lift` along the world
-/// approach `a` and rotated to `pre_rotation`) to the grasp. The translation is linear in the
-/// sample index; the rotation slerps to the grasp's over the first `rotate_until` of the path
-/// (a fraction in `[0, 1]`; 0 keeps the grasp's orientation throughout).
+/// The pre-grasp palm position and the palm path of one grasp.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PalmPlan {
+    /// Lift along the approach axis (m).
+    pub lift: f64,
+    /// Rise along the ground normal added so the hand sphere clears the ground (m).
+    pub rise: f64,
+    /// The palm poses, pre-grasp first, grasp last.
+    pub path: Vec<Isometry3<f64>>,
+}
+
+/// The palm path: `samples` poses from the pre-grasp to the grasp `g` (world approach `a`).
+/// With `clear` the clearance distance `L_c` ([`derived_lift`], without doubling), `rise` the
+/// height the pre-grasp must gain along the ground normal `up`, and a pre-grasp rotation
+/// different from the grasp's, the path has two halves: the first moves from the pre-grasp
+/// `g - 2 L_c a + rise up` to `g - L_c a` while the rotation slerps to the grasp's; the second is
+/// the straight approach along `a`. Without turn or rise it is one straight line from `g - L_c a`.
+/// `lift` (when given) replaces `L_c`.
 pub fn palm_path(
     grasp: &Isometry3<f64>,
     approach_world: &Vector3<f64>,
-    lift: f64,
+    clear: f64,
+    rise: f64,
+    up: &Vector3<f64>,
     pre_rotation: &UnitQuaternion<f64>,
-    rotate_until: f64,
     samples: usize,
-) -> Vec<Isometry3<f64>> {
+) -> PalmPlan {
+    let turned = pre_rotation.angle_to(&grasp.rotation) > 1e-9 || rise > 0.0;
+    let lift = if turned { 2.0 * clear } else { clear };
+    let g = grasp.translation.vector;
+    let mid = g - approach_world * clear;
+    let start = g - approach_world * lift + up * rise;
     let last = (samples - 1).max(1) as f64;
-    (0..samples)
+    let path = (0..samples)
         .map(|s| {
             let t = s as f64 / last;
-            let p = grasp.translation.vector - approach_world * (lift * (1.0 - t));
-            let w = if rotate_until <= 0.0 { 1.0 } else { (t / rotate_until).min(1.0) };
-            let r = pre_rotation.try_slerp(&grasp.rotation, w, 1e-9).unwrap_or(grasp.rotation);
-            let r = if s + 1 == samples { grasp.rotation } else { r };
+            if s + 1 == samples {
+                return *grasp;
+            }
+            let (p, r) = if turned && t < 0.5 {
+                let w = t / 0.5;
+                let r = pre_rotation.try_slerp(&grasp.rotation, w, 1e-9).unwrap_or(grasp.rotation);
+                (start + (mid - start) * w, r)
+            } else if turned {
+                (mid + (g - mid) * ((t - 0.5) / 0.5), grasp.rotation)
+            } else {
+                (start + (g - start) * t, grasp.rotation)
+            };
             Isometry3::from_parts(Translation3::from(p), r)
         })
-        .collect()
+        .collect();
+    PalmPlan { lift, rise, path }
+}
+
+/// The rise (m) along the ground normal `up` that puts a hand sphere of `radius` around the
+/// palm at `palm_position` `d_check` above the ground through `ground_point` (0 when it is).
+pub fn ground_rise(palm_position: &Vector3<f64>, radius: f64, d_check: f64, ground_point: &Point3<f64>, up: &Vector3<f64>) -> f64 {
+    let height = (palm_position - ground_point.coords).dot(up);
+    (radius + d_check - height).max(0.0)
 }
 
 #[cfg(test)]
@@ -203,13 +236,24 @@ mod tests {
         let g = Isometry3::new(Vector3::new(0.1, 0.0, 0.2), Vector3::new(0.0, 0.4, 0.0));
         let a = g.rotation * Vector3::z();
         let pre = canonical_rotation(&g.rotation);
-        let path = palm_path(&g, &a, 0.3, &pre, 0.5, 30);
-        assert_eq!(path.len(), 30);
+        let plan = palm_path(&g, &a, 0.15, 0.0, &Vector3::z(), &pre, 30);
+        let path = &plan.path;
+        assert_eq!((path.len(), plan.lift), (30, 0.3));
         assert!((path[0].translation.vector - (g.translation.vector - 0.3 * a)).norm() < 1e-12);
         assert!(path[0].rotation.angle_to(&pre) < 1e-12);
         assert_eq!(path[29], g);
         // The second half is a straight approach in the grasp orientation.
         assert!(path[15..].iter().all(|p| p.rotation.angle_to(&g.rotation) < 1e-9));
+        for p in &path[15..] {
+            let off = g.translation.vector - p.translation.vector;
+            assert!(off.cross(&a).norm() < 1e-12 && off.dot(&a) >= 0.0);
+        }
+        // A rise lifts the start along the ground normal; no turn and no rise: one straight line.
+        let risen = palm_path(&g, &a, 0.15, 0.05, &Vector3::z(), &g.rotation, 30);
+        assert!((risen.path[0].translation.vector - (g.translation.vector - 0.3 * a + Vector3::z() * 0.05)).norm() < 1e-12);
+        let straight = palm_path(&g, &a, 0.15, 0.0, &Vector3::z(), &g.rotation, 30);
+        assert_eq!(straight.lift, 0.15);
+        assert!((straight.path[0].translation.vector - (g.translation.vector - 0.15 * a)).norm() < 1e-12);
     }
 
     #[test]

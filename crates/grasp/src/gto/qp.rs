@@ -145,6 +145,9 @@ pub fn solve_step(q: &[DVector<f64>], rows: &[DistanceRow], c: f64, b: &StepBoun
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(100)
+        .tol_gap_abs(1e-7)
+        .tol_gap_rel(1e-7)
+        .tol_feas(1e-7)
         .build()
         .map_err(|e| GraspError::Solver { solver: "clarabel QP", message: format!("{e:?}") })?;
     let mut solver = DefaultSolver::new(&p, &lin, &a, &rhs, &cones, settings)

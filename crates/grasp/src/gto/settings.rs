@@ -36,8 +36,10 @@ pub struct GtoSettings {
     /// Object points per link box and waypoint that enter a step (thesis 1: the critical point
     /// `l_k^*` of each box; more rows steady the step when the critical point switches).
     pub points_per_box: usize,
-    /// Lift (m) of the pre-grasp along the approach axis; `None` derives it from the hand and the
-    /// object ([`crate::gto::pregrasp::derived_lift`]). The thesis lifts 0.3 m (the BarrettHand).
+    /// Clearance distance `L_c` (m) of the pre-grasp along the approach axis; `None` derives it
+    /// from the hand and the object ([`crate::gto::pregrasp::derived_lift`]). The pre-grasp lies
+    /// `L_c` back, or `2 L_c` when it turns or rises ([`crate::gto::pregrasp::palm_path`]). The
+    /// thesis lifts 0.3 m (the BarrettHand).
     pub lift: Option<f64>,
     /// Rotate the pre-grasp to the nearest canonical orientation (an axis-aligned frame of the
     /// world, thesis ch. 6); `false` keeps the grasp's orientation.

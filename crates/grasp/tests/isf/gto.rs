@@ -72,7 +72,8 @@ fn check_shape(opt: &TrajectoryOptimizer, grasp: &HandConfig, t: &Trajectory) {
     // Starts at the pre-grasp: lifted along the approach axis by `lift`, fingers at the naive start.
     let a = grasp.palm.rotation * hand.approach_axis().into_inner();
     let back = grasp.palm.translation.vector - t.palm[0].translation.vector;
-    assert!((back - a * t.lift).norm() < 1e-9, "pre-grasp not on the approach axis");
+    let up = opt.scene().ground.map_or(Vector3::z(), |g| g.normal.into_inner());
+    assert!((back - a * t.lift + up * t.rise).norm() < 1e-9, "pre-grasp not lifted along the approach axis");
     assert!(t.lift > 0.05, "lift {}", t.lift);
     assert_eq!(t.q[0], t.naive_q[0]);
     // Step bounds and limits.
@@ -102,15 +103,18 @@ fn barrett_trajectories_reach_the_grasp_collision_free_by_an_independent_check()
         check_shape(&opt, g, &t);
         let brute = brute_penetration(&hand, &cloud, &t);
         eprintln!(
-            "naive {:.4} (free {}), gto {:.4} (free {}), brute {brute:.4}, {} iterations, lift {:.3}, {:.1} ms",
+            "naive {:.4} (free {}), gto {:.4} (free {}), brute {brute:.4}, {} iterations, lift {:.3}, {:.1} ms {:?}",
             t.naive_max_penetration(),
             t.naive_collision_free,
             t.max_penetration(),
             t.collision_free,
             t.iterations,
             t.lift,
-            t.seconds * 1e3
+            t.seconds * 1e3,
+            t.times
         );
+        eprintln!("{:?}", t.penetration.iter().map(|v| (v * 1e4).round() / 10.0).collect::<Vec<_>>());
+        eprintln!("{:?}", t.naive_penetration.iter().map(|v| (v * 1e4).round() / 10.0).collect::<Vec<_>>());
         assert_eq!(t.collision_free, brute <= opt.settings().collision_tolerance + 1e-9, "brute {brute}");
         free += usize::from(t.collision_free);
     }
