@@ -19,6 +19,7 @@ mod ranking;
 mod register;
 mod sim;
 mod split;
+mod trajectory;
 mod view;
 
 use pyo3::prelude::*;
@@ -38,6 +39,7 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plan::PyPlanResult>()?;
     m.add_function(wrap_pyfunction!(plan::plan, m)?)?;
     m.add_function(wrap_pyfunction!(split::split, m)?)?;
+    m.add_function(wrap_pyfunction!(trajectory::trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(ranking::rank_grasps, m)?)?;
     m.add_function(wrap_pyfunction!(ranking::centre_of_mass, m)?)?;
     m.add_function(wrap_pyfunction!(register::register, m)?)?;

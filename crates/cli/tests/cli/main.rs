@@ -16,4 +16,5 @@ mod render;
 mod sim;
 mod sim_bin;
 mod split;
+mod trajectory;
 mod view;

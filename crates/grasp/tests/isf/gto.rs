@@ -113,10 +113,94 @@ fn barrett_trajectories_reach_the_grasp_collision_free_by_an_independent_check()
             t.seconds * 1e3,
             t.times
         );
-        eprintln!("{:?}", t.penetration.iter().map(|v| (v * 1e4).round() / 10.0).collect::<Vec<_>>());
-        eprintln!("{:?}", t.naive_penetration.iter().map(|v| (v * 1e4).round() / 10.0).collect::<Vec<_>>());
         assert_eq!(t.collision_free, brute <= opt.settings().collision_tolerance + 1e-9, "brute {brute}");
         free += usize::from(t.collision_free);
     }
     assert!(free * 5 >= configs.len() * 4, "{free} of {} collision-free", configs.len());
+}
+
+/// Fig. 6.10 (the kettle): grasps on the mug, whose handle the fingers pass on the way, where
+/// closing the fingers naively along the palm path collides and GTO's trajectory does not, both
+/// judged by the independent check.
+#[test]
+fn gto_avoids_collisions_of_naive_finger_closing_on_the_mug() {
+    let hand = HandModel::builtin("barrett-bh8-282").unwrap();
+    let specs = dexplan_geometry::shapes::benchmark_objects();
+    let mug = &specs.iter().find(|(n, _)| n == "mug").unwrap().1;
+    let cloud = on_ground(mug.mesh().unwrap().sample_surface(2000, 1).unwrap());
+    let configs = grasps(&hand, &cloud, 10);
+    let opt = TrajectoryOptimizer::new(&hand, &cloud, None, Some(ground()), &GtoSettings::default()).unwrap();
+    let mut fixed = 0;
+    for g in &configs {
+        let t = opt.plan(g).unwrap();
+        check_shape(&opt, g, &t);
+        let naive = Trajectory { q: t.naive_q.clone(), ..t.clone() };
+        let (brute, brute_naive) = (brute_penetration(&hand, &cloud, &t), brute_penetration(&hand, &cloud, &naive));
+        let tol = opt.settings().collision_tolerance + 1e-9;
+        assert_eq!((t.collision_free, t.naive_collision_free), (brute <= tol, brute_naive <= tol));
+        if brute_naive > tol && brute <= tol {
+            fixed += 1;
+        }
+    }
+    assert!(fixed >= 1, "no grasp where GTO fixes naive closing among {}", configs.len());
+}
+
+#[test]
+fn trajectories_are_deterministic_at_any_thread_count_and_round_trip_through_json() {
+    let hand = HandModel::builtin("barrett-8dof").unwrap();
+    let cloud = box_cloud(0.05, 0.05, 0.1, 1500);
+    let configs = grasps(&hand, &cloud, 4);
+    assert!(!configs.is_empty());
+    let opt = TrajectoryOptimizer::new(&hand, &cloud, None, Some(ground()), &GtoSettings::default()).unwrap();
+    let run = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| opt.plan_all(&configs)).into_iter().map(|r| r.unwrap()).collect::<Vec<_>>()
+    };
+    let (one, two) = (run(1), run(2));
+    for (a, b) in one.iter().zip(&two) {
+        assert_eq!((&a.q, &a.palm, a.iterations), (&b.q, &b.palm, b.iterations));
+        check_shape(&opt, &configs[0], &one[0]);
+    }
+    let file = TrajectoryFile {
+        hand: hand.name().into(),
+        object: "box".into(),
+        grasps: "g.json".into(),
+        settings: *opt.settings(),
+        ground: Some(ground()),
+        trajectories: one.iter().cloned().enumerate().collect(),
+    };
+    let text = file.to_json();
+    let back = TrajectoryFile::from_json(&text, "t.json").unwrap();
+    assert_eq!(back.to_json(), text);
+    assert_eq!(back.trajectories[0].1.q, one[0].q);
+    let bad = text.replacen("\"schema\": \"dexplan.trajectory/1\"", "\"schema\": \"dexplan.trajectory/9\"", 1);
+    assert!(TrajectoryFile::from_json(&bad, "t.json").unwrap_err().to_string().contains("schema"));
+}
+
+#[test]
+fn grippers_get_trajectories_and_malformed_grasps_are_refused() {
+    let hand = HandModel::builtin("parallel-jaw").unwrap();
+    let cloud = box_cloud(0.02, 0.03, 0.06, 1500);
+    let s = dexplan_grasp::isf::IsfSettings { samples: 10, seed: 1, ..Default::default() };
+    let planned = dexplan_grasp::Planner::new(&hand, &cloud, None, &s).unwrap().plan().unwrap();
+    let configs: Vec<HandConfig> = planned.grasps.iter().filter(|g| g.is_valid()).map(|g| g.config.clone()).collect();
+    assert!(!configs.is_empty());
+    let opt = TrajectoryOptimizer::new(&hand, &cloud, None, Some(ground()), &GtoSettings::default()).unwrap();
+    let mut free = 0;
+    for g in &configs {
+        let t = opt.plan(g).unwrap();
+        check_shape(&opt, g, &t);
+        let brute = brute_penetration(&hand, &cloud, &t);
+        assert_eq!(t.collision_free, brute <= opt.settings().collision_tolerance + 1e-9);
+        free += usize::from(t.collision_free);
+    }
+    assert!(free >= 1, "{free} of {}", configs.len());
+    // Prismatic bounds: the angular ones times the finger length (centimetres, not 0.4 m).
+    assert!(opt.step_bounds().iter().all(|&b| b > 0.001 && b < 0.1), "{:?}", opt.step_bounds());
+    let mut bad = configs[0].clone();
+    bad.q = nalgebra::DVector::from_vec(vec![0.0; hand.num_dofs() + 1]);
+    assert!(opt.plan(&bad).unwrap_err().to_string().contains("DOFs"));
+    let mut nan = configs[0].clone();
+    nan.palm.translation.vector.x = f64::NAN;
+    assert!(opt.plan(&nan).unwrap_err().to_string().contains("not finite"));
 }

@@ -155,6 +155,15 @@ def split(
     gripper: Optional[Union[Hand, str]] = None,
     **settings: Any,
 ) -> PlanResult: ...
+def trajectory(
+    cloud: Union[PointCloud, _ArrayLike],
+    hand: Union[Hand, str],
+    grasps: Union[PlanResult, str, PathLike[str]],
+    ground: bool = True,
+    all: bool = False,
+    top: Optional[int] = None,
+    **settings: Any,
+) -> list[dict[str, Any]]: ...
 def rank_grasps(
     grasps: Union[PlanResult, Sequence[Grasp]],
     cloud: Union[PointCloud, _ArrayLike],
