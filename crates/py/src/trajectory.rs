@@ -43,8 +43,11 @@ fn gto_setting(s: &mut GtoSettings, key: &str, v: &Bound<'_, PyAny>) -> PyResult
 fn to_dict<'py>(py: Python<'py>, index: usize, t: &Trajectory) -> PyResult<Bound<'py, PyDict>> {
     let s = t.palm.len();
     let n = t.q.first().map_or(0, |q| q.len());
-    let palm = numpy::ndarray::Array3::from_shape_fn((s, 4, 4), |(k, r, c)| t.palm[k].to_homogeneous()[(r, c)]);
-    let rows = |qs: &[nalgebra::DVector<f64>]| numpy::ndarray::Array2::from_shape_fn((qs.len(), n), |(k, d)| qs[k][d]);
+    let palm =
+        numpy::ndarray::Array3::from_shape_fn((s, 4, 4), |(k, r, c)| t.palm[k].to_homogeneous()[(r, c)]);
+    let rows = |qs: &[nalgebra::DVector<f64>]| {
+        numpy::ndarray::Array2::from_shape_fn((qs.len(), n), |(k, d)| qs[k][d])
+    };
     let d = PyDict::new(py);
     d.set_item("grasp", index)?;
     d.set_item("palm", PyArray3::from_owned_array(py, palm))?;
@@ -88,20 +91,27 @@ pub(crate) fn trajectory<'py>(
     let hand = hand_arg(hand)?;
     let mut object = cloud_arg(cloud)?;
     let (file, label) = match grasps.cast::<PyPlanResult>() {
-        Ok(r) => (GraspFile::from_json(r.get().json(), "<PlanResult>").map_err(grasp_err)?, "<PlanResult>".to_string()),
+        Ok(r) => (
+            GraspFile::from_json(r.get().json(), "<PlanResult>").map_err(grasp_err)?,
+            "<PlanResult>".to_string(),
+        ),
         Err(_) => {
             let path = grasps
                 .extract::<std::path::PathBuf>()
                 .map_err(|_| invalid("grasps: a PlanResult or the path of a grasps file"))?
                 .display()
                 .to_string();
-            let text =
-                std::fs::read_to_string(&path).map_err(|e| FileError::new_err(format!("{path}: cannot read: {e}")))?;
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| FileError::new_err(format!("{path}: cannot read: {e}")))?;
             (GraspFile::from_json(&text, &path).map_err(grasp_err)?, path)
         }
     };
     if file.hand != hand.name() {
-        return Err(invalid(format!("{label}: its grasps are for hand '{}', not '{}'", file.hand, hand.name())));
+        return Err(invalid(format!(
+            "{label}: its grasps are for hand '{}', not '{}'",
+            file.hand,
+            hand.name()
+        )));
     }
     let mut s = GtoSettings::default();
     if let Some(kw) = settings {
@@ -139,7 +149,9 @@ pub(crate) fn trajectory<'py>(
             let configs: Vec<_> = chosen.iter().map(|(_, c)| c.clone()).collect();
             let mut out = Vec::with_capacity(configs.len());
             for ((i, _), r) in chosen.iter().zip(opt.plan_all(&configs)) {
-                out.push(r.map_err(|e| dexplan_grasp::GraspError::invalid(format!("{label}: grasp {i}: {e}")))?);
+                out.push(
+                    r.map_err(|e| dexplan_grasp::GraspError::invalid(format!("{label}: grasp {i}: {e}")))?,
+                );
             }
             Ok::<_, dexplan_grasp::GraspError>(out)
         })

@@ -116,7 +116,8 @@ pub(crate) fn read_grasps(
 /// The ground under a cloud (the plane z = its lowest point), unless `no_ground`.
 pub(crate) fn ground_under(cloud: &dexplan_geometry::PointCloud, no_ground: bool) -> Option<Ground> {
     let lowest = cloud.points().iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
-    (!no_ground && lowest.is_finite()).then(|| Ground { point: Point3::new(0.0, 0.0, lowest), normal: Vector3::z_axis() })
+    (!no_ground && lowest.is_finite())
+        .then(|| Ground { point: Point3::new(0.0, 0.0, lowest), normal: Vector3::z_axis() })
 }
 
 /// Writes the trajectories as an MCAP log: the object cloud on `/cloud`, then one run per
@@ -135,7 +136,8 @@ pub(crate) fn write_mcap(
     let mut t0 = 0.0;
     for (index, t) in trajectories {
         rec.point_cloud(t0, "/cloud", "world", cloud, None).map_err(named)?;
-        let mut run = RunRecording { link_names: names.clone(), object_names: Vec::new(), frames: Vec::new() };
+        let mut run =
+            RunRecording { link_names: names.clone(), object_names: Vec::new(), frames: Vec::new() };
         for (k, (palm, q)) in t.palm.iter().zip(&t.q).enumerate() {
             hand.link_poses(&HandConfig { palm: *palm, q: q.clone() }, &mut poses)?;
             run.frames.push(RecordedFrame {

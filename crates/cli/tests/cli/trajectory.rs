@@ -12,7 +12,10 @@ fn assert_input_error(out: &Output, needles: &[&str]) {
     let err = stderr(out);
     assert_eq!(out.status.code(), Some(2), "stderr: {err}");
     let last = err.lines().last().unwrap_or("");
-    assert!(last.starts_with("error: ") && needles.iter().all(|n| last.contains(n)), "{needles:?} not in {err:?}");
+    assert!(
+        last.starts_with("error: ") && needles.iter().all(|n| last.contains(n)),
+        "{needles:?} not in {err:?}"
+    );
 }
 
 fn json(d: &Path, name: &str) -> serde_json::Value {
@@ -21,12 +24,23 @@ fn json(d: &Path, name: &str) -> serde_json::Value {
 
 /// `b.ply` (a 5 x 5 x 10 cm box) and `g.json` (BarrettHand precision grasps on it) in `d`.
 fn box_and_grasps(d: &Path) {
-    let make =
-        ["object", "gen", "box", "--param", "x=0.05", "--param", "y=0.05", "--param", "z=0.1", "--out", "b.stl"];
+    let make = [
+        "object", "gen", "box", "--param", "x=0.05", "--param", "y=0.05", "--param", "z=0.1", "--out",
+        "b.stl",
+    ];
     assert_ok(&dexplan(&make, d));
     assert_ok(&dexplan(&["cloud", "sample", "b.stl", "-n", "2000", "--out", "b.ply"], d));
     let plan = [
-        "plan", "--hand", "barrett-bh8-282", "--cloud", "b.ply", "--method", "precision", "--samples", "6", "--out",
+        "plan",
+        "--hand",
+        "barrett-bh8-282",
+        "--cloud",
+        "b.ply",
+        "--method",
+        "precision",
+        "--samples",
+        "6",
+        "--out",
         "g.json",
     ];
     let out = dexplan(&plan, d);
@@ -43,8 +57,19 @@ fn trajectories_lead_from_the_pregrasp_to_each_grasp_deterministically() {
     let d = tmp.path();
     box_and_grasps(d);
     let args = [
-        "trajectory", "--hand", "barrett-bh8-282", "--cloud", "b.ply", "--grasps", "g.json", "--out", "t.json",
-        "--mcap", "t.mcap", "--threads", "1",
+        "trajectory",
+        "--hand",
+        "barrett-bh8-282",
+        "--cloud",
+        "b.ply",
+        "--grasps",
+        "g.json",
+        "--out",
+        "t.json",
+        "--mcap",
+        "t.mcap",
+        "--threads",
+        "1",
     ];
     let out = dexplan(&args, d);
     assert_ok(&out);
@@ -104,7 +129,17 @@ fn bad_grasp_files_exit_2_naming_the_file_and_the_grasp() {
     let mut doc: serde_json::Value = serde_json::from_str(&text).unwrap();
     let run = |file: &str| {
         dexplan(
-            &["trajectory", "--hand", "barrett-bh8-282", "--cloud", "b.ply", "--grasps", file, "--out", "o.json"],
+            &[
+                "trajectory",
+                "--hand",
+                "barrett-bh8-282",
+                "--cloud",
+                "b.ply",
+                "--grasps",
+                file,
+                "--out",
+                "o.json",
+            ],
             d,
         )
     };
@@ -136,13 +171,17 @@ fn bad_grasp_files_exit_2_naming_the_file_and_the_grasp() {
 #[test]
 fn bench_gto_reports_the_table_6_1_protocol() {
     let tmp = tempfile::tempdir().unwrap();
-    let out = dexplan(&["bench", "gto", "--objects", "soup_can", "--samples", "4", "--top", "2", "--json"], tmp.path());
+    let out = dexplan(
+        &["bench", "gto", "--objects", "soup_can", "--samples", "4", "--top", "2", "--json"],
+        tmp.path(),
+    );
     assert_ok(&out);
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(doc["schema"], "dexplan.bench.gto/1");
     let row = &doc["objects"][0];
     assert_eq!(row["object"], "soup_can");
-    let (free, grasps) = (row["collision_free_trajectories"].as_u64().unwrap(), row["grasps"].as_u64().unwrap());
+    let (free, grasps) =
+        (row["collision_free_trajectories"].as_u64().unwrap(), row["grasps"].as_u64().unwrap());
     assert!(grasps <= 2 && free <= grasps && grasps >= 1, "{row}");
     assert!(doc["summary"]["ms_per_trajectory"].as_f64().unwrap() > 0.0);
 }

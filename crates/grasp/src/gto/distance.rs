@@ -72,16 +72,17 @@ pub fn rows_at(
     out: &mut Vec<DistanceRow>,
 ) {
     let robot = hand.robot();
-    let mut push = |link: usize, p_world: &Point3<f64>, dir: &Vector3<f64>, sd: f64, out: &mut Vec<DistanceRow>| {
-        let p_link = posed.link_poses[link].inverse_transform_point(p_world);
-        if robot.point_jacobian_translational(&posed.link_poses, link, &p_link, jac).is_err() {
-            return;
-        }
-        let gradient: Vec<f64> = (0..jac.ncols()).map(|d| jac.column(d).dot(dir)).collect();
-        if gradient.iter().any(|g| g.abs() > 1e-12) {
-            out.push(DistanceRow { sample, sd, gradient });
-        }
-    };
+    let mut push =
+        |link: usize, p_world: &Point3<f64>, dir: &Vector3<f64>, sd: f64, out: &mut Vec<DistanceRow>| {
+            let p_link = posed.link_poses[link].inverse_transform_point(p_world);
+            if robot.point_jacobian_translational(&posed.link_poses, link, &p_link, jac).is_err() {
+                return;
+            }
+            let gradient: Vec<f64> = (0..jac.ncols()).map(|d| jac.column(d).dot(dir)).collect();
+            if gradient.iter().any(|g| g.abs() > 1e-12) {
+                out.push(DistanceRow { sample, sd, gradient });
+            }
+        };
     for (k, b) in posed.boxes.iter().enumerate() {
         if !moving[k] {
             continue;

@@ -88,8 +88,11 @@ fn palm_from(r: &PalmRecord) -> Option<Isometry3<f64>> {
     if !(finite && norm > 0.5 && norm < 1.5) {
         return None;
     }
-    let rotation =
-        if (norm - 1.0).abs() < 1e-12 { UnitQuaternion::new_unchecked(q) } else { UnitQuaternion::from_quaternion(q) };
+    let rotation = if (norm - 1.0).abs() < 1e-12 {
+        UnitQuaternion::new_unchecked(q)
+    } else {
+        UnitQuaternion::from_quaternion(q)
+    };
     let [tx, ty, tz] = r.translation;
     Some(Isometry3::from_parts(Translation3::new(tx, ty, tz), rotation))
 }
@@ -161,8 +164,9 @@ impl TrajectoryFile {
             let mut palm = Vec::with_capacity(t.waypoints.len());
             let mut q = Vec::with_capacity(t.waypoints.len());
             for (k, w) in t.waypoints.iter().enumerate() {
-                let p = palm_from(&w.palm)
-                    .ok_or_else(|| bad(&format!("waypoint {k}: palm pose is not finite with a unit quaternion")))?;
+                let p = palm_from(&w.palm).ok_or_else(|| {
+                    bad(&format!("waypoint {k}: palm pose is not finite with a unit quaternion"))
+                })?;
                 if w.q.len() != n || !w.q.iter().all(|v| v.is_finite()) {
                     return Err(bad(&format!("waypoint {k}: \"q\" must be {n} finite numbers")));
                 }

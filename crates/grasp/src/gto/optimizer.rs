@@ -9,14 +9,17 @@
 
 use std::time::Instant;
 
-use dexplan_geometry::robot::{HandConfig, HandModel, HandSurface, JointKind, PosedSurface, SampleCount, SurfaceOptions};
+use dexplan_geometry::robot::{
+    HandConfig, HandModel, HandSurface, JointKind, PosedSurface, SampleCount, SurfaceOptions,
+};
 use dexplan_geometry::{KdTree, PointCloud};
 use nalgebra::{DVector, Isometry3, Matrix3xX, UnitQuaternion};
 use rayon::prelude::*;
 
 use super::distance::{DistanceRow, RowScratch, moving_boxes, rows_at};
 use super::pregrasp::{
-    PalmPlan, canonical_rotation, derived_lift, ground_rise, hand_radius, opening_signs, palm_path, pregrasp_q,
+    PalmPlan, canonical_rotation, derived_lift, ground_rise, hand_radius, opening_signs, palm_path,
+    pregrasp_q,
 };
 use super::qp::{StepBounds, solve_step};
 use super::settings::GtoSettings;
@@ -136,7 +139,17 @@ impl TrajectoryOptimizer {
             .zip(&closing)
             .map(|(s, &c)| s * if c { settings.delta_delta_q } else { settings.delta_delta_q_shared })
             .collect();
-        Ok(Self { hand: hand.clone(), surface, moving, scene, settings: *settings, delta_q, trust, lower, upper })
+        Ok(Self {
+            hand: hand.clone(),
+            surface,
+            moving,
+            scene,
+            settings: *settings,
+            delta_q,
+            trust,
+            lower,
+            upper,
+        })
     }
 
     /// The settings.
@@ -209,8 +222,11 @@ impl TrajectoryOptimizer {
         let signs = opening_signs(&self.hand, &self.surface, &q_final)?;
         let q_pre = pregrasp_q(&q_final, &signs, (&self.lower, &self.upper), s.open_fraction);
         let approach = grasp.palm.rotation * self.hand.approach_axis().into_inner();
-        let pre_rotation =
-            if s.canonical_orientation { canonical_rotation(&grasp.palm.rotation) } else { grasp.palm.rotation };
+        let pre_rotation = if s.canonical_orientation {
+            canonical_rotation(&grasp.palm.rotation)
+        } else {
+            grasp.palm.rotation
+        };
         let radius = hand_radius(&self.hand, &self.surface, &[&q_pre, &q_final])?;
         let clear = match s.lift {
             Some(l) => l,
@@ -314,7 +330,12 @@ impl TrajectoryOptimizer {
         Ok(self.surface.transform_into(&self.hand, &config, posed)?)
     }
 
-    fn penetrations(&self, palm: &[Isometry3<f64>], q: &[DVector<f64>], posed: &mut PosedSurface) -> Result<Vec<f64>> {
+    fn penetrations(
+        &self,
+        palm: &[Isometry3<f64>],
+        q: &[DVector<f64>],
+        posed: &mut PosedSurface,
+    ) -> Result<Vec<f64>> {
         palm.iter()
             .zip(q)
             .map(|(p, qk)| {

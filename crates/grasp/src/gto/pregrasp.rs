@@ -103,7 +103,12 @@ pub fn opening_signs(hand: &HandModel, surface: &HandSurface, q: &DVector<f64>) 
 
 /// The pre-grasp DOFs: each closing DOF `fraction` of the way from `q_final` to its open limit,
 /// posture DOFs as in the grasp.
-pub fn pregrasp_q(q_final: &DVector<f64>, signs: &[f64], limits: (&[f64], &[f64]), fraction: f64) -> DVector<f64> {
+pub fn pregrasp_q(
+    q_final: &DVector<f64>,
+    signs: &[f64],
+    limits: (&[f64], &[f64]),
+    fraction: f64,
+) -> DVector<f64> {
     DVector::from_fn(q_final.len(), |d, _| {
         let open = if signs[d] > 0.0 {
             limits.1[d]
@@ -122,7 +127,11 @@ pub fn hand_radius(hand: &HandModel, surface: &HandSurface, qs: &[&DVector<f64>]
     let mut posed: PosedSurface = surface.posed_buffers(hand);
     let mut r: f64 = 0.0;
     for q in qs {
-        surface.transform_into(hand, &HandConfig { palm: Isometry3::identity(), q: (*q).clone() }, &mut posed)?;
+        surface.transform_into(
+            hand,
+            &HandConfig { palm: Isometry3::identity(), q: (*q).clone() },
+            &mut posed,
+        )?;
         for b in &posed.boxes {
             for c in b.corners() {
                 r = r.max(c.coords.norm());
@@ -204,7 +213,13 @@ pub fn palm_path(
 
 /// The rise (m) along the ground normal `up` that puts a hand sphere of `radius` around the
 /// palm at `palm_position` `d_check` above the ground through `ground_point` (0 when it is).
-pub fn ground_rise(palm_position: &Vector3<f64>, radius: f64, d_check: f64, ground_point: &Point3<f64>, up: &Vector3<f64>) -> f64 {
+pub fn ground_rise(
+    palm_position: &Vector3<f64>,
+    radius: f64,
+    d_check: f64,
+    ground_point: &Point3<f64>,
+    up: &Vector3<f64>,
+) -> f64 {
     let height = (palm_position - ground_point.coords).dot(up);
     (radius + d_check - height).max(0.0)
 }
@@ -222,7 +237,8 @@ mod tests {
         // Nearest: no other axis-aligned frame (e.g. turned by 90 degrees about an axis) is closer.
         for axis in [Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()] {
             for k in 1..4 {
-                let other = c * UnitQuaternion::from_axis_angle(&axis, k as f64 * std::f64::consts::FRAC_PI_2);
+                let other =
+                    c * UnitQuaternion::from_axis_angle(&axis, k as f64 * std::f64::consts::FRAC_PI_2);
                 assert!(other.angle_to(&r) >= c.angle_to(&r) - 1e-12);
             }
         }
@@ -250,7 +266,11 @@ mod tests {
         }
         // A rise lifts the start along the ground normal; no turn and no rise: one straight line.
         let risen = palm_path(&g, &a, 0.15, 0.05, &Vector3::z(), &g.rotation, 30);
-        assert!((risen.path[0].translation.vector - (g.translation.vector - 0.3 * a + Vector3::z() * 0.05)).norm() < 1e-12);
+        assert!(
+            (risen.path[0].translation.vector - (g.translation.vector - 0.3 * a + Vector3::z() * 0.05))
+                .norm()
+                < 1e-12
+        );
         let straight = palm_path(&g, &a, 0.15, 0.0, &Vector3::z(), &g.rotation, 30);
         assert_eq!(straight.lift, 0.15);
         assert!((straight.path[0].translation.vector - (g.translation.vector - 0.15 * a)).norm() < 1e-12);

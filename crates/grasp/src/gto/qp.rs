@@ -46,7 +46,13 @@ fn csc(rows: usize, cols: usize, mut trip: Vec<(usize, usize, f64)>) -> CscMatri
 
 /// Solves (6.17) around the waypoints `q` with the distance rows `rows` and penalty `c`; returns
 /// the steps of every waypoint (zero at both ends), or `None` when clarabel reports no solution.
-pub fn solve_step(q: &[DVector<f64>], rows: &[DistanceRow], c: f64, b: &StepBounds<'_>) -> Result<Option<Vec<DVector<f64>>>> {
+#[allow(clippy::needless_range_loop)] // waypoint and DOF indices address several arrays at once
+pub fn solve_step(
+    q: &[DVector<f64>],
+    rows: &[DistanceRow],
+    c: f64,
+    b: &StepBounds<'_>,
+) -> Result<Option<Vec<DVector<f64>>>> {
     let s_count = q.len();
     let n = q.first().map_or(0, |v| v.len());
     let interior = s_count.saturating_sub(2);
@@ -103,7 +109,9 @@ pub fn solve_step(q: &[DVector<f64>], rows: &[DistanceRow], c: f64, b: &StepBoun
         // -g^T dq - t <= sd - d_safe.
         let mut e: Vec<(usize, f64)> = Vec::with_capacity(n + 1);
         if let Some(base) = var(row.sample, 0) {
-            e.extend(row.gradient.iter().enumerate().filter(|(_, g)| **g != 0.0).map(|(d, g)| (base + d, -g)));
+            e.extend(
+                row.gradient.iter().enumerate().filter(|(_, g)| **g != 0.0).map(|(d, g)| (base + d, -g)),
+            );
         }
         e.push((t, -1.0));
         push_row(&e, row.sd - b.d_safe, &mut a_trip);
@@ -194,7 +202,8 @@ mod tests {
         // A row at the middle waypoint: sd = -0.02 + 0.1 dq; a strong penalty pushes dq up to the
         // trust region 0.05 (sd + g dq = -0.015 < d_safe, still penalised).
         let row = DistanceRow { sample: 1, sd: -0.02, gradient: vec![0.1] };
-        let st = solve_step(&q, &[row.clone()], 1e6, &bounds(&[1.0], &[0.05], &[-5.0], &[5.0])).unwrap().unwrap();
+        let st =
+            solve_step(&q, std::slice::from_ref(&row), 1e6, &bounds(&[1.0], &[0.05], &[-5.0], &[5.0])).unwrap().unwrap();
         assert!((st[1][0] - 0.05).abs() < 1e-5, "{}", st[1][0]);
         // A weak penalty barely moves it: the smoothness cost 4 dq^2 wins.
         let weak = solve_step(&q, &[row], 1e-6, &bounds(&[1.0], &[0.05], &[-5.0], &[5.0])).unwrap().unwrap();

@@ -110,7 +110,10 @@ impl GtoSettings {
             return bad(format!("open_fraction must be in [0, 1], got {}", self.open_fraction));
         }
         if !(self.collision_tolerance.is_finite() && self.collision_tolerance >= 0.0) {
-            return bad(format!("collision_tolerance must be non-negative, got {}", self.collision_tolerance));
+            return bad(format!(
+                "collision_tolerance must be non-negative, got {}",
+                self.collision_tolerance
+            ));
         }
         Ok(())
     }
@@ -124,7 +127,10 @@ mod tests {
     fn defaults_are_the_thesis_list_and_valid() {
         let s = GtoSettings::default();
         assert_eq!((s.d_check, s.d_safe, s.samples, s.max_iterations), (0.03, 0.01, 30, 20));
-        assert_eq!((s.delta_q, s.delta_delta_q, s.delta_delta_q_shared, s.c0, s.mu), (0.4, 0.2, 0.4, 1.0, 2.0));
+        assert_eq!(
+            (s.delta_q, s.delta_delta_q, s.delta_delta_q_shared, s.c0, s.mu),
+            (0.4, 0.2, 0.4, 1.0, 2.0)
+        );
         s.validate().unwrap();
         let e = GtoSettings { d_safe: 0.05, ..s }.validate().unwrap_err().to_string();
         assert!(e.contains("d_safe"), "{e}");

@@ -35,8 +35,9 @@ fn grasps(hand: &HandModel, cloud: &PointCloud, samples: usize) -> Vec<HandConfi
 /// box corner below the ground z = 0, over the waypoints before the grasp (brute force over all
 /// points, box geometry from the hand surface; not the optimiser's rows or its k-d tree).
 fn brute_penetration(hand: &HandModel, cloud: &PointCloud, t: &Trajectory) -> f64 {
-    let surface = HandSurface::sample(hand, &SurfaceOptions { count: SampleCount::Total(10), ..Default::default() })
-        .unwrap();
+    let surface =
+        HandSurface::sample(hand, &SurfaceOptions { count: SampleCount::Total(10), ..Default::default() })
+            .unwrap();
     let mut poses = vec![Isometry3::identity(); hand.robot().num_links()];
     let mut worst: f64 = 0.0;
     for (palm, q) in t.palm.iter().zip(&t.q).take(t.palm.len() - 1) {
@@ -79,13 +80,13 @@ fn check_shape(opt: &TrajectoryOptimizer, grasp: &HandConfig, t: &Trajectory) {
     // Step bounds and limits.
     let (lo, hi) = hand.robot().dof_limits();
     for w in t.q.windows(2) {
-        for d in 0..w[0].len() {
-            assert!((w[1][d] - w[0][d]).abs() <= opt.step_bounds()[d] + 1e-6, "step bound of DOF {d}");
+        for (d, bound) in opt.step_bounds().iter().enumerate() {
+            assert!((w[1][d] - w[0][d]).abs() <= bound + 1e-6, "step bound of DOF {d}");
         }
     }
     for q in &t.q {
-        for d in 0..q.len() {
-            assert!(q[d] >= lo[d] - 1e-9 && q[d] <= hi[d] + 1e-9);
+        for (d, v) in q.iter().enumerate() {
+            assert!(*v >= lo[d] - 1e-9 && *v <= hi[d] + 1e-9);
         }
     }
 }
@@ -135,7 +136,8 @@ fn gto_avoids_collisions_of_naive_finger_closing_on_the_mug() {
         let t = opt.plan(g).unwrap();
         check_shape(&opt, g, &t);
         let naive = Trajectory { q: t.naive_q.clone(), ..t.clone() };
-        let (brute, brute_naive) = (brute_penetration(&hand, &cloud, &t), brute_penetration(&hand, &cloud, &naive));
+        let (brute, brute_naive) =
+            (brute_penetration(&hand, &cloud, &t), brute_penetration(&hand, &cloud, &naive));
         let tol = opt.settings().collision_tolerance + 1e-9;
         assert_eq!((t.collision_free, t.naive_collision_free), (brute <= tol, brute_naive <= tol));
         if brute_naive > tol && brute <= tol {
@@ -173,7 +175,8 @@ fn trajectories_are_deterministic_at_any_thread_count_and_round_trip_through_jso
     let back = TrajectoryFile::from_json(&text, "t.json").unwrap();
     assert_eq!(back.to_json(), text);
     assert_eq!(back.trajectories[0].1.q, one[0].q);
-    let bad = text.replacen("\"schema\": \"dexplan.trajectory/1\"", "\"schema\": \"dexplan.trajectory/9\"", 1);
+    let bad =
+        text.replacen("\"schema\": \"dexplan.trajectory/1\"", "\"schema\": \"dexplan.trajectory/9\"", 1);
     assert!(TrajectoryFile::from_json(&bad, "t.json").unwrap_err().to_string().contains("schema"));
 }
 
@@ -183,7 +186,8 @@ fn grippers_get_trajectories_and_malformed_grasps_are_refused() {
     let cloud = box_cloud(0.02, 0.03, 0.06, 1500);
     let s = dexplan_grasp::isf::IsfSettings { samples: 10, seed: 1, ..Default::default() };
     let planned = dexplan_grasp::Planner::new(&hand, &cloud, None, &s).unwrap().plan().unwrap();
-    let configs: Vec<HandConfig> = planned.grasps.iter().filter(|g| g.is_valid()).map(|g| g.config.clone()).collect();
+    let configs: Vec<HandConfig> =
+        planned.grasps.iter().filter(|g| g.is_valid()).map(|g| g.config.clone()).collect();
     assert!(!configs.is_empty());
     let opt = TrajectoryOptimizer::new(&hand, &cloud, None, Some(ground()), &GtoSettings::default()).unwrap();
     let mut free = 0;
