@@ -30,7 +30,7 @@ pub struct DistanceRow {
 /// Reusable buffers of [`rows_at`].
 #[derive(Debug, Default, Clone)]
 pub struct RowScratch {
-    near: Vec<(f64, Point3<f64>, Vector3<f64>)>,
+    near: Vec<(f64, Point3<f64>)>,
 }
 
 /// Whether any DOF moves each link box of `surface` (boxes of the palm and of fixed links do not).
@@ -95,16 +95,23 @@ pub fn rows_at(
             tree.for_each_within(&b.center(), radius, |j| {
                 let o = tree.points()[j];
                 if inflated.contains(&o) {
-                    let (p, n) = b.closest_surface_point(&o);
-                    scratch.near.push(((o - p).dot(&n), p, n));
+                    scratch.near.push((b.signed_distance(&o), o));
                 }
             });
         }
         // The `points_per_box` smallest distances, ties by position (deterministic).
-        let key = |a: &(f64, Point3<f64>, Vector3<f64>)| (a.0, a.1.x, a.1.y, a.1.z);
-        scratch.near.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap_or(std::cmp::Ordering::Equal));
-        for (sd, p, n) in scratch.near.iter().take(points_per_box) {
-            push(link, p, &-n, *sd, out);
+        let key = |a: &(f64, Point3<f64>)| (a.0, a.1.x, a.1.y, a.1.z);
+        let order = |a: &(f64, Point3<f64>), b: &(f64, Point3<f64>)| {
+            key(a).partial_cmp(&key(b)).unwrap_or(std::cmp::Ordering::Equal)
+        };
+        let keep = points_per_box.min(scratch.near.len());
+        if keep > 0 && keep < scratch.near.len() {
+            scratch.near.select_nth_unstable_by(keep - 1, order);
+        }
+        scratch.near[..keep].sort_by(order);
+        for (_, o) in &scratch.near[..keep] {
+            let (p, n) = b.closest_surface_point(o);
+            push(link, &p, &-n, (o - p).dot(&n), out);
         }
         if let Some(g) = &scene.ground {
             // The lowest corner (the box's lowest point), when within d_check of the plane.
