@@ -8,9 +8,15 @@
 //! `isf` (Alg. 3 as `dexplan plan` runs it, K = 6), `isf-regions` (guided sampling
 //! over the explorer's region proposals without its scores: what the scores add) and `explorer`. A method that
 //! finds nothing in its samples counts its whole run as the time to a first grasp (a lower
-//! bound, marked `>`). Nothing is lift-tested.
+//! bound, marked `>`). The first `--lift-top` valid grasps of `isf` and `explorer` (plan
+//! order) are lift-tested on the object they grasp, alone at its settled pose ([`lift`]
+//! gives the protocol and why not among its neighbours): grasps tested, held, held
+//! fraction and the scenes whose first grasp held, per method.
 
 use std::time::Instant;
+
+#[path = "bench_explorer_lift.rs"]
+mod lift;
 
 use clap::Args;
 use dexplan_geometry::robot::HandModel;
@@ -20,7 +26,7 @@ use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::{Grasp, Planner};
 use serde_json::{Value, json};
 
-use crate::commands::explorer::{bin_clutters, load_model, scene_objects};
+use crate::commands::explorer::{load_model, scene_objects};
 use crate::failure::input_error;
 use crate::output::print_json;
 use crate::progress::Progress;
@@ -49,10 +55,20 @@ pub(crate) struct ExplorerBenchArgs {
     /// Worker threads of each plan (the timing protocol: 1). Grasps do not depend on it.
     #[arg(long, default_value_t = 1)]
     threads: usize,
+    /// Lift-test the first N valid grasps (plan order) of `isf` and `explorer` per scene (0: none).
+    #[arg(long, default_value_t = 5)]
+    lift_top: usize,
+    /// Worker threads of the lift tests, run after all timed plans (default: all cores). Results do
+    /// not depend on it.
+    #[arg(long)]
+    lift_threads: Option<usize>,
     /// Print machine-readable results (`dexplan.bench.explorer/1`) instead of the table.
     #[arg(long)]
     json: bool,
 }
+
+/// The methods whose chosen grasps are lift-tested (`isf`, `explorer`).
+const LIFTED: [usize; 2] = [0, 2];
 
 /// One method's run on one scene.
 struct Run {
@@ -68,6 +84,8 @@ struct Run {
     total: f64,
     /// Explorer only: fell back to unbiased guided sampling.
     fallback: bool,
+    /// The first `--lift-top` valid grasps, plan order.
+    chosen: Vec<Grasp>,
 }
 
 impl Run {
@@ -87,8 +105,9 @@ impl Run {
     }
 }
 
-/// Plans with `planner` (built since `t0`) and times every kept sample.
-fn timed(planner: &Planner, t0: Instant, budget: f64, fallback: bool) -> anyhow::Result<Run> {
+/// Plans with `planner` (built since `t0`), times every kept sample and keeps the first `top` valid
+/// grasps.
+fn timed(planner: &Planner, t0: Instant, budget: f64, fallback: bool, top: usize) -> anyhow::Result<Run> {
     let mut kept = Vec::new();
     let result = planner.plan_with_progress(&mut |done, _| {
         while kept.len() < done {
@@ -106,6 +125,7 @@ fn timed(planner: &Planner, t0: Instant, budget: f64, fallback: bool) -> anyhow:
         valid: valid.len(),
         total,
         fallback,
+        chosen: valid.iter().take(top).map(|g| (*g).clone()).collect(),
     })
 }
 
@@ -119,8 +139,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
-    if a.scenes == 0 || a.samples == 0 || a.threads == 0 {
-        return Err(input_error("--scenes, --samples and --threads must be at least 1"));
+    if a.scenes == 0 || a.samples == 0 || a.threads == 0 || a.lift_threads == Some(0) {
+        return Err(input_error("--scenes, --samples, --threads and --lift-threads must be at least 1"));
     }
     if !(a.budget.is_finite() && a.budget > 0.0) {
         return Err(input_error(format!("--budget must be positive, got {}", a.budget)));
@@ -142,30 +162,51 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
         .map_err(|e| input_error(format!("{}: hand: {e}", a.model.display())))?;
     let seeds: Vec<u64> = (a.seed..=last).collect();
     let bar = Progress::new(a.scenes as u64, "scenes");
-    let scenes: Vec<ExplorerScene> = bin_clutters(&seeds, &bar)?;
+    let scenes: Vec<(ExplorerScene, lift::LiftScene)> = lift::held_out_scenes(&seeds, &bar)?;
     bar.finish();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let isf = IsfSettings { samples: a.samples, ..Default::default() };
     let bar = Progress::new(a.scenes as u64, "planning");
     let mut rows = Vec::new();
-    for s in &scenes {
+    for (s, _) in &scenes {
         let settings = IsfSettings { seed: s.seed, ..isf };
         let runs = pool.install(|| -> anyhow::Result<[Run; 3]> {
             let t0 = Instant::now();
             let base = Planner::new(&hand, &s.object, s.scene.as_ref(), &settings)?;
-            let base = timed(&base, t0, a.budget, false)?;
+            let base = timed(&base, t0, a.budget, false, a.lift_top)?;
             let t0 = Instant::now();
             let p = propose(&hand, &s.object, s.scene.as_ref(), &settings, &model.settings)?;
-            let k = timed(&p.planner, t0, a.budget, false)?;
+            let k = timed(&p.planner, t0, a.budget, false, 0)?;
             let t0 = Instant::now();
             let e = model.explore(&hand, &s.object, s.scene.as_ref(), &settings)?;
-            let e = timed(&e.planner, t0, a.budget, e.fallback)?;
+            let e = timed(&e.planner, t0, a.budget, e.fallback, a.lift_top)?;
             Ok([base, k, e])
         })?;
         bar.inc(1);
         rows.push((s.seed, s.object.len(), runs));
     }
     bar.finish();
+    // Lift tests of the chosen grasps of `isf` and `explorer`, after every timed plan.
+    let jobs: Vec<lift::Job<'_>> = rows
+        .iter()
+        .enumerate()
+        .flat_map(|(scene, r)| {
+            LIFTED.iter().flat_map(move |&method| r.2[method].chosen.iter().map(move |grasp| lift::Job { scene, method, grasp }))
+        })
+        .collect();
+    let bar = Progress::new(jobs.len() as u64, "lift tests");
+    let lift_pool = rayon::ThreadPoolBuilder::new().num_threads(a.lift_threads.unwrap_or(0)).build()?;
+    let lifts = lift_pool.install(|| lift::lift_all(&hand, &scenes, &jobs, &bar))?;
+    bar.finish();
+    // lifted[m][scene]: method m's lifts on that scene, in chosen order.
+    let lifted: Vec<Vec<Vec<&lift::GraspLift>>> = (0..3)
+        .map(|m| {
+            (0..rows.len())
+                .map(|s| jobs.iter().zip(&lifts).filter(|(j, _)| j.scene == s && j.method == m).map(|(_, l)| l).collect())
+                .collect()
+        })
+        .collect();
+    let lift_summary: Vec<lift::LiftSummary> = lifted.iter().map(|m| lift::LiftSummary::new(m)).collect();
     let names = ["isf", "isf-regions", "explorer"].map(String::from);
     let med = |m: usize| median(rows.iter().map(|r| r.2[m].first_or_total()).collect());
     let found = |m: usize| rows.iter().filter(|r| r.2[m].first.is_some()).count();
@@ -183,20 +224,34 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
         "samples": a.samples,
         "budget_seconds": a.budget,
         "threads": a.threads,
-        "scenes": rows.iter().map(|(seed, points, runs)| json!({
+        "lift_top": a.lift_top,
+        "lift_protocol": lift::protocol(a.lift_top),
+        "scenes": rows.iter().enumerate().map(|(i, (seed, points, runs))| json!({
             "seed": seed,
             "objects": scene_objects(*seed),
             "object_points": points,
-            "methods": names.iter().zip(runs.iter()).map(|(n, r)| (n.clone(), r.json())).collect::<serde_json::Map<_, _>>(),
+            "methods": names.iter().zip(runs.iter()).enumerate().map(|(m, (n, r))| {
+                let mut v = r.json();
+                if LIFTED.contains(&m) {
+                    v["lift"] = lift::scene_json(&lifted[m][i]);
+                }
+                (n.clone(), v)
+            }).collect::<serde_json::Map<_, _>>(),
         })).collect::<Vec<_>>(),
-        "summary": names.iter().enumerate().map(|(m, n)| (n.clone(), json!({
-            "median_first_valid_seconds": med(m),
-            "median_first_valid_sample": med_samples(m),
-            "scenes_with_a_valid_grasp": found(m),
-            "valid_in_budget": budget_sum(m),
-            "valid": valid_sum(m),
-            "first_valid_speedup_of_explorer": ratio(m),
-        }))).collect::<serde_json::Map<_, _>>(),
+        "summary": names.iter().enumerate().map(|(m, n)| {
+            let mut v = json!({
+                "median_first_valid_seconds": med(m),
+                "median_first_valid_sample": med_samples(m),
+                "scenes_with_a_valid_grasp": found(m),
+                "valid_in_budget": budget_sum(m),
+                "valid": valid_sum(m),
+                "first_valid_speedup_of_explorer": ratio(m),
+            });
+            if LIFTED.contains(&m) {
+                v["lift"] = lift_summary[m].json();
+            }
+            (n.clone(), v)
+        }).collect::<serde_json::Map<_, _>>(),
         "explorer_fallbacks": rows.iter().filter(|r| r.2[2].fallback).count(),
     });
     if a.json {
@@ -215,18 +270,31 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
         a.budget * 1e3,
         a.threads
     );
-    println!("per method: ms to the first valid grasp, valid grasps within the budget");
     println!(
-        "{:>8} {:>4} {:>7}  {:>13}  {:>13}  {:>13}",
-        "seed", "objs", "points", names[0], names[1], names[2]
+        "lift: the first {} valid grasps (plan order) of isf and explorer per scene on the grasped object (camera labels; \
+         fingers on two objects fail as 'split') alone at its settled pose: floating, 500 kg/m^3 x volume (5-500 g), \
+         position closing, soft pads, lift 10 cm, hold 2 s",
+        a.lift_top
     );
-    for (seed, points, runs) in &rows {
+    println!("per method: ms to the first valid grasp, valid grasps within the budget; lift: held/tested (first held: *)");
+    println!(
+        "{:>8} {:>4} {:>7}  {:>13}  {:>13}  {:>13}  {:>8}  {:>8}",
+        "seed", "objs", "points", names[0], names[1], names[2], "lift isf", "lift exp"
+    );
+    let lift_cell = |l: &[&lift::GraspLift]| {
+        let held = l.iter().filter(|g| g.held()).count();
+        let first = if l.first().is_some_and(|g| g.held()) { "*" } else { " " };
+        format!("{held}/{}{first}", l.len())
+    };
+    for (i, (seed, points, runs)) in rows.iter().enumerate() {
         println!(
-            "{seed:>8} {:>4} {points:>7}  {}  {}  {}{}",
+            "{seed:>8} {:>4} {points:>7}  {}  {}  {}  {:>8}  {:>8}{}",
             scene_objects(*seed),
             cell(&runs[0]),
             cell(&runs[1]),
             cell(&runs[2]),
+            lift_cell(&lifted[0][i]),
+            lift_cell(&lifted[2][i]),
             if runs[2].fallback { "  (fallback)" } else { "" }
         );
     }
@@ -244,6 +312,21 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
             } else {
                 String::new()
             }
+        );
+    }
+    let pct = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{:.1}%", 100.0 * x));
+    for &m in &LIFTED {
+        let l = &lift_summary[m];
+        println!(
+            "{:>11}: lift {}/{} held ({}; {} split), first grasp held in {}/{} scenes ({})",
+            names[m],
+            l.held,
+            l.tested,
+            pct(l.held_fraction()),
+            l.split,
+            l.top1,
+            l.scenes,
+            pct(l.top1_fraction())
         );
     }
     Ok(())

@@ -99,6 +99,11 @@ pub(crate) fn scene_objects(seed: u64) -> usize {
 /// Builds scene `seed` (see the module docs) and splits its cloud into the object points and
 /// the collision-only rest.
 pub(crate) fn bin_clutter(seed: u64) -> anyhow::Result<ExplorerScene> {
+    bin_clutter_scene(seed).map(|(s, _)| s)
+}
+
+/// [`bin_clutter`] and the settled bin scene it comes from (objects, poses, per-point labels).
+pub(crate) fn bin_clutter_scene(seed: u64) -> anyhow::Result<(ExplorerScene, dexplan_sim::BinScene)> {
     let settings = BinSceneSettings { count: scene_objects(seed), ..Default::default() };
     let scene = bin_scene(&settings, seed)?;
     let objects: Vec<usize> =
@@ -107,7 +112,7 @@ pub(crate) fn bin_clutter(seed: u64) -> anyhow::Result<ExplorerScene> {
         (0..scene.labels.len()).filter(|&i| !matches!(scene.labels[i], SceneLabel::Object(_))).collect();
     let object = voxel_downsample(&scene.cloud.select(&objects)?, OBJECT_VOXEL)?;
     let support: PointCloud = voxel_downsample(&scene.cloud.select(&rest)?, SCENE_VOXEL)?;
-    Ok(ExplorerScene { object, scene: Some(support), seed })
+    Ok((ExplorerScene { object, scene: Some(support), seed }, scene))
 }
 
 /// Scenes `seeds` built in parallel (in seed order, identical at any thread count).
