@@ -27,7 +27,9 @@ use dexplan_geometry::KdTree;
 use dexplan_grasp::Grasp;
 use dexplan_grasp::explorer::ExplorerScene;
 use dexplan_sim::bin_scene::default_objects;
-use dexplan_sim::{BinObject, BinScene, LiftObject, LiftOutcome, LiftSettings, SceneLabel, lift_test};
+use dexplan_sim::{
+    BinObject, BinScene, LiftObject, LiftOutcome, LiftReport, LiftSettings, SceneLabel, lift_test,
+};
 use nalgebra::Isometry3;
 use rayon::prelude::*;
 use serde_json::{Value, json};
@@ -121,7 +123,11 @@ pub(super) struct GraspLift {
     /// `held`, `slipped`, `dropped` or `split`.
     outcome: &'static str,
     fitting_error: f64,
+    /// Angle between the first two fingers' mean contact normals and opposition (deg).
+    opposition: Option<f64>,
     mass: Option<f64>,
+    /// The simulator's report (`None` for `split`).
+    report: Option<LiftReport>,
 }
 
 impl GraspLift {
@@ -135,9 +141,28 @@ impl GraspLift {
             "kind": self.kind,
             "outcome": self.outcome,
             "fitting_error_mm": self.fitting_error * 1e3,
+            "opposition_deg": self.opposition,
             "mass_kg": self.mass,
+            "rise_m": self.report.as_ref().map(|r| r.object_rise),
+            "slip_m": self.report.as_ref().map(|r| r.slip_distance),
+            "links_in_contact": self.report.as_ref().map(|r| r.links_in_contact),
+            "peak_total_force_n": self.report.as_ref().map(|r| r.peak_total_force),
+            "substeps": self.report.as_ref().map(|r| r.substeps),
+            "approach": self.report.as_ref().map(|r| &r.approach),
         })
     }
+}
+
+/// The angle (deg) between the mean outward contact normal of the first finger and the
+/// reverse of the second's: 0 for an antipodal pinch, 90 across an edge.
+fn opposition(g: &Grasp) -> Option<f64> {
+    let mean = |i: usize| -> Option<nalgebra::Vector3<f64>> {
+        let n = &g.contacts.get(i)?.normals;
+        let s = n.iter().fold(nalgebra::Vector3::zeros(), |a, v| a + nalgebra::Vector3::from(*v));
+        (s.norm() > 0.0).then(|| s.normalize())
+    };
+    let (a, b) = (mean(0)?, mean(1)?);
+    Some((-a.dot(&b)).clamp(-1.0, 1.0).acos().to_degrees())
 }
 
 /// The lift protocol of the bench.
@@ -187,7 +212,9 @@ pub(super) fn lift_all(
                     kind: None,
                     outcome: "split",
                     fitting_error: g.fitting_error,
+                    opposition: opposition(g),
                     mass: None,
+                    report: None,
                 }),
                 Some(i) => {
                     let (kind, pose, mass) = scene.objects[i];
@@ -206,7 +233,9 @@ pub(super) fn lift_all(
                                 LiftOutcome::Dropped => "dropped",
                             },
                             fitting_error: g.fitting_error,
+                            opposition: opposition(g),
                             mass: Some(mass),
+                            report: Some(r),
                         })
                 }
             };
