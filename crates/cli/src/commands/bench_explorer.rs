@@ -191,7 +191,9 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
         .iter()
         .enumerate()
         .flat_map(|(scene, r)| {
-            LIFTED.iter().flat_map(move |&method| r.2[method].chosen.iter().map(move |grasp| lift::Job { scene, method, grasp }))
+            LIFTED.iter().flat_map(move |&method| {
+                r.2[method].chosen.iter().map(move |grasp| lift::Job { scene, method, grasp })
+            })
         })
         .collect();
     let bar = Progress::new(jobs.len() as u64, "lift tests");
@@ -202,7 +204,13 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
     let lifted: Vec<Vec<Vec<&lift::GraspLift>>> = (0..3)
         .map(|m| {
             (0..rows.len())
-                .map(|s| jobs.iter().zip(&lifts).filter(|(j, _)| j.scene == s && j.method == m).map(|(_, l)| l).collect())
+                .map(|s| {
+                    jobs.iter()
+                        .zip(&lifts)
+                        .filter(|(j, _)| j.scene == s && j.method == m)
+                        .map(|(_, l)| l)
+                        .collect()
+                })
                 .collect()
         })
         .collect();
@@ -276,7 +284,9 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
          position closing, soft pads, lift 10 cm, hold 2 s",
         a.lift_top
     );
-    println!("per method: ms to the first valid grasp, valid grasps within the budget; lift: held/tested (first held: *)");
+    println!(
+        "per method: ms to the first valid grasp, valid grasps within the budget; lift: held/tested (first held: *)"
+    );
     println!(
         "{:>8} {:>4} {:>7}  {:>13}  {:>13}  {:>13}  {:>8}  {:>8}",
         "seed", "objs", "points", names[0], names[1], names[2], "lift isf", "lift exp"
@@ -318,7 +328,8 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
     for &m in &LIFTED {
         let l = &lift_summary[m];
         println!(
-            "{:>11}: lift {}/{} held ({}; {} split), first grasp held in {}/{} scenes ({})",
+            "{:>11}: lift {}/{} held ({}; {} split), first grasp held in {}/{} scenes with a grasp ({}), \
+             a held grasp in {}/{} scenes",
             names[m],
             l.held,
             l.tested,
@@ -326,7 +337,9 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
             l.split,
             l.top1,
             l.scenes,
-            pct(l.top1_fraction())
+            pct(l.top1_fraction()),
+            l.any_held,
+            l.all
         );
     }
     Ok(())

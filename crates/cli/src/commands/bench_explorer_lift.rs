@@ -22,8 +22,8 @@
 //! (other objects, bin, ground), and the pre-grasp's approach is cleared of the object; a
 //! neighbour in the approach path or dragged along by the lift is not simulated.
 
-use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_geometry::KdTree;
+use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_grasp::Grasp;
 use dexplan_grasp::explorer::ExplorerScene;
 use dexplan_sim::bin_scene::default_objects;
@@ -174,10 +174,8 @@ pub(super) fn settings() -> LiftSettings {
 pub(super) fn protocol(top: usize) -> Value {
     let lift = settings();
     let mut p = lift_protocol(&lift, "position", "soft");
-    p["object_mass_kg"] = json!(format!(
-        "bin scene density (500 kg/m^3) x volume, {}-{} kg",
-        MASS_RANGE[0], MASS_RANGE[1]
-    ));
+    p["object_mass_kg"] =
+        json!(format!("bin scene density (500 kg/m^3) x volume, {}-{} kg", MASS_RANGE[0], MASS_RANGE[1]));
     p["chosen"] = json!(format!("first {top} valid grasps of each method's run, plan order (fitting error)"));
     p["object"] = json!(
         "the object all fingers' contacts lie on (camera labels), alone at its settled pose; fingers on \
@@ -222,9 +220,8 @@ pub(super) fn lift_all(
                     let object = LiftObject { name: format!("{}_{i}", k.name), shape: k.shape.clone(), pose };
                     let lift = LiftSettings { object_mass: mass, ..base.clone() };
                     let config: &HandConfig = &g.config;
-                    lift_test(hand, config, &object, &lift, None)
-                        .map_err(|e| sim_error("lift test", e))
-                        .map(|r| GraspLift {
+                    lift_test(hand, config, &object, &lift, None).map_err(|e| sim_error("lift test", e)).map(
+                        |r| GraspLift {
                             object: Some(i),
                             kind: Some(k.name.clone()),
                             outcome: match r.outcome {
@@ -236,7 +233,8 @@ pub(super) fn lift_all(
                             opposition: opposition(g),
                             mass: Some(mass),
                             report: Some(r),
-                        })
+                        },
+                    )
                 }
             };
             progress.inc(1);
@@ -264,6 +262,10 @@ pub(super) struct LiftSummary {
     pub scenes: usize,
     /// Of those, scenes whose first chosen grasp held.
     pub top1: usize,
+    /// Scenes with at least one held grasp.
+    pub any_held: usize,
+    /// All scenes (a scene without a chosen grasp is a failed pick).
+    pub all: usize,
 }
 
 impl LiftSummary {
@@ -275,6 +277,8 @@ impl LiftSummary {
             split: all.filter(|l| l.outcome == "split").count(),
             scenes: per_scene.iter().filter(|s| !s.is_empty()).count(),
             top1: per_scene.iter().filter(|s| s.first().is_some_and(|l| l.held())).count(),
+            any_held: per_scene.iter().filter(|s| s.iter().any(|l| l.held())).count(),
+            all: per_scene.len(),
         }
     }
 
@@ -295,6 +299,8 @@ impl LiftSummary {
             "scenes_lift_tested": self.scenes,
             "top1_held": self.top1,
             "top1_held_fraction": self.top1_fraction(),
+            "top1_held_of_all_scenes": (self.all > 0).then(|| self.top1 as f64 / self.all as f64),
+            "scenes_with_a_held_grasp": self.any_held,
         })
     }
 }

@@ -147,3 +147,69 @@ fn a_corrupt_or_wrong_schema_explorer_model_exits_2_naming_the_file() {
         assert_input_error(&dexplan(&bench, d), file);
     }
 }
+
+/// `bench explorer` lift-tests the first valid grasps of `isf` and `explorer` (held-out bin
+/// 1000012: both find one within 3 samples) and its JSON adds up.
+#[test]
+fn bench_explorer_lift_tests_the_chosen_grasps_of_both_arms_and_reports_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let model =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/explorer/parallel-curved.json");
+    let model = model.to_str().unwrap();
+    let args = [
+        "bench",
+        "explorer",
+        "--model",
+        model,
+        "--scenes",
+        "1",
+        "--seed",
+        "1000012",
+        "--samples",
+        "3",
+        "--lift-top",
+        "1",
+        "--json",
+    ];
+    let out = dexplan(&args, dir.path());
+    assert_ok(&out);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["lift_top"], 1);
+    assert_eq!(doc["lift_protocol"]["support"], "floating");
+    assert_eq!(doc["lift_protocol"]["lift_height_m"], 0.1);
+    let scene = &doc["scenes"][0];
+    let objects = scene["objects"].as_u64().unwrap();
+    for m in ["isf", "explorer"] {
+        let run = &scene["methods"][m];
+        let lift = &run["lift"];
+        let tested = lift["lift_tested"].as_u64().unwrap();
+        assert_eq!(tested, run["valid"].as_u64().unwrap().min(1), "{m}: {run}");
+        assert_eq!(tested, 1, "{m} found no valid grasp in 3 samples: {run}");
+        let g = &lift["grasps"][0];
+        let outcome = g["outcome"].as_str().unwrap();
+        assert!(["held", "slipped", "dropped", "split"].contains(&outcome), "{g}");
+        assert_eq!(lift["top1_held"], outcome == "held");
+        assert_eq!(lift["held"].as_u64().unwrap(), u64::from(outcome == "held"));
+        if outcome != "split" {
+            assert!(g["object"].as_u64().unwrap() < objects, "{g}");
+            let mass = g["mass_kg"].as_f64().unwrap();
+            assert!((0.005..=0.5).contains(&mass), "{g}");
+            assert!(g["rise_m"].as_f64().unwrap().is_finite());
+        }
+        let s = &doc["summary"][m]["lift"];
+        assert_eq!(s["lift_tested"], 1);
+        assert_eq!(s["held"], lift["held"]);
+        assert_eq!(s["scenes_lift_tested"], 1);
+        assert_eq!(s["held_fraction"].as_f64().unwrap(), lift["held"].as_f64().unwrap());
+    }
+    assert!(doc["summary"]["isf-regions"].get("lift").is_none());
+    assert!(scene["methods"]["isf-regions"].get("lift").is_none());
+    // --lift-top 0 skips the lift tests.
+    let mut none = args.to_vec();
+    none[11] = "0";
+    let out = dexplan(&none, dir.path());
+    assert_ok(&out);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["summary"]["explorer"]["lift"]["lift_tested"], 0);
+    assert!(doc["summary"]["explorer"]["lift"]["held_fraction"].is_null());
+}
