@@ -213,3 +213,42 @@ fn bench_explorer_lift_tests_the_chosen_grasps_of_both_arms_and_reports_them() {
     assert_eq!(doc["summary"]["explorer"]["lift"]["lift_tested"], 0);
     assert!(doc["summary"]["explorer"]["lift"]["held_fraction"].is_null());
 }
+
+/// Regression guard of the explorer's lift success (issue 19): on held-out bins
+/// 1000008-1000012 with 200 samples and the first 3 valid grasps per method, the shipped
+/// model's grasps held 7 of 14 (0.50; baseline ISF 0 of 6) when measured. Fails below
+/// 0.35 (the measured value minus a margin of two grasps) or below the baseline's held count.
+#[test]
+fn the_shipped_explorer_keeps_its_lift_success_on_five_held_out_bins() {
+    let dir = tempfile::tempdir().unwrap();
+    let model =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/explorer/parallel-curved.json");
+    let args = [
+        "bench",
+        "explorer",
+        "--model",
+        model.to_str().unwrap(),
+        "--scenes",
+        "5",
+        "--seed",
+        "1000008",
+        "--samples",
+        "200",
+        "--lift-top",
+        "3",
+        "--json",
+    ];
+    let out = dexplan(&args, dir.path());
+    assert_ok(&out);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (e, b) = (&doc["summary"]["explorer"]["lift"], &doc["summary"]["isf"]["lift"]);
+    let fraction = e["held_fraction"].as_f64().unwrap();
+    assert!(
+        fraction >= 0.35,
+        "explorer held {} of {} ({fraction}); measured 7 of 14",
+        e["held"],
+        e["lift_tested"]
+    );
+    assert!(e["held"].as_u64().unwrap() >= b["held"].as_u64().unwrap(), "explorer {e}, isf {b}");
+    assert_eq!(e["scenes_lift_tested"], 5);
+}
