@@ -202,8 +202,9 @@ mod tests {
         // A row at the middle waypoint: sd = -0.02 + 0.1 dq; a strong penalty pushes dq up to the
         // trust region 0.05 (sd + g dq = -0.015 < d_safe, still penalised).
         let row = DistanceRow { sample: 1, sd: -0.02, gradient: vec![0.1] };
-        let st =
-            solve_step(&q, std::slice::from_ref(&row), 1e6, &bounds(&[1.0], &[0.05], &[-5.0], &[5.0])).unwrap().unwrap();
+        let st = solve_step(&q, std::slice::from_ref(&row), 1e6, &bounds(&[1.0], &[0.05], &[-5.0], &[5.0]))
+            .unwrap()
+            .unwrap();
         assert!((st[1][0] - 0.05).abs() < 1e-5, "{}", st[1][0]);
         // A weak penalty barely moves it: the smoothness cost 4 dq^2 wins.
         let weak = solve_step(&q, &[row], 1e-6, &bounds(&[1.0], &[0.05], &[-5.0], &[5.0])).unwrap().unwrap();
