@@ -27,7 +27,8 @@
 //! contacts by farthest-point sampling, which keeps the patch's extent (and
 //! with it the torque a pad resists) at a bounded hull size.
 
-use dexplan_geometry::PointCloud;
+use dexplan_geometry::cluster::dbscan;
+use dexplan_geometry::{KdTree, PointCloud};
 use nalgebra::{Point3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -175,11 +176,13 @@ pub fn rank_grasps(
     cloud: &PointCloud,
     settings: &RankingSettings,
 ) -> Result<Vec<Option<PhysicalQuality>>> {
-    let com = centre_of_mass(cloud);
-    let radius = characteristic_length(cloud.points(), &com);
+    let objects = Objects::of(cloud)?;
     let scores: Vec<Option<PhysicalQuality>> = grasps
         .par_iter()
-        .map(|g| g.is_valid().then(|| physical_quality(g, &com, radius, settings)).transpose())
+        .map(|g| {
+            let (com, radius) = objects.centre_for(g);
+            g.is_valid().then(|| physical_quality(g, &com, radius, settings)).transpose()
+        })
         .collect::<Result<_>>()?;
     let mut scored: Vec<(Grasp, Option<PhysicalQuality>)> = grasps.drain(..).zip(scores).collect();
     // Stable: invalid grasps keep their order behind the valid ones.
@@ -196,6 +199,72 @@ pub fn rank_grasps(
         out.push(q);
     }
     Ok(out)
+}
+
+/// The objects of a cloud: one, or the DBSCAN clusters of a clutter cloud, each with its centre
+/// of mass and radius, so that a grasp is scored about the object it holds.
+struct Objects {
+    /// (centre of mass, radius) per object; the last entry is the whole cloud's.
+    centres: Vec<(Point3<f64>, f64)>,
+    /// Cluster of each point (`None`: noise, or the cloud is one object).
+    labels: Vec<Option<usize>>,
+    tree: Option<KdTree>,
+}
+
+/// Neighbour distance, in median point spacings, that links points into one object.
+const LINK_SPACINGS: f64 = 4.0;
+/// Points whose spacing is sampled to estimate the cloud's median spacing.
+const SPACING_SAMPLES: usize = 256;
+
+impl Objects {
+    fn of(cloud: &PointCloud) -> Result<Self> {
+        let pts = cloud.points();
+        let com = centre_of_mass(cloud);
+        let whole = (com, characteristic_length(pts, &com));
+        let single = || Objects { centres: vec![whole], labels: Vec::new(), tree: None };
+        if pts.len() < 2 * SPACING_SAMPLES {
+            return Ok(single());
+        }
+        let tree = KdTree::new(pts)?;
+        let step = pts.len() / SPACING_SAMPLES;
+        let mut spacing: Vec<f64> = (0..SPACING_SAMPLES)
+            .map(|i| tree.k_nearest_vec(&pts[i * step], 2).last().map_or(0.0, |&(_, d)| d))
+            .collect();
+        spacing.sort_by(f64::total_cmp);
+        let eps = LINK_SPACINGS * spacing[spacing.len() / 2];
+        if !(eps.is_finite() && eps > 0.0) {
+            return Ok(single());
+        }
+        let clusters = dbscan(cloud, eps, 4)?;
+        if clusters.num_clusters <= 1 {
+            return Ok(single());
+        }
+        let mut centres = Vec::with_capacity(clusters.num_clusters + 1);
+        for c in 0..clusters.num_clusters {
+            let part = cloud.select(&clusters.members(c))?;
+            let com = centre_of_mass(&part);
+            centres.push((com, characteristic_length(part.points(), &com)));
+        }
+        centres.push(whole);
+        Ok(Objects { centres, labels: clusters.labels, tree: Some(tree) })
+    }
+
+    /// The centre and radius of the object most of `grasp`'s contact points lie on.
+    fn centre_for(&self, grasp: &Grasp) -> (Point3<f64>, f64) {
+        let whole = self.centres[self.centres.len() - 1];
+        let Some(tree) = &self.tree else { return whole };
+        let mut votes = vec![0usize; self.centres.len() - 1];
+        for p in grasp.contacts.iter().flat_map(|c| &c.points) {
+            let (i, _) = tree.nearest(&Point3::from(*p));
+            if let Some(c) = self.labels[i] {
+                votes[c] += 1;
+            }
+        }
+        match votes.iter().enumerate().max_by_key(|&(c, v)| (*v, std::cmp::Reverse(c))) {
+            Some((c, &v)) if v > 0 => self.centres[c],
+            _ => whole,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -279,6 +348,28 @@ mod tests {
         // Single points at the rim (no patch): no pure force through the centre, nothing held.
         let points = grasp(vec![[0.04, -0.01, 0.0]], vec![[0.04, 0.01, 0.0]]);
         assert_eq!(physical_quality(&points, &com, 0.05, &settings).unwrap().gravity, 0.0);
+    }
+
+    #[test]
+    fn in_clutter_each_grasp_is_scored_about_the_object_it_holds() {
+        // Box B alone, and box B next to a larger box A 10 cm away in one cloud: a grasp across
+        // B's centre scores the same in both (about B's centre of mass, not the pair's).
+        let b = cuboid(&BoxParams { x: 0.1, y: 0.02, z: 0.02 }).unwrap();
+        let alone = b.sample_surface(3000, 1).unwrap();
+        let a = cuboid(&BoxParams { x: 0.06, y: 0.06, z: 0.06 })
+            .unwrap()
+            .transformed(&nalgebra::Isometry3::translation(0.0, 0.13, 0.0));
+        let clutter = alone.concat(&a.sample_surface(6000, 2).unwrap());
+        let across = grasp(square(0.0, -0.01, 0.0, 0.004), square(0.0, 0.01, 0.0, 0.004));
+        let score = |cloud: &PointCloud| {
+            let mut gs = vec![across.clone()];
+            rank_grasps(&mut gs, cloud, &RankingSettings::default()).unwrap()[0].unwrap()
+        };
+        let (one, two) = (score(&alone), score(&clutter));
+        assert!((one.score - two.score).abs() < 1e-9 && one.com_offset < 2e-3, "{one:?} {two:?}");
+        // Scored about the pair's centre instead, the same grasp would be off-centre by about 7 cm.
+        let pair = centre_of_mass(&clutter);
+        assert!(pair.coords.norm() > 0.05, "{pair}");
     }
 
     #[test]

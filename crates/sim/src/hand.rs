@@ -247,18 +247,15 @@ impl SimHand {
                     ));
                 }
             }
-            // Unit-density mass properties, computed once per part (costly for dense link hulls).
-            let unit: Vec<MassProperties> = parts.iter().map(|(_, s, _, _)| s.mass_properties(1.0)).collect();
-            let volume: f64 = unit.iter().map(MassProperties::mass).sum();
+            let volume: f64 = parts.iter().map(|(_, s, _, _)| s.mass_properties(1.0).mass()).sum();
             let urdf_mass: f64 =
                 members.iter().filter_map(|&m| robot.links()[m].inertial.map(|i| i.mass)).sum();
             let has_inertial = members.iter().any(|&m| robot.links()[m].inertial.is_some());
             let density = if has_inertial && volume > 0.0 { urdf_mass / volume } else { settings.density };
-            for ((m, shape, pose, rho), mut mp) in parts.into_iter().zip(unit) {
-                mp.set_mass(mp.mass() * density, true);
+            for (m, shape, pose, rho) in parts {
                 let col = ColliderBuilder::new(shape)
                     .position(iso_to(&pose))
-                    .mass_properties(mp)
+                    .density(density)
                     .friction(settings.material.friction)
                     .restitution(settings.material.restitution);
                 let h = phys.colliders.insert_with_parent(col, body, &mut phys.bodies);

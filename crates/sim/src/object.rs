@@ -40,9 +40,6 @@ pub type ConvexPiece = (Vec<Point3<f64>>, Vec<[u32; 3]>);
 #[derive(Clone)]
 pub struct ObjectShape {
     shape: SharedShape,
-    /// Mass properties at unit density: computed once (for a hull of a dense
-    /// mesh this is the costliest part of building a lift test's world).
-    unit_mass: MassProperties,
     volume: f64,
     pieces: usize,
 }
@@ -55,15 +52,14 @@ impl std::fmt::Debug for ObjectShape {
 
 impl ObjectShape {
     fn from_shared(shape: SharedShape, pieces: usize, name: &str) -> Result<Self> {
-        let unit_mass = shape.mass_properties(1.0);
-        let volume = unit_mass.mass();
+        let volume = shape.mass_properties(1.0).mass();
         if !(volume.is_finite() && volume > 0.0) {
             return Err(SimError::Object {
                 name: name.into(),
                 message: "the collision shape has no volume".into(),
             });
         }
-        Ok(Self { shape, unit_mass, volume, pieces })
+        Ok(Self { shape, volume, pieces })
     }
 
     /// A box with the given half extents.
@@ -232,11 +228,8 @@ impl ObjectShape {
         }
     }
 
-    /// The collider shape with its mass properties for a total `mass` (kg).
-    pub(crate) fn part_with_mass(&self, mass: f64) -> (&SharedShape, MassProperties) {
-        let mut mp = self.unit_mass;
-        mp.set_mass(mass, true);
-        (&self.shape, mp)
+    pub(crate) fn parts(&self) -> std::iter::Once<&SharedShape> {
+        std::iter::once(&self.shape)
     }
 }
 

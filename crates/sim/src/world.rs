@@ -240,15 +240,17 @@ impl World {
                 message: format!("mass must be positive, got {mass}"),
             });
         }
+        let volume = shape.volume();
         let body = self.physics.bodies.insert(
             RigidBodyBuilder::dynamic().pose(iso_to(world_from_object)).ccd_enabled(true).can_sleep(false),
         );
-        let (part, mass_properties) = shape.part_with_mass(mass);
-        let col = ColliderBuilder::new(part.clone())
-            .mass_properties(mass_properties)
-            .friction(material.friction)
-            .restitution(material.restitution);
-        self.physics.colliders.insert_with_parent(col, body, &mut self.physics.bodies);
+        for part in shape.parts() {
+            let col = ColliderBuilder::new(part.clone())
+                .density(mass / volume)
+                .friction(material.friction)
+                .restitution(material.restitution);
+            self.physics.colliders.insert_with_parent(col, body, &mut self.physics.bodies);
+        }
         self.objects.push((name.to_string(), body));
         Ok(ObjectId(body))
     }

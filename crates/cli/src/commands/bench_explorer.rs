@@ -8,8 +8,8 @@
 //! `isf` (Alg. 3 as `dexplan plan` runs it, K = 6), `isf-regions` (guided sampling
 //! over the explorer's region proposals without its scores: what the scores add) and `explorer`. A method that
 //! finds nothing in its samples counts its whole run as the time to a first grasp (a lower
-//! bound, marked `>`). The first `--lift-top` valid grasps of `isf` and `explorer` (plan
-//! order) are lift-tested on the object they grasp, alone at its settled pose ([`lift`]
+//! bound, marked `>`). The best `--lift-top` valid grasps of `isf` and `explorer` (`dexplan
+//! plan`'s physical ranking) are lift-tested on the object they grasp, alone at its settled pose ([`lift`]
 //! gives the protocol and why not among its neighbours): grasps tested, held, held
 //! fraction and the scenes whose first grasp held, per method.
 
@@ -19,10 +19,12 @@ use std::time::Instant;
 mod lift;
 
 use clap::Args;
+use dexplan_geometry::PointCloud;
 use dexplan_geometry::robot::HandModel;
 use dexplan_grasp::explorer::ExplorerScene;
 use dexplan_grasp::explorer::proposals::propose;
 use dexplan_grasp::isf::IsfSettings;
+use dexplan_grasp::ranking::{RankingSettings, rank_grasps};
 use dexplan_grasp::{Grasp, Planner};
 use serde_json::{Value, json};
 
@@ -55,7 +57,8 @@ pub(crate) struct ExplorerBenchArgs {
     /// Worker threads of each plan (the timing protocol: 1). Grasps do not depend on it.
     #[arg(long, default_value_t = 1)]
     threads: usize,
-    /// Lift-test the first N valid grasps (plan order) of `isf` and `explorer` per scene (0: none).
+    /// Lift-test the best N valid grasps (physical ranking, as `dexplan plan`) of `isf` and `explorer`
+    /// per scene (0: none).
     #[arg(long, default_value_t = 5)]
     lift_top: usize,
     /// Worker threads of the lift tests, run after all timed plans (default: all cores). Results do
@@ -84,7 +87,7 @@ struct Run {
     total: f64,
     /// Explorer only: fell back to unbiased guided sampling.
     fallback: bool,
-    /// The first `--lift-top` valid grasps, plan order.
+    /// The best `--lift-top` valid grasps, physical ranking.
     chosen: Vec<Grasp>,
 }
 
@@ -105,9 +108,17 @@ impl Run {
     }
 }
 
-/// Plans with `planner` (built since `t0`), times every kept sample and keeps the first `top` valid
-/// grasps.
-fn timed(planner: &Planner, t0: Instant, budget: f64, fallback: bool, top: usize) -> anyhow::Result<Run> {
+/// Plans with `planner` (built since `t0`), times every kept sample and keeps the `top` best valid
+/// grasps in `dexplan plan`'s order (the physical ranking on `cloud`, each grasp about the object
+/// it holds; not timed: both methods pay it alike).
+fn timed(
+    planner: &Planner,
+    cloud: &PointCloud,
+    t0: Instant,
+    budget: f64,
+    fallback: bool,
+    top: usize,
+) -> anyhow::Result<Run> {
     let mut kept = Vec::new();
     let result = planner.plan_with_progress(&mut |done, _| {
         while kept.len() < done {
@@ -125,8 +136,16 @@ fn timed(planner: &Planner, t0: Instant, budget: f64, fallback: bool, top: usize
         valid: valid.len(),
         total,
         fallback,
-        chosen: valid.iter().take(top).map(|g| (*g).clone()).collect(),
+        chosen: if top == 0 { Vec::new() } else { best_ranked(&result.grasps, cloud, top)? },
     })
+}
+
+/// The `top` best valid grasps by the physical ranking.
+fn best_ranked(grasps: &[Grasp], cloud: &PointCloud, top: usize) -> anyhow::Result<Vec<Grasp>> {
+    let mut ranked: Vec<Grasp> = grasps.iter().filter(|g| g.is_valid()).cloned().collect();
+    rank_grasps(&mut ranked, cloud, &RankingSettings::default())?;
+    ranked.truncate(top);
+    Ok(ranked)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -173,13 +192,13 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
         let runs = pool.install(|| -> anyhow::Result<[Run; 3]> {
             let t0 = Instant::now();
             let base = Planner::new(&hand, &s.object, s.scene.as_ref(), &settings)?;
-            let base = timed(&base, t0, a.budget, false, a.lift_top)?;
+            let base = timed(&base, &s.object, t0, a.budget, false, a.lift_top)?;
             let t0 = Instant::now();
             let p = propose(&hand, &s.object, s.scene.as_ref(), &settings, &model.settings)?;
-            let k = timed(&p.planner, t0, a.budget, false, 0)?;
+            let k = timed(&p.planner, &s.object, t0, a.budget, false, 0)?;
             let t0 = Instant::now();
             let e = model.explore(&hand, &s.object, s.scene.as_ref(), &settings)?;
-            let e = timed(&e.planner, t0, a.budget, e.fallback, a.lift_top)?;
+            let e = timed(&e.planner, &s.object, t0, a.budget, e.fallback, a.lift_top)?;
             Ok([base, k, e])
         })?;
         bar.inc(1);
@@ -279,7 +298,7 @@ pub(crate) fn run_explorer(a: ExplorerBenchArgs) -> anyhow::Result<()> {
         a.threads
     );
     println!(
-        "lift: the first {} valid grasps (plan order) of isf and explorer per scene on the grasped object (camera labels; \
+        "lift: the best {} valid grasps (physical ranking) of isf and explorer per scene on the grasped object (camera labels; \
          fingers on two objects fail as 'split') alone at its settled pose: floating, 500 kg/m^3 x volume (5-500 g), \
          position closing, soft pads, lift 10 cm, hold 2 s",
         a.lift_top

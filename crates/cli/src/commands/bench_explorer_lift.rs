@@ -176,7 +176,10 @@ pub(super) fn protocol(top: usize) -> Value {
     let mut p = lift_protocol(&lift, "position", "soft");
     p["object_mass_kg"] =
         json!(format!("bin scene density (500 kg/m^3) x volume, {}-{} kg", MASS_RANGE[0], MASS_RANGE[1]));
-    p["chosen"] = json!(format!("first {top} valid grasps of each method's run, plan order (fitting error)"));
+    p["chosen"] = json!(format!(
+        "best {top} valid grasps of each method's run in dexplan plan's order (physical ranking, each grasp \
+         about the object it holds)"
+    ));
     p["object"] = json!(
         "the object all fingers' contacts lie on (camera labels), alone at its settled pose; fingers on \
          different objects count as a failed lift (split)"
