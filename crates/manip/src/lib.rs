@@ -9,6 +9,7 @@
 //! - [`force_opt`]: the contact-force optimiser (eq. 7.10), a QP in clarabel with the linearised
 //!   friction pyramid or the exact second-order cone;
 //! - [`tracking`]: low-level force tracking and torque tracking (Fig. 7.3);
+//! - [`rmc`]: the robust manipulation controller of ch. 8 (H-inf controller + feedback linearisation);
 //! - [`mic`]: the controller tick (state estimate -> high level -> QP -> torques), allocation-free;
 //! - [`run`]: the loop that drives a `dexplan_sim::scenarios` environment, settling times, sweeps
 //!   and MCAP recording.
@@ -29,6 +30,7 @@ pub mod impedance;
 pub mod lti;
 pub mod mic;
 mod record;
+pub mod rmc;
 pub mod run;
 pub mod tracking;
 

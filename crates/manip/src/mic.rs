@@ -5,7 +5,8 @@
 //!    fingertip sphere's centre, as a 1-D distributive tactile sensor infers it; the last
 //!    seen point, fixed on the link, while a finger reads no contact), object velocity from
 //!    the joint velocities through (7.2);
-//! 2. high level: MIC (7.9) or the DOB baseline (section 7.3) -> object force `F`;
+//! 2. high level: MIC (7.9), the DOB baseline (section 7.3) or the robust controller of
+//!    ch. 8 with feedback linearisation ([`crate::rmc`]) -> object force `F`;
 //! 3. mid level: the QP (7.10) -> contact forces `f`;
 //! 4. low level: `tau = J_h^T f + N_h`, applied open loop as in the thesis simulation
 //!    (the trackers of [`crate::tracking`] are for current-driven hands), clamped to the
@@ -16,14 +17,18 @@
 
 use dexplan_geometry::robot::{HandModel, RobotModel};
 use dexplan_sim::scenarios::{Fingertip, PlanarPose, PlanarReadings, planar_pose};
-use nalgebra::{DVector, Isometry3, Matrix3xX, Point3, Vector2, Vector3};
+use nalgebra::{DVector, Isometry3, Matrix3, Matrix3xX, Point3, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::dob::{Dob, DobGains};
-use crate::dynamics::{PlanarContact, PlanarGrasp, hand_gravity, object_gravity};
+use crate::dynamics::{
+    PlanarContact, PlanarGrasp, composite_inertia, hand_gravity, hand_inertia, object_gravity,
+};
 use crate::error::{ManipError, Result};
 use crate::force_opt::{ForceOptSettings, ForceOptStatus, ForceOptimizer};
 use crate::impedance::{ImpedanceGains, Mic};
+use crate::lti::RmcPreset;
+use crate::rmc::RobustController;
 
 /// Which high-level controller generates the object force.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -33,14 +38,17 @@ pub enum HighLevel {
     Mic,
     /// Disturbance-observer baseline (section 7.3).
     Dob,
+    /// Robust manipulation controller (ch. 8): H-inf controller + feedback linearisation.
+    Rmc,
 }
 
 impl HighLevel {
-    /// `"mic"` or `"dob"`.
+    /// `"mic"`, `"dob"` or `"rmc"`.
     pub fn name(&self) -> &'static str {
         match self {
             HighLevel::Mic => "mic",
             HighLevel::Dob => "dob",
+            HighLevel::Rmc => "rmc",
         }
     }
 }
@@ -58,6 +66,11 @@ pub struct ControllerSettings {
     pub force_opt: ForceOptSettings,
     /// Object mass the controller believes (kg; its nominal gravity `N_hat`).
     pub nominal_mass: f64,
+    /// Object rotational inertia about +y the controller believes (kg m^2; RMC's `M_eq`).
+    /// `None`: [`crate::run::run_planar`] takes that of a uniform box of the scenario's size.
+    pub nominal_inertia: Option<f64>,
+    /// RMC weights preset (`planar` or `table-8.1`: the planar design has 3 channels).
+    pub rmc_preset: String,
     /// Gravity acting on the object (m/s^2, world).
     pub gravity: Vector3<f64>,
     /// Gravity to compensate on the hand links (zero: the simulated hand is gravity-compensated).
@@ -72,6 +85,8 @@ impl Default for ControllerSettings {
             dob: DobGains::default(),
             force_opt: ForceOptSettings::default(),
             nominal_mass: 0.5,
+            nominal_inertia: None,
+            rmc_preset: "planar".into(),
             gravity: Vector3::new(0.0, 0.0, -9.81),
             hand_gravity: Vector3::zeros(),
         }
@@ -106,6 +121,8 @@ pub struct PlanarController {
     qp: ForceOptimizer,
     mic: Mic,
     dob: Dob,
+    rmc: Option<RobustController>,
+    m_eq: Option<Matrix3<f64>>,
     poses: Vec<Isometry3<f64>>,
     contacts: Vec<PlanarContact>,
     last_in_link: Vec<Option<Point3<f64>>>,
@@ -118,7 +135,8 @@ pub struct PlanarController {
 
 impl PlanarController {
     /// A controller for `hand` (root at `world_from_palm`) with contacts on `tips`, driving
-    /// the object to `goal` at the control period `period` (s).
+    /// the object to `goal` at the control period `period` (s). For [`HighLevel::Rmc`] this
+    /// synthesises the robust controller of `settings.rmc_preset`.
     pub fn new(
         hand: &HandModel,
         tips: &[Fingertip],
@@ -126,6 +144,20 @@ impl PlanarController {
         goal: PlanarPose,
         period: f64,
         settings: ControllerSettings,
+    ) -> Result<Self> {
+        Self::with_robust(hand, tips, world_from_palm, goal, period, settings, None)
+    }
+
+    /// As [`Self::new`], with an already synthesised robust controller (used for RMC only;
+    /// `None` synthesises one when RMC is selected).
+    pub fn with_robust(
+        hand: &HandModel,
+        tips: &[Fingertip],
+        world_from_palm: Isometry3<f64>,
+        goal: PlanarPose,
+        period: f64,
+        settings: ControllerSettings,
+        robust: Option<RobustController>,
     ) -> Result<Self> {
         if !(period.is_finite() && period > 0.0) {
             return Err(ManipError::invalid(format!("control period must be positive, got {period}")));
@@ -147,7 +179,38 @@ impl PlanarController {
                 if j.effort > 0.0 { j.effort } else { f64::INFINITY }
             })
             .collect();
+        let rmc = match (settings.high_level, robust) {
+            (HighLevel::Rmc, Some(rc)) => {
+                if (rc.period() - period).abs() > 1e-9 * period {
+                    return Err(ManipError::invalid(format!(
+                        "robust controller runs at {} s, the control period is {period} s",
+                        rc.period()
+                    )));
+                }
+                Some(rc)
+            }
+            (HighLevel::Rmc, None) => {
+                let preset = RmcPreset::by_name(&settings.rmc_preset).ok_or_else(|| {
+                    ManipError::invalid(format!(
+                        "unknown RMC preset '{}' (accepted: planar, table-8.1)",
+                        settings.rmc_preset
+                    ))
+                })?;
+                Some(RobustController::from_preset(&preset, period)?)
+            }
+            _ => None,
+        };
+        if settings.high_level == HighLevel::Rmc
+            && !settings.nominal_inertia.is_some_and(|i| i.is_finite() && i > 0.0)
+        {
+            return Err(ManipError::invalid(format!(
+                "RMC needs a positive nominal object inertia, got {:?}",
+                settings.nominal_inertia
+            )));
+        }
         Ok(Self {
+            rmc,
+            m_eq: None,
             mic: Mic::new(settings.mic),
             dob: Dob::new(settings.dob)?,
             robot,
@@ -196,6 +259,23 @@ impl PlanarController {
         &self.contacts
     }
 
+    /// The nominal composite inertia (7.4) at the current contacts, kept as the equilibrium
+    /// inertia `M_eq` of the feedback linearisation (computed once, at the first RMC tick).
+    fn equilibrium_inertia(&mut self) -> Result<Matrix3<f64>> {
+        let inertia = self.settings.nominal_inertia.unwrap_or(0.0);
+        let m = self.settings.nominal_mass;
+        let m_o = Matrix3::from_diagonal(&Vector3::new(m, m, inertia));
+        let m_h = hand_inertia(&self.robot, self.grasp.link_poses())?;
+        let m_eq = composite_inertia(&m_o, &self.grasp.g, &self.grasp.jh, &m_h);
+        self.m_eq = Some(m_eq);
+        Ok(m_eq)
+    }
+
+    /// The equilibrium inertia `M_eq` of RMC (after its first tick).
+    pub fn equilibrium_inertia_matrix(&self) -> Option<Matrix3<f64>> {
+        self.m_eq
+    }
+
     /// One control period: readings in, joint torques out (see the module docs).
     pub fn tick(&mut self, r: &PlanarReadings) -> Result<&[f64]> {
         let n = self.tau.len();
@@ -240,6 +320,14 @@ impl PlanarController {
         let force = match self.settings.high_level {
             HighLevel::Mic => self.mic.force(&x, &xd, &self.goal, &zero, &n_hat, self.period),
             HighLevel::Dob => self.dob.force(&x, &xd, &self.goal, &zero, &zero, &n_hat, self.period),
+            HighLevel::Rmc => {
+                let m_eq = match self.m_eq {
+                    Some(m) => m,
+                    None => self.equilibrium_inertia()?,
+                };
+                let rc = self.rmc.as_mut().expect("built with RMC");
+                rc.force(&(self.goal - x), &m_eq, &n_hat)
+            }
         };
         let qp = self.qp.solve(&self.grasp.g, force.as_slice())?;
         self.grasp.torques(self.qp.forces(), &mut self.tau);

@@ -13,7 +13,8 @@ use dexplan_sim::scenarios::{PlanarReadings, PlanarScenario, planar_pose};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{ManipError, Result};
-use crate::mic::{ControllerSettings, PlanarController};
+use crate::mic::{ControllerSettings, HighLevel, PlanarController};
+use crate::rmc::RobustController;
 
 /// Settings of one run.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,6 +27,8 @@ pub struct RunSettings {
     pub mass_error: f64,
     /// Settling band, relative to each axis' step (thesis: 0.05).
     pub settling_band: f64,
+    /// A synthesised robust controller for RMC (`None`: synthesised from the preset per run).
+    pub robust: Option<RobustController>,
 }
 
 impl Default for RunSettings {
@@ -35,6 +38,7 @@ impl Default for RunSettings {
             controller: ControllerSettings::default(),
             mass_error: 0.0,
             settling_band: 0.05,
+            robust: None,
         }
     }
 }
@@ -44,7 +48,7 @@ impl Default for RunSettings {
 pub struct RunResult {
     /// Schema tag.
     pub schema: String,
-    /// `"mic"` or `"dob"`.
+    /// `"mic"`, `"dob"` or `"rmc"`.
     pub controller: String,
     /// True object mass (kg).
     pub mass: f64,
@@ -114,13 +118,19 @@ pub fn run_planar(settings: &RunSettings, mcap: Option<&Path>) -> Result<RunResu
     let mut scenario = settings.scenario.clone();
     scenario.mass = mass;
     let mut env = scenario.build()?;
-    let mut ctl = PlanarController::new(
+    let mut controller = settings.controller.clone();
+    if controller.nominal_inertia.is_none() {
+        let h = &scenario.half_extents;
+        controller.nominal_inertia = Some(nominal * (h.x * h.x + h.z * h.z) / 3.0);
+    }
+    let mut ctl = PlanarController::with_robust(
         env.hand(),
         env.fingertips(),
         nalgebra::Isometry3::identity(),
         scenario.goal,
         scenario.control_period,
-        settings.controller.clone(),
+        controller,
+        settings.robust.clone(),
     )?;
     let mut recorder = match mcap {
         Some(p) => Some(crate::record::RunRecorder::create(p, &env)?),
@@ -258,8 +268,13 @@ pub struct SweepPoint {
     pub grasp_lost: bool,
 }
 
-/// Runs `base` once per sweep value; returns the points and the runs.
+/// Runs `base` once per sweep value; returns the points and the runs. RMC synthesises its
+/// robust controller once for the whole sweep.
 pub fn run_sweep(base: &RunSettings, sweep: &Sweep) -> Result<(Vec<SweepPoint>, Vec<RunResult>)> {
+    let mut base = base.clone();
+    if base.controller.high_level == HighLevel::Rmc && base.robust.is_none() {
+        base.robust = Some(robust_for(&base)?);
+    }
     let mut points = Vec::with_capacity(sweep.values.len());
     let mut runs = Vec::with_capacity(sweep.values.len());
     for &v in &sweep.values {
@@ -275,6 +290,15 @@ pub fn run_sweep(base: &RunSettings, sweep: &Sweep) -> Result<(Vec<SweepPoint>, 
         runs.push(r);
     }
     Ok((points, runs))
+}
+
+/// The robust controller of `settings.controller.rmc_preset` at the scenario's control period.
+pub fn robust_for(settings: &RunSettings) -> Result<RobustController> {
+    let name = &settings.controller.rmc_preset;
+    let preset = crate::lti::RmcPreset::by_name(name).ok_or_else(|| {
+        ManipError::invalid(format!("unknown RMC preset '{name}' (accepted: planar, table-8.1)"))
+    })?;
+    RobustController::from_preset(&preset, settings.scenario.control_period)
 }
 
 #[cfg(test)]

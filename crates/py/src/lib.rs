@@ -11,6 +11,7 @@ mod gait;
 mod geometry_fns;
 mod hand;
 mod lti;
+mod manip_run;
 mod nn;
 mod plan;
 mod pose;
@@ -74,5 +75,6 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lti::lqr, m)?)?;
     m.add_function(wrap_pyfunction!(lti::rmc_synth, m)?)?;
     m.add_function(wrap_pyfunction!(gait::gait_step, m)?)?;
+    m.add_function(wrap_pyfunction!(manip_run::manip_run, m)?)?;
     Ok(())
 }

@@ -6,7 +6,7 @@
 //!
 //! which gives the true dynamics (1 + delta r) v' = U for a relative uncertainty r (40 % mass,
 //! 50 % inertia in the thesis). Inputs [w1, r, d, n, u], outputs [z1, w_perf, w_u, e] with
-//! `w_perf = W_perf (r - y)`, `w_u = W_u u`, `e = r - y - W_n n`. The presets hold the
+//! `w_perf = W_perf (r - y)`, `w_u = W_u u`, `e = r - y - W_n n` (r optionally weighted by W_r). The presets hold the
 //! weights of Table 8.1 (planar hand, continuous) and Table 8.2 (BarrettHand, T_s = 0.033 s).
 
 use std::f64::consts::PI;
@@ -33,6 +33,9 @@ pub struct RmcPreset {
     pub disturbance: WeightSpec,
     /// Noise weight W_n.
     pub noise: WeightSpec,
+    /// Reference weight W_r, the size of the pose steps the design expects (`None`: unit
+    /// references, the thesis' Fig. 8.3).
+    pub reference: Option<WeightSpec>,
     /// Relative uncertainty r of each channel (mass for translations, inertia for rotations).
     pub relative_uncertainty: Vec<f64>,
     /// Sample time (None: continuous design).
@@ -55,6 +58,7 @@ impl RmcPreset {
             action: spec(1.0, 1e-4, 1e-4, &[1.0, 1.0, 0.5], 1),
             disturbance: spec(200.0 * PI, 80.0, 0.1, &[1.0, 1.0, 10.0], 2),
             noise: spec(20.0 * PI, 0.1, 10.0, &[1.0, 1.0, 1.0], 1),
+            reference: None,
             relative_uncertainty: vec![0.4, 0.4, 0.5],
             ts: None,
             thesis_margin: 1.73,
@@ -73,17 +77,39 @@ impl RmcPreset {
             action: spec(1.0, 3e-4, 3e-4, &[1.0, 1.0, 1.0, 0.1, 0.1, 0.1], 1),
             disturbance: spec(8.0 * PI, 32.0, 0.1, &ones, 2),
             noise: spec(8.0 * PI, 0.1, 10.0, &ones, 1),
+            reference: None,
             relative_uncertainty: vec![0.4, 0.4, 0.4, 0.5, 0.5, 0.5],
             ts: Some(0.033),
             thesis_margin: 1.13,
         }
     }
 
-    /// Preset by name.
+    /// The planar simulation design of this project (channels (x, z, theta), continuous,
+    /// 40 % mass and 50 % inertia uncertainty as Table 8.1). Table 8.1's weights, read as the
+    /// plant of (8.15) with unit references, cannot reach gamma < 110 (the noise path alone,
+    /// W_perf(0) W_n(0) = 1100 x 0.1, bounds it) and give a loop crossover of 3.5 rad/s; here the
+    /// references are weighted by the pose steps the task asks for (W_r = 0.01 m and 0.05 rad),
+    /// the noise by 1 mm, and W_perf crosses 1 at 30 rad/s: loop crossover 14.5 rad/s.
+    pub fn planar() -> Self {
+        Self {
+            name: "planar".into(),
+            perf: spec(30.0, 1000.0, 0.5, &[1.0, 1.0, 2.0], 2),
+            action: spec(1.0, 1e-3, 1e-3, &[1.0, 1.0, 1.0], 1),
+            disturbance: spec(300.0, 30.0, 0.1, &[1.0, 1.0, 10.0], 2),
+            noise: spec(1.0, 1e-3, 1e-3, &[1.0, 1.0, 1.0], 1),
+            reference: Some(spec(1.0, 0.01, 0.01, &[1.0, 1.0, 5.0], 1)),
+            relative_uncertainty: vec![0.4, 0.4, 0.5],
+            ts: None,
+            thesis_margin: 1.73,
+        }
+    }
+
+    /// Preset by name (`table-8.1`, `table-8.2`, `planar`).
     pub fn by_name(name: &str) -> Option<Self> {
         match name {
             "table-8.1" => Some(Self::table_8_1()),
             "table-8.2" => Some(Self::table_8_2()),
+            "planar" => Some(Self::planar()),
             _ => None,
         }
     }
@@ -96,7 +122,10 @@ impl RmcPreset {
     /// The generalized plant: inputs [w1, r, d, n, u] and outputs [z1, w_perf, w_u, e], each k wide.
     pub fn generalized_plant(&self) -> Result<StateSpace, LtiError> {
         let k = self.channels();
-        for w in [&self.perf, &self.action, &self.disturbance, &self.noise] {
+        for w in [&self.perf, &self.action, &self.disturbance, &self.noise]
+            .into_iter()
+            .chain(self.reference.as_ref())
+        {
             if w.channel_gains.len() != k {
                 return Err(LtiError::Dimension {
                     what: "weight channel gains".into(),
@@ -130,8 +159,12 @@ impl RmcPreset {
             self.disturbance.build(self.ts)?,
             self.noise.build(self.ts)?,
         );
-        // [w1, r, d, n, u] -> [w1, r, W_dis d, W_n n, u]
-        let s1 = i(k)?.append(&i(k)?)?.append(&wdis)?.append(&wn)?.append(&i(k)?)?;
+        let wr = match &self.reference {
+            Some(w) => w.build(self.ts)?,
+            None => i(k)?,
+        };
+        // [w1, r, d, n, u] -> [w1, W_r r, W_dis d, W_n n, u]
+        let s1 = i(k)?.append(&wr)?.append(&wdis)?.append(&wn)?.append(&i(k)?)?;
         // -> [w1, U = W_dis d + u, r, nw, u]
         let m1 = StateSpace::gain(
             blocks(&[

@@ -13,38 +13,67 @@ fn settings(high_level: HighLevel, mass_error: f64, horizon: f64) -> RunSettings
     s
 }
 
-/// MIC on the nominal plant (measured 2026-12-21): the box stays held, x settles at 9.9 s and
-/// theta at 0.05 s, but z overshoots its 11 mm step and stays 3.3 mm above the goal at 12 s,
-/// so the run does not settle in the thesis' 5% sense (thesis: 3.14 s). This test guards what
-/// holds; `mic_settles_every_axis_like_the_thesis` below is the open target.
+/// MIC on the nominal plant converges on every axis (thesis 7.3: 3.14 s under 20% mass error;
+/// measured here 1.27 s nominal). The z offset of earlier versions was rapier's default joint
+/// damping (0.1 N m s/rad per multibody DOF), see `joint_damping_slows_the_gravity_axis`.
 #[test]
-fn mic_holds_the_box_and_converges_in_x_and_theta() {
-    let r = run_planar(&settings(HighLevel::Mic, 0.0, 12.0), None).unwrap();
+fn mic_settles_every_axis_on_the_nominal_plant() {
+    let r = run_planar(&settings(HighLevel::Mic, 0.0, 4.0), None).unwrap();
     assert!(!r.grasp_lost, "grasp lost");
     assert_eq!(r.qp_failures, 0);
-    let [sx, _, st] = r.settling_axes;
-    assert!(sx.is_some_and(|t| t < 11.0) && st.is_some_and(|t| t < 1.0), "{:?}", r.settling_axes);
-    let e = r.final_error;
-    assert!(e[0].abs() < 5e-4 && e[2].abs() < 0.1f64.to_radians(), "final error {e:?}");
-    assert!(e[1].abs() < 0.4 * 0.011, "z must have covered most of its step: {e:?}");
-}
-
-/// The thesis result: every axis within 5% of its step by 4 s. Not reached yet (z, see above).
-#[test]
-#[ignore = "open: z overshoots and stays 3.3 mm off the goal (issue 18)"]
-fn mic_settles_every_axis_like_the_thesis() {
-    let r = run_planar(&settings(HighLevel::Mic, 0.0, 6.0), None).unwrap();
     let t = r
         .settling_time
         .unwrap_or_else(|| panic!("not settled: {:?} final {:?}", r.settling_axes, r.final_error));
-    assert!(t < 4.0, "{t}");
+    assert!(t < 3.0, "{t}");
+    let e = r.final_error;
+    assert!(e[0].abs() < 2e-4 && e[1].abs() < 2e-4 && e[2].abs() < 0.05f64.to_radians(), "{e:?}");
 }
 
-/// Prints the MIC and DOB numbers at 20% mass uncertainty (run with `--ignored --nocapture`).
+/// With rapier's default joint damping the object creeps: the commanded force above the
+/// weight goes into the joints, z stays millimetres off the goal long after x and theta settle.
+#[test]
+fn joint_damping_slows_the_gravity_axis() {
+    let mut s = settings(HighLevel::Mic, 0.0, 6.0);
+    s.scenario.joint_damping = 0.1;
+    let damped = run_planar(&s, None).unwrap();
+    assert!(damped.final_error[1].abs() > 1e-3, "{:?}", damped.final_error);
+    assert!(damped.settling_axes[1].is_none());
+}
+
+/// RMC (H-inf controller of the `planar` preset + feedback linearisation + the ch. 7 QP) on the
+/// nominal plant: settles within a second (thesis 8.5: 0.72 s) and at least 3x faster than MIC.
+#[test]
+fn rmc_settles_fast_on_the_nominal_plant() {
+    let rmc = run_planar(&settings(HighLevel::Rmc, 0.0, 3.0), None).unwrap();
+    assert!(!rmc.grasp_lost && rmc.qp_failures == 0);
+    let t = rmc
+        .settling_time
+        .unwrap_or_else(|| panic!("not settled: {:?} final {:?}", rmc.settling_axes, rmc.final_error));
+    assert!(t < 1.0, "{t}");
+    let mic = run_planar(&settings(HighLevel::Mic, 0.0, 3.0), None).unwrap();
+    let tm = mic.settling_time.expect("MIC settles");
+    assert!(3.0 * t <= tm, "RMC {t} s vs MIC {tm} s");
+}
+
+/// A robust controller synthesised for another period, or an unknown preset, is an error.
+#[test]
+fn rmc_rejects_a_mismatched_controller_and_unknown_presets() {
+    let mut s = settings(HighLevel::Rmc, 0.0, 0.1);
+    s.robust = Some(
+        dexplan_manip::rmc::RobustController::from_preset(&dexplan_manip::lti::RmcPreset::planar(), 0.004)
+            .unwrap(),
+    );
+    assert!(run_planar(&s, None).unwrap_err().to_string().contains("control period"));
+    let mut s = settings(HighLevel::Rmc, 0.0, 0.1);
+    s.controller.rmc_preset = "table-9.9".into();
+    assert!(run_planar(&s, None).unwrap_err().to_string().contains("table-9.9"));
+}
+
+/// Prints the MIC, DOB and RMC numbers at 0 and 20% mass error (run with `--ignored --nocapture`).
 #[test]
 #[ignore = "report, not a check"]
-fn report_mic_and_dob_at_20_percent() {
-    for hl in [HighLevel::Mic, HighLevel::Dob] {
+fn report_mic_dob_rmc_at_20_percent() {
+    for hl in [HighLevel::Mic, HighLevel::Dob, HighLevel::Rmc] {
         for me in [0.0, 0.2] {
             let r = run_planar(&settings(hl, me, 12.0), None).unwrap();
             eprintln!(
@@ -58,7 +87,9 @@ fn report_mic_and_dob_at_20_percent() {
 /// Same inputs, same trajectory, bit for bit.
 #[test]
 fn runs_are_deterministic() {
-    let a = run_planar(&settings(HighLevel::Dob, 0.2, 0.5), None).unwrap();
-    let b = run_planar(&settings(HighLevel::Dob, 0.2, 0.5), None).unwrap();
-    assert_eq!(a, b);
+    for hl in [HighLevel::Dob, HighLevel::Rmc] {
+        let a = run_planar(&settings(hl, 0.2, 0.5), None).unwrap();
+        let b = run_planar(&settings(hl, 0.2, 0.5), None).unwrap();
+        assert_eq!(a, b);
+    }
 }

@@ -4,8 +4,8 @@ This holds the ch. 8 LTI toolbox of the robust manipulation controller, the same
 ``dexplan.lti``, and ``gait_step``: one step of the ch. 9 finger-gait planner on a hand state
 (quality analysis, the force-closure guarded free finger, its LP velocity and torques; the same
 as ``dexplan manip gait``). The closed-loop gait scenarios (``dexplan.manip.gait``) are not built
-yet. The ch. 7 controllers run from the command line (``dexplan manip run --scenario planar
---controller mic|dob``); their Python binding (``dexplan.manip.run``) is not built yet.
+yet. ``run`` drives the planar two-finger scenario with MIC, the DOB baseline or RMC (the same as
+``dexplan manip run --scenario planar --controller mic|dob|rmc``) and returns numpy time series.
 
 >>> from dexplan.manip import StateSpace, hinf_norm
 >>> import numpy as np
@@ -14,7 +14,27 @@ yet. The ch. 7 controllers run from the command line (``dexplan manip run --scen
 1.0
 """
 
-from dexplan._dexplan import gait_step
+from typing import Any
+
+from dexplan._dexplan import gait_step, manip_run
 from dexplan.lti import ControlError, StateSpace, c2d, care, hinf_norm, hinfsyn, lqr, rmc_synth
 
-__all__ = ["ControlError", "StateSpace", "c2d", "care", "hinf_norm", "hinfsyn", "gait_step", "lqr", "rmc_synth"]
+
+
+def run(controller: str = "mic", mass_error: float = 0.0, horizon: float = 6.0, rmc_preset: str = "planar") -> dict[str, Any]:
+    """Runs ``controller`` (``mic``, ``dob`` or ``rmc``) on the planar scenario; see ``manip_run``."""
+    return manip_run(controller=controller, mass_error=mass_error, horizon=horizon, rmc_preset=rmc_preset)
+
+
+__all__ = [
+    "ControlError",
+    "StateSpace",
+    "c2d",
+    "care",
+    "hinf_norm",
+    "hinfsyn",
+    "gait_step",
+    "lqr",
+    "rmc_synth",
+    "run",
+]

@@ -86,6 +86,9 @@ pub struct PlanarScenario {
     pub control_period: f64,
     /// Episode length (s).
     pub horizon: f64,
+    /// Viscous damping of every hand joint (N m s/rad; default 0, the thesis' ideal joints;
+    /// rapier's multibody default would be 0.1).
+    pub joint_damping: f64,
 }
 
 impl Default for PlanarScenario {
@@ -102,6 +105,7 @@ impl Default for PlanarScenario {
             world: WorldSettings::default(),
             control_period: 2e-3,
             horizon: 6.0,
+            joint_damping: 0.0,
         }
     }
 }
@@ -121,6 +125,12 @@ impl PlanarScenario {
         pos(self.mass, "mass")?;
         pos(self.control_period, "control_period")?;
         pos(self.horizon, "horizon")?;
+        if !(self.joint_damping.is_finite() && self.joint_damping >= 0.0) {
+            return Err(SimError::invalid(format!(
+                "planar scenario: joint_damping {} must be >= 0",
+                self.joint_damping
+            )));
+        }
         for k in 0..3 {
             pos(self.half_extents[k], "half extent")?;
         }
@@ -379,6 +389,11 @@ impl Env for PlanarEnv {
         let mut hand = SimHand::build_fixed(&mut world, &self.model, &config, &HandSimSettings::default())?;
         for d in 0..hand.num_dofs() {
             hand.set_command(&mut world, d, JointCommand::Torque(0.0))?;
+        }
+        for j in &hand.joints {
+            if let Some((mb, _)) = world.physics.multibody_joints.get_mut(j.handle) {
+                mb.damping_mut().fill(s.joint_damping);
+            }
         }
         self.state = Some((world, hand, obj));
         self.observation()

@@ -1,15 +1,17 @@
-//! `dexplan manip run`: the ch. 7 architecture (MIC or the DOB baseline + the contact-force QP)
-//! on the planar two-finger scenario, once or over a mass sweep.
+//! `dexplan manip run`: the ch. 7 architecture (MIC, the DOB baseline or the ch. 8 robust
+//! controller + the contact-force QP) on the planar two-finger scenario, once or over a mass
+//! sweep; error profiles as PNG in the style of thesis Figs. 8.6/8.9.
 
 use std::path::PathBuf;
 
 use clap::Args;
 use dexplan_manip::mic::{ControllerSettings, HighLevel};
-use dexplan_manip::run::{RunSettings, SWEEP_SYNTAX, Sweep, run_planar, run_sweep};
+use dexplan_manip::run::{RunResult, RunSettings, SWEEP_SYNTAX, Sweep, run_planar, run_sweep};
 use serde_json::json;
 
 use crate::failure::input_error;
 use crate::output::{check_writable, print_json};
+use crate::plot::{PlotSpec, Series, line_plot_png};
 
 /// `dexplan manip run` arguments.
 #[derive(Debug, Args)]
@@ -17,9 +19,13 @@ pub(crate) struct RunArgs {
     /// Scenario: `planar` (two-finger 4-DOF hand, 0.5 kg box, thesis 7.3).
     #[arg(long, default_value = "planar")]
     scenario: String,
-    /// High-level controller: `mic` (modified impedance control) or `dob` (disturbance observer).
+    /// High-level controller: `mic` (modified impedance control), `dob` (disturbance observer)
+    /// or `rmc` (robust manipulation controller, ch. 8).
     #[arg(long, default_value = "mic")]
     controller: String,
+    /// Weights of the RMC design: `planar` (this project's) or `table-8.1` (the thesis').
+    #[arg(long, default_value = "planar")]
+    rmc_preset: String,
     /// Relative error of the true object mass against the controller's belief (0.2 = 20% heavier).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     mass_error: f64,
@@ -35,6 +41,9 @@ pub(crate) struct RunArgs {
     /// Record the run as MCAP (Foxglove schemas; not with --sweep).
     #[arg(long, value_name = "MCAP")]
     mcap: Option<PathBuf>,
+    /// Plot the pose error profiles (mm, deg) as PNG; a sweep plots the mean over its runs.
+    #[arg(long, value_name = "PNG")]
+    plot: Option<PathBuf>,
     /// Overwrite existing output files.
     #[arg(long)]
     force: bool,
@@ -62,15 +71,19 @@ pub(crate) fn run(a: RunArgs) -> anyhow::Result<()> {
     let high_level = match a.controller.as_str() {
         "mic" => HighLevel::Mic,
         "dob" => HighLevel::Dob,
-        "rmc" => {
-            return Err(input_error("--controller rmc: not yet: the robust controller (ch. 8) is not built"));
-        }
+        "rmc" => HighLevel::Rmc,
         other => {
             return Err(input_error(format!(
-                "--controller '{other}': unknown controller (accepted: mic, dob)"
+                "--controller '{other}': unknown controller (accepted: mic, dob, rmc)"
             )));
         }
     };
+    if !matches!(a.rmc_preset.as_str(), "planar" | "table-8.1") {
+        return Err(input_error(format!(
+            "--rmc-preset '{}': unknown preset (accepted: planar, table-8.1)",
+            a.rmc_preset
+        )));
+    }
     if !(a.horizon.is_finite() && a.horizon > 0.0 && a.horizon <= 600.0) {
         return Err(input_error(format!("--horizon {}: must be in (0, 600] s", a.horizon)));
     }
@@ -81,11 +94,16 @@ pub(crate) fn run(a: RunArgs) -> anyhow::Result<()> {
     if sweep.is_some() && a.mcap.is_some() {
         return Err(input_error(format!("--mcap records one run; drop it or --sweep ({SWEEP_SYNTAX})")));
     }
-    for p in a.out.iter().chain(a.mcap.iter()) {
+    if let Some(p) = &a.plot
+        && p.extension().and_then(|e| e.to_str()).is_none_or(|e| !e.eq_ignore_ascii_case("png"))
+    {
+        return Err(input_error(format!("--plot {}: the plot is a PNG file (*.png)", p.display())));
+    }
+    for p in a.out.iter().chain(a.mcap.iter()).chain(a.plot.iter()) {
         check_writable(p, a.force, &[])?;
     }
     let mut settings = RunSettings {
-        controller: ControllerSettings { high_level, ..Default::default() },
+        controller: ControllerSettings { high_level, rmc_preset: a.rmc_preset.clone(), ..Default::default() },
         mass_error: a.mass_error,
         ..Default::default()
     };
@@ -108,6 +126,9 @@ pub(crate) fn run(a: RunArgs) -> anyhow::Result<()> {
             "mean_settling_time": mean,
             "grasps_lost": points.iter().filter(|p| p.grasp_lost).count(),
         });
+        if let Some(p) = &a.plot {
+            plot_errors(p, &format!("{} mean over {} runs", high_level.name(), runs.len()), &runs)?;
+        }
         if let Some(out) = &a.out {
             let mut full = summary.clone();
             full["runs"] = serde_json::to_value(&runs)?;
@@ -130,6 +151,9 @@ pub(crate) fn run(a: RunArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let res = run_planar(&settings, a.mcap.as_deref()).map_err(bad)?;
+    if let Some(p) = &a.plot {
+        plot_errors(p, res.controller.as_str(), std::slice::from_ref(&res))?;
+    }
     if let Some(out) = &a.out {
         std::fs::write(out, serde_json::to_string(&res)?)
             .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;
@@ -168,4 +192,38 @@ pub(crate) fn run(a: RunArgs) -> anyhow::Result<()> {
         if res.grasp_lost { "; the grasp was lost" } else { "" }
     );
     Ok(())
+}
+
+/// Pose error profiles (x, z in mm, theta in deg) against time, averaged over `runs` (the solid
+/// lines of thesis Figs. 8.6/8.9); runs that ended early (lost grasp) count while they last.
+fn plot_errors(path: &std::path::Path, title: &str, runs: &[RunResult]) -> anyhow::Result<()> {
+    let longest = runs.iter().max_by_key(|r| r.time.len()).map(|r| r.time.clone()).unwrap_or_default();
+    let scale = [1e3, 1e3, 180.0 / std::f64::consts::PI];
+    let axes: Vec<Vec<(f64, f64)>> = (0..3)
+        .map(|k| {
+            longest
+                .iter()
+                .enumerate()
+                .map(|(i, &t)| {
+                    let vals: Vec<f64> = runs
+                        .iter()
+                        .filter_map(|r| r.pose.get(i).map(|p| (p[k] - r.goal[k]) * scale[k]))
+                        .collect();
+                    (t, vals.iter().sum::<f64>() / vals.len().max(1) as f64)
+                })
+                .collect()
+        })
+        .collect();
+    let series = [
+        Series { label: "x (mm)", points: &axes[0] },
+        Series { label: "z (mm)", points: &axes[1] },
+        Series { label: "theta (deg)", points: &axes[2] },
+    ];
+    let spec = PlotSpec {
+        title: &format!("pose error, {title}"),
+        x_label: "time (s)",
+        y_label: "error (mm, deg)",
+        log_y: false,
+    };
+    line_plot_png(path, &spec, &series)
 }

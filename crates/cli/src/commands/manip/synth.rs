@@ -14,6 +14,9 @@ pub(crate) enum Preset {
     /// Table 8.2: BarrettHand experiment, discretised at T_s = 0.033 s.
     #[value(name = "table-8.2")]
     Table82,
+    /// This project's planar simulation design (weighted references, see `RmcPreset::planar`).
+    #[value(name = "planar")]
+    Planar,
 }
 
 /// Synthesise the robust controller on a thesis preset.
@@ -31,6 +34,7 @@ pub(crate) fn run(a: SynthArgs) -> anyhow::Result<()> {
     let preset = match a.preset {
         Preset::Table81 => RmcPreset::table_8_1(),
         Preset::Table82 => RmcPreset::table_8_2(),
+        Preset::Planar => RmcPreset::planar(),
     };
     let started = std::time::Instant::now();
     let d = preset.design().map_err(|e| anyhow::anyhow!("{}: design failed: {e}", preset.name))?;
