@@ -89,7 +89,8 @@ impl RmcPreset {
     /// plant of (8.15) with unit references, cannot reach gamma < 110 (the noise path alone,
     /// W_perf(0) W_n(0) = 1100 x 0.1, bounds it) and give a loop crossover of 3.5 rad/s; here the
     /// references are weighted by the pose steps the task asks for (W_r = 0.01 m and 0.05 rad),
-    /// the noise by 1 mm, and W_perf crosses 1 at 30 rad/s: loop crossover 14.5 rad/s.
+    /// the noise by 1 mm, and W_perf crosses 1 at 30 rad/s (channel gains as Table 8.1:
+    /// W_perf (1, 1, 2), W_dis (1, 1, 10)). Measured: gamma 92.5, order 18, margin 1.64.
     pub fn planar() -> Self {
         Self {
             name: "planar".into(),
