@@ -9,8 +9,9 @@
 //! by iterative CPO-PPO from a parallel grasp) and the
 //! [`grasp`] result type, and [`view`] (the self-contained 3-D HTML page of
 //! planned grasps), and [`explorer`] (ch. 3: the learned grasp explorer for heavy clutter,
-//! starting ISF where a trained region scorer expects grasps). Planned (see
-//! `docs/architecture.md`): `mdisf`, `gto` and `pipeline` (ch. 6).
+//! starting ISF where a trained region scorer expects grasps), [`gto`] (ch. 6: grasp trajectory
+//! optimisation from a pre-grasp to the grasp) and [`ranking`] (the physical order of planned
+//! grasps). Planned (see `docs/architecture.md`): `mdisf` and `pipeline` (ch. 6).
 #![warn(missing_docs)]
 
 pub mod error;
