@@ -88,6 +88,29 @@ impl OutputFile {
 }
 
 /// The median (upper one for an even count); `None` for no values.
+/// Reads a settings TOML file (`None`: the defaults) and checks it with `validate`; errors name
+/// the file (or "settings").
+pub(crate) fn read_toml_settings<T, E: std::fmt::Display>(
+    config: Option<&Path>,
+    validate: impl Fn(&T) -> Result<(), E>,
+) -> anyhow::Result<T>
+where
+    T: serde::de::DeserializeOwned + Default,
+{
+    let s = match config {
+        Some(path) => {
+            let named = |m: String| input_error(format!("{}: {m}", path.display()));
+            let text = std::fs::read_to_string(path).map_err(|e| named(format!("cannot read: {e}")))?;
+            toml::from_str::<T>(&text).map_err(|e| named(e.message().to_string()))?
+        }
+        None => T::default(),
+    };
+    validate(&s).map_err(|e| {
+        input_error(format!("{}: {e}", config.map_or("settings".into(), |p| p.display().to_string())))
+    })?;
+    Ok(s)
+}
+
 pub(crate) fn median(v: &[f64]) -> Option<f64> {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);

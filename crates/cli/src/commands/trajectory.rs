@@ -56,18 +56,7 @@ pub(crate) struct TrajectoryArgs {
 
 /// Reads `--config` (or the defaults).
 pub(crate) fn read_settings(config: Option<&Path>) -> anyhow::Result<GtoSettings> {
-    let s = match config {
-        Some(path) => {
-            let named = |m: String| input_error(format!("{}: {m}", path.display()));
-            let text = std::fs::read_to_string(path).map_err(|e| named(format!("cannot read: {e}")))?;
-            toml::from_str::<GtoSettings>(&text).map_err(|e| named(e.message().to_string()))?
-        }
-        None => GtoSettings::default(),
-    };
-    s.validate().map_err(|e| {
-        input_error(format!("{}: {e}", config.map_or("settings".into(), |p| p.display().to_string())))
-    })?;
-    Ok(s)
+    super::common::read_toml_settings(config, GtoSettings::validate)
 }
 
 /// Reads a grasps file for `hand`: `(index, config)` of the valid grasps (all with `all`), the
