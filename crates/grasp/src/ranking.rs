@@ -36,7 +36,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::Result;
 use crate::grasp::Grasp;
 use crate::quality::{
-    Contact, WrenchSettings, characteristic_length, ferrari_canny_epsilon, primitive_wrenches, ray_depth,
+    Contact, QualityScratch, WrenchSettings, characteristic_length, ferrari_canny_epsilon_with, ray_depth,
 };
 
 /// Settings of [`rank_grasps`].
@@ -152,14 +152,13 @@ pub fn physical_quality(
     };
     let wrench =
         WrenchSettings { cone_edges: settings.cone_edges, torque_scale: radius.max(1e-6), center: *com };
-    let epsilon = ferrari_canny_epsilon(&contacts, &wrench)?;
+    let mut scratch = QualityScratch::new();
+    let epsilon = ferrari_canny_epsilon_with(&contacts, &wrench, &mut scratch)?;
     // The ray opposing gravity only counts when the contacts can hold the object at all.
     let gravity = if epsilon > 0.0 {
-        let mut wrenches = Vec::new();
-        primitive_wrenches(&contacts, &wrench, &mut wrenches)?;
         let g = Vector3::from(settings.gravity);
         let up = if g.norm() > 0.0 { -g / g.norm() } else { Vector3::z() };
-        ray_depth(&wrenches, &[up.x, up.y, up.z, 0.0, 0.0, 0.0])?.min(1e9)
+        ray_depth(&scratch.wrenches, &[up.x, up.y, up.z, 0.0, 0.0, 0.0])?.min(1e9)
     } else {
         0.0
     };
