@@ -149,7 +149,7 @@ def plan(
     quality: bool = False,
     explorer: Optional[Union[str, PathLike[str]]] = None,
     order: str = "physical",
-    gravity: tuple[float, float, float] = (0.0, 0.0, -9.81),
+    gravity: tuple[float, float, float] = ...,
     **settings: Any,
 ) -> PlanResult: ...
 def split(
