@@ -54,6 +54,9 @@ pub struct Grasp {
     pub collision: bool,
     /// Whether the DOF ended strictly inside its range (not pinned at a jaw limit).
     pub width_feasible: bool,
+    /// Whether a gripper's DOF ended at its *closing* limit: the jaws closed as far as they go and
+    /// cannot squeeze (the object is thinner than the closed jaws). Such a grasp is not valid.
+    pub closed_at_limit: bool,
     /// Per-finger contact patches on the object.
     pub contacts: Vec<ContactPatch>,
     /// ISF iterations (all levels).
@@ -116,9 +119,10 @@ impl Grasp {
         !self.contacts.is_empty() && self.contacts.iter().all(|c| c.points.len() >= MIN_FINGER_CONTACTS)
     }
 
-    /// A usable grasp: collision-free and touching the object with every finger.
+    /// A usable grasp: collision-free, touching the object with every finger, and with room to
+    /// squeeze (not [`Self::closed_at_limit`]).
     pub fn is_valid(&self) -> bool {
-        !self.collision && self.touches_every_finger()
+        !self.collision && !self.closed_at_limit && self.touches_every_finger()
     }
 
     /// The order of a plan's grasps: valid ones first, then collision-free ones, each by
@@ -135,6 +139,12 @@ impl Grasp {
         let mut reasons = Vec::new();
         if self.collision {
             reasons.push("penetrates the object or scene".to_string());
+        }
+        if self.closed_at_limit {
+            reasons.push(
+                "the jaws closed to their limit and cannot squeeze (object thinner than the closed jaws)"
+                    .to_string(),
+            );
         }
         if self.contacts.is_empty() {
             reasons.push("no finger touches the object".to_string());
@@ -164,6 +174,8 @@ struct GraspRecord {
     fitting_error: f64,
     collision: bool,
     width_feasible: bool,
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    closed_at_limit: bool,
     iterations: usize,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     sample: Option<usize>,
@@ -185,6 +197,7 @@ impl From<&Grasp> for GraspRecord {
             fitting_error: g.fitting_error,
             collision: g.collision,
             width_feasible: g.width_feasible,
+            closed_at_limit: g.closed_at_limit,
             sample: g.sample,
             iterations: g.iterations,
             contacts: g.contacts.clone(),
@@ -222,6 +235,7 @@ impl GraspRecord {
             fitting_error: self.fitting_error,
             collision: self.collision,
             width_feasible: self.width_feasible,
+            closed_at_limit: self.closed_at_limit,
             contacts: self.contacts,
             iterations: self.iterations,
             sample: self.sample,
@@ -299,6 +313,7 @@ mod tests {
             fitting_error: 4e-4,
             collision: false,
             width_feasible: true,
+            closed_at_limit: false,
             contacts: vec![ContactPatch {
                 finger: 1,
                 points: vec![[1.0, 2.0, 3.0]],
@@ -357,6 +372,7 @@ mod tests {
             fitting_error: 1e-4,
             collision: false,
             width_feasible: true,
+            closed_at_limit: false,
             contacts: vec![patch(0, 5), patch(1, 5)],
             iterations: 3,
             sample: None,

@@ -289,6 +289,7 @@ mod tests {
             fitting_error: 0.001,
             collision: false,
             width_feasible: true,
+            closed_at_limit: false,
             contacts: vec![patch(0, left, 1.0), patch(1, right, -1.0)],
             iterations: 1,
             sample: Some(0),

@@ -566,18 +566,37 @@ impl Planner {
                 p.normals.push([c.normal.x, c.normal.y, c.normal.z]);
             }
         }
+        let width = self.hand.width(q, ws)?;
+        let closed_at_limit = self.at_closing_limit(q, margin, ws)?;
         Ok(Grasp {
             config: config.clone(),
-            width: self.hand.width(q, ws)?,
+            width,
             fitting_error,
             collision: inside > 0,
             width_feasible: q > lo + margin && q < hi - margin,
+            closed_at_limit,
             contacts: patches,
             iterations,
             sample: None,
             quality: None,
             ranking: None,
         })
+    }
+}
+
+impl Planner {
+    /// Whether `q` sits (within `margin`) at the joint limit where the jaws are narrowest: closed
+    /// as far as the hardware goes, so they cannot squeeze what they touch. The URDF's limits,
+    /// not a narrower planning range: at the end of that range the jaws can still close.
+    fn at_closing_limit(&self, q: f64, margin: f64, ws: &mut IsfWorkspace) -> Result<bool> {
+        let Some(dof) = self.hand.hand().robot().dofs().first() else { return Ok(false) };
+        let (lo, hi) = (dof.lower, dof.upper);
+        let (at_lo, at_hi) = ((q - lo).abs() <= margin, (q - hi).abs() <= margin);
+        if !(at_lo || at_hi) || !(lo.is_finite() && hi.is_finite()) {
+            return Ok(false);
+        }
+        let (w_lo, w_hi) = (self.hand.width(lo, ws)?, self.hand.width(hi, ws)?);
+        Ok(if w_lo <= w_hi { at_lo } else { at_hi })
     }
 }
 

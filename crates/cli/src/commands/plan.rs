@@ -458,6 +458,8 @@ fn diagnose(
     let smallest = cloud.aabb().map_or(0.0, |b| b.extent().min());
     let colliding = grasps.iter().filter(|g| g.collision).count();
     let idle = grasps.iter().filter(|g| !g.collision && !g.touches_every_finger()).count();
+    let closed =
+        grasps.iter().filter(|g| !g.collision && g.touches_every_finger() && g.closed_at_limit).count();
     let why = if smallest > wmax {
         format!(
             "the object's smallest extent is {:.1} cm but the gripper opens at most {:.1} cm",
@@ -466,6 +468,12 @@ fn diagnose(
         )
     } else if grasps.iter().all(|g| g.contacts.iter().all(|c| c.points.is_empty())) {
         "no finger surface came within the correspondence distance of the object".to_string()
+    } else if closed > 0 && closed + colliding == grasps.len() {
+        format!(
+            "{closed} grasps close the jaws to their limit ({:.1} cm) without squeezing: the parts they reach \
+             are thinner than the closed jaws",
+            wmin * 100.0
+        )
     } else if colliding == grasps.len() {
         format!(
             "every fitted grasp penetrates the object or scene (width range {:.1}-{:.1} cm); \
@@ -475,8 +483,8 @@ fn diagnose(
         )
     } else {
         format!(
-            "{colliding} fitted grasps penetrate the object or scene and {idle} leave a finger without contact; \
-             try more --samples or another seed"
+            "{colliding} fitted grasps penetrate the object or scene, {idle} leave a finger without contact \
+             and {closed} close the jaws to their limit; try more --samples or another seed"
         )
     };
     Ok(format!("no valid grasp among {} samples ({colliding} colliding): {why}", grasps.len()))

@@ -225,6 +225,7 @@ impl PrecisionPlanner {
             fitting_error,
             collision: depth > s.collision_tolerance,
             width_feasible,
+            closed_at_limit: false,
             contacts,
             iterations,
             sample: None,

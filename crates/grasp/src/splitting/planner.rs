@@ -235,6 +235,7 @@ impl Splitter {
             fitting_error,
             collision: depth > s.collision_tolerance,
             width_feasible,
+            closed_at_limit: false,
             contacts,
             iterations,
             sample: None,

@@ -225,6 +225,7 @@ mod tests {
             fitting_error: 1e-4,
             collision: false,
             width_feasible: true,
+            closed_at_limit: false,
             contacts: vec![ContactPatch {
                 finger: 0,
                 points: vec![[x, 0.0, 0.1]],

@@ -180,3 +180,33 @@ fn hovering_fingers_do_not_count_as_contact() {
     assert_eq!(g.contacts[1].points.len(), 7);
     assert!(g.is_valid());
 }
+
+#[test]
+fn jaws_closed_to_their_limit_do_not_make_a_valid_grasp() {
+    // A 4 mm plate between jaws that close to 1 cm: ISF closes the jaws onto it and pins
+    // the DOF at its closing limit, where they cannot squeeze. Those grasps are rejected
+    // with the reason; a 2 cm block in the same jaws still gets valid grasps.
+    use dexplan_geometry::shapes::BoxParams;
+    let slab = |z: f64| {
+        ShapeSpec::Box(BoxParams { x: 0.04, y: 0.04, z }).mesh().unwrap().sample_surface(2500, 3).unwrap()
+    };
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let settings = IsfSettings { samples: 30, ..Default::default() };
+    let lo = hand.robot().dofs()[0].lower;
+    let pinned = |g: &dexplan_grasp::Grasp| (g.config.q[0] - lo).abs() < 1e-6;
+
+    let thin = Planner::new(&hand, &slab(0.004), None, &settings).unwrap().plan().unwrap();
+    let closed: Vec<_> = thin.grasps.iter().filter(|g| g.closed_at_limit).cloned().collect();
+    assert!(closed.len() >= 10, "{} of 30 pinned", closed.len());
+    assert!(closed.iter().all(|g| pinned(g) && !g.is_valid()));
+    assert!(closed.iter().all(|g| g.rejection().unwrap().contains("closed to their limit")));
+    assert!(thin.grasps.iter().filter(|g| g.is_valid()).all(|g| !pinned(g)));
+    let json =
+        GraspFile { hand: "parallel-curved".into(), object: "plate".into(), settings, grasps: thin.grasps }
+            .to_json();
+    let back = GraspFile::from_json(&json, "plate.json").unwrap();
+    assert_eq!(back.grasps.iter().filter(|g| g.closed_at_limit).count(), closed.len());
+
+    let block = Planner::new(&hand, &slab(0.02), None, &settings).unwrap().plan().unwrap();
+    assert!(block.stats.collision_free >= 10, "{} valid", block.stats.collision_free);
+}

@@ -224,6 +224,7 @@ fn bad_parallel_grasps_are_refused_with_the_grasp_named() {
         fitting_error: 1e-4,
         collision: false,
         width_feasible: true,
+        closed_at_limit: false,
         contacts: vec![patch(0, [0.0, 0.02, 0.05]), patch(1, [0.0, -0.02, 0.05])],
         iterations: 3,
         sample: None,
