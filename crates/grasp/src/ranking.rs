@@ -175,14 +175,7 @@ pub fn rank_grasps(
     cloud: &PointCloud,
     settings: &RankingSettings,
 ) -> Result<Vec<Option<PhysicalQuality>>> {
-    let objects = Objects::of(cloud)?;
-    let scores: Vec<Option<PhysicalQuality>> = grasps
-        .par_iter()
-        .map(|g| {
-            let (com, radius) = objects.centre_for(g);
-            g.is_valid().then(|| physical_quality(g, &com, radius, settings)).transpose()
-        })
-        .collect::<Result<_>>()?;
+    let scores = physical_scores(grasps, cloud, settings)?;
     let mut scored: Vec<(Grasp, Option<PhysicalQuality>)> = grasps.drain(..).zip(scores).collect();
     // Stable: invalid grasps keep their order behind the valid ones.
     scored.sort_by(|(a, qa), (b, qb)| match (qa, qb) {
@@ -198,6 +191,24 @@ pub fn rank_grasps(
         out.push(q);
     }
     Ok(out)
+}
+
+/// The physical quality of every valid grasp of `grasps` on `cloud`, each about the object its
+/// contacts lie on (`None` for invalid grasps), in the grasps' order; parallel, the result does
+/// not depend on the thread count.
+pub fn physical_scores(
+    grasps: &[Grasp],
+    cloud: &PointCloud,
+    settings: &RankingSettings,
+) -> Result<Vec<Option<PhysicalQuality>>> {
+    let objects = Objects::of(cloud)?;
+    grasps
+        .par_iter()
+        .map(|g| {
+            let (com, radius) = objects.centre_for(g);
+            g.is_valid().then(|| physical_quality(g, &com, radius, settings)).transpose()
+        })
+        .collect()
 }
 
 /// The objects of a cloud: one, or the DBSCAN clusters of a clutter cloud, each with its centre

@@ -9,12 +9,12 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::{Args, Subcommand};
+use clap::{Args, Subcommand, ValueEnum};
 use dexplan_geometry::PointCloud;
 use dexplan_geometry::process::voxel_downsample;
 use dexplan_geometry::robot::HandModel;
 use dexplan_grasp::explorer::{
-    ExplorerModel, ExplorerScene, ExplorerSettings, TrainSettings, generate, train,
+    ExplorerModel, ExplorerScene, ExplorerSettings, RegionLabel, TrainSettings, generate, train,
 };
 use dexplan_grasp::isf::IsfSettings;
 use dexplan_sim::bin_scene::bin_scene;
@@ -41,6 +41,17 @@ enum ExplorerCommand {
     Train(TrainArgs),
 }
 
+/// `--label` of `explorer train`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum LabelArg {
+    /// A valid grasp (collision-free, every finger touching).
+    Valid,
+    /// A valid grasp that the physical ranking says can hold its object (force closure about
+    /// its estimated centre of mass): closer to lift success than `valid`, which in bins is
+    /// mostly edge pinches that never hold.
+    Holds,
+}
+
 #[derive(Debug, Args)]
 struct TrainArgs {
     /// Number of training scenes (seeds S..S+N-1).
@@ -61,6 +72,9 @@ struct TrainArgs {
     /// ISF samples per region for the labels.
     #[arg(long, default_value_t = ExplorerSettings::default().samples_per_region)]
     samples_per_region: usize,
+    /// Which samples count as successes in the labels.
+    #[arg(long, value_enum, default_value_t = LabelArg::Holds)]
+    label: LabelArg,
     /// Training epochs.
     #[arg(long, default_value_t = TrainSettings::default().epochs)]
     epochs: usize,
@@ -149,6 +163,10 @@ fn run_train(a: TrainArgs) -> anyhow::Result<()> {
         region_size: a.region_size,
         confidence: a.confidence,
         samples_per_region: a.samples_per_region,
+        label: match a.label {
+            LabelArg::Valid => RegionLabel::Valid,
+            LabelArg::Holds => RegionLabel::Holds,
+        },
         ..Default::default()
     };
     settings.validate().map_err(|e| input_error(e.to_string()))?;

@@ -4,7 +4,8 @@
 //! For every scene the regions are proposed ([`super::proposals`]) and ISF runs
 //! [`ExplorerSettings::samples_per_region`] samples started in each region (Alg. 3's start
 //! poses and repair, [`Planner::sample_at`]); the label is the fraction of those samples
-//! that gave a valid grasp (collision-free, every finger touching). Scenes and the samples
+//! that succeeded by [`ExplorerSettings::label`]: by default a valid grasp (collision-free,
+//! every finger touching) that the physical ranking says can hold its object. Scenes and the samples
 //! of a scene run in parallel; sample `j` of region `k` has index `k m + j` under the
 //! scene's seed, so the data set is the same at any thread count.
 
@@ -12,11 +13,13 @@ use dexplan_geometry::PointCloud;
 use dexplan_geometry::robot::HandModel;
 use rayon::prelude::*;
 
-use super::ExplorerSettings;
 use super::proposals::propose;
+use super::{ExplorerSettings, RegionLabel};
 use crate::Planner;
 use crate::error::Result;
+use crate::grasp::Grasp;
 use crate::isf::IsfSettings;
+use crate::ranking::{RankingSettings, physical_scores};
 
 /// One training scene: the cloud to plan on and the collision-only rest (bin, table).
 #[derive(Debug, Clone)]
@@ -34,7 +37,7 @@ pub struct ExplorerScene {
 pub struct Dataset {
     /// Row-major features.
     pub inputs: Vec<f64>,
-    /// Fraction of valid samples per region, in [0, 1].
+    /// Fraction of successful samples per region, in [0, 1].
     pub targets: Vec<f64>,
     /// Features per row.
     pub cols: usize,
@@ -51,14 +54,25 @@ impl Dataset {
     }
 }
 
-/// The valid fraction of `m` samples at each centre of `planner` (parallel over samples).
-pub fn label_regions(planner: &Planner, m: usize) -> Result<Vec<f64>> {
+/// The fraction of `m` samples at each centre of `planner` that succeed by `label`
+/// (parallel over samples; `cloud` is the planner's object cloud, for the physical ranking).
+pub fn label_regions(
+    planner: &Planner,
+    cloud: &PointCloud,
+    m: usize,
+    label: RegionLabel,
+) -> Result<Vec<f64>> {
     let k = planner.centres().len();
-    let valid: Vec<bool> = (0..k * m)
-        .into_par_iter()
-        .map(|i| planner.sample_at(i, i / m).map(|g| g.is_valid()))
-        .collect::<Result<_>>()?;
-    Ok(valid.chunks(m).map(|c| c.iter().filter(|&&v| v).count() as f64 / m as f64).collect())
+    let grasps: Vec<Grasp> =
+        (0..k * m).into_par_iter().map(|i| planner.sample_at(i, i / m)).collect::<Result<_>>()?;
+    let success: Vec<bool> = match label {
+        RegionLabel::Valid => grasps.iter().map(Grasp::is_valid).collect(),
+        RegionLabel::Holds => physical_scores(&grasps, cloud, &RankingSettings::default())?
+            .iter()
+            .map(|q| q.is_some_and(|q| q.score > 0.0))
+            .collect(),
+    };
+    Ok(success.chunks(m).map(|c| c.iter().filter(|&&v| v).count() as f64 / m as f64).collect())
 }
 
 /// Generates the data set of `scenes` (see the module docs), calling `progress()` after
@@ -76,7 +90,7 @@ pub fn generate(
         .map(|s| {
             let isf = IsfSettings { seed: s.seed, ..*isf };
             let p = propose(hand, &s.object, s.scene.as_ref(), &isf, settings)?;
-            let labels = label_regions(&p.planner, settings.samples_per_region)?;
+            let labels = label_regions(&p.planner, &s.object, settings.samples_per_region, settings.label)?;
             progress();
             Ok((p.features, labels, p.cols))
         })

@@ -25,4 +25,6 @@ pub mod proposals;
 
 pub use data::{Dataset, ExplorerScene, generate};
 pub use infer::Exploration;
-pub use model::{EXPLORER_SCHEMA, ExplorerModel, ExplorerSettings, Provenance, TrainSettings, train};
+pub use model::{
+    EXPLORER_SCHEMA, ExplorerModel, ExplorerSettings, Provenance, RegionLabel, TrainSettings, train,
+};

@@ -1,6 +1,6 @@
 //! The explorer's model file and its training (thesis ch. 3): the region scorer, a
 //! `dexplan-nn` MLP with a sigmoid output (the probability that an ISF sample started in
-//! the region gives a valid grasp), trained with binary cross-entropy on the fractions of
+//! the region succeeds by [`ExplorerSettings::label`]), trained with binary cross-entropy on the fractions of
 //! [`super::data`], stored with the settings it was trained with as `dexplan.explorer/1`
 //! JSON (the network inside is a `dexplan.mlp/1` model, bit-exact on a round trip).
 
@@ -28,8 +28,12 @@ pub struct ExplorerSettings {
     pub cells: usize,
     /// ISF samples per region when labelling training data; default 2.
     pub samples_per_region: usize,
+    /// Which samples count as successes in the labels; default [`RegionLabel::Holds`]
+    /// (files without the field were trained with [`RegionLabel::Valid`]).
+    #[serde(default = "RegionLabel::legacy")]
+    pub label: RegionLabel,
     /// Fallback: below this best score the explorer leaves Alg. 3's guided sampling
-    /// unbiased; default 0.02 (a 2 % chance of a valid grasp per sample, twice the
+    /// unbiased; default 0.02 (a 2 % chance of a successful sample, twice the
     /// rate of a random region in the training bins).
     pub confidence: f64,
     /// Weight of the prior in Alg. 3's regret average, in samples; default 1.
@@ -43,9 +47,31 @@ impl Default for ExplorerSettings {
             min_points: 20,
             cells: 8,
             samples_per_region: 2,
+            label: RegionLabel::Holds,
             confidence: 0.02,
             prior_trials: 1,
         }
+    }
+}
+
+/// What makes an ISF sample a success in the explorer's training labels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RegionLabel {
+    /// The sample gave a valid grasp (collision-free, every finger touching).
+    Valid,
+    /// The sample gave a valid grasp that the physical ranking ([`crate::ranking`]) says can
+    /// hold its object: force closure with torques about the object's estimated centre of mass
+    /// (score > 0). In bins most valid grasps are edge pinches of objects wider than the jaws
+    /// (one pad on a face, the other on the perpendicular one), which never hold; the thesis
+    /// trains on the optimal grasps of baseline ISF, not on any collision-free one (ch. 3).
+    Holds,
+}
+
+impl RegionLabel {
+    /// The label of model files written before the field existed.
+    pub fn legacy() -> Self {
+        RegionLabel::Valid
     }
 }
 
@@ -106,9 +132,9 @@ pub struct Provenance {
     /// First and last seed of the training scenes, when they are seeded scenes (held-out
     /// benchmarks check they do not overlap).
     pub scene_seeds: Option<[u64; 2]>,
-    /// Training rows (regions) and how many had at least one valid sample.
+    /// Training rows (regions) and how many had at least one successful sample.
     pub rows: usize,
-    /// Regions with at least one valid sample.
+    /// Regions with at least one successful sample.
     pub positive_rows: usize,
     /// The training settings.
     pub train: TrainSettings,

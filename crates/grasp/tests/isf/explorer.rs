@@ -221,3 +221,35 @@ fn the_explorer_starts_inside_the_scene_and_prefers_the_thin_objects() {
     let (a, b) = (e.planner.plan().unwrap(), plain.plan().unwrap());
     assert!(a.grasps == b.grasps, "the fallback planner differs from plain guided sampling");
 }
+
+#[test]
+fn the_holds_label_keeps_the_valid_samples_that_can_hold_and_drops_edge_pinches() {
+    // The 6 and 8 cm blocks are wider than the 1-3 cm jaws everywhere: their valid samples pinch
+    // an edge (pads on perpendicular faces) and have no force closure, so they count as
+    // successes under the `valid` label only. The thin cylinder and slab hold.
+    use dexplan_grasp::explorer::RegionLabel;
+    use dexplan_grasp::explorer::data::label_regions;
+    let hand = HandModel::builtin("parallel-curved").unwrap();
+    let isf = IsfSettings::default();
+    let (mut valid_total, mut holds_total, mut dropped) = (0.0, 0.0, 0);
+    for seed in 0..3 {
+        let s = clutter(seed);
+        let p = propose(&hand, &s.object, s.scene.as_ref(), &IsfSettings { seed, ..isf }, &small()).unwrap();
+        let valid = label_regions(&p.planner, &s.object, 2, RegionLabel::Valid).unwrap();
+        let holds = label_regions(&p.planner, &s.object, 2, RegionLabel::Holds).unwrap();
+        assert_eq!(valid.len(), holds.len());
+        for (v, h) in valid.iter().zip(&holds) {
+            assert!(h <= v, "a holding sample is a valid one: {h} > {v}");
+            dropped += usize::from(h < v);
+        }
+        valid_total += valid.iter().sum::<f64>();
+        holds_total += holds.iter().sum::<f64>();
+    }
+    assert!(holds_total > 0.0, "no region holds (valid {valid_total})");
+    assert!(dropped >= 1 && holds_total < valid_total, "valid {valid_total}, holds {holds_total}");
+    // Model files written before the label existed were trained on valid samples.
+    let old = r#"{"region_size":1.0,"min_points":20,"cells":8,"samples_per_region":2,"confidence":0.02,"prior_trials":1}"#;
+    let settings: ExplorerSettings = serde_json::from_str(old).unwrap();
+    assert_eq!(settings.label, RegionLabel::Valid);
+    assert_eq!(ExplorerSettings::default().label, RegionLabel::Holds);
+}
