@@ -8,17 +8,16 @@
 //! updates the regret: `regret_k <- (regret_k trial_k + error) / (trial_k + 1)`,
 //! `regret_k <- (1 + gamma col) regret_k`, `trial_k += 1`.
 //!
-//! Extension of the update ([`RegretFeedback::Valid`], the default;
+//! An extension of the update, [`RegretFeedback::Valid`] (off by default;
 //! [`RegretFeedback::Thesis`] is the printed update): `error` is the ISF fitting error only when the
 //! sample gives a valid grasp (collision-free, possibly after
 //! [`crate::isf::repair`], with every finger touching); otherwise it is the
 //! outlier distance, the largest error a correspondence may have. In Alg. 3 a
-//! colliding fit with a small error kept its arm's regret low (`gamma = 0.2`
-//! only scales it), so the sequential search kept returning to centres whose
-//! fits collide. Measured with `dexplan bench isf` (10 objects, 1 thread,
-//! valid of 60): seed 1 41.0 -> 43.9 (soup_can_scan 15 -> 28), seeds 1-4
-//! 43.20 -> 45.53; `dexplan bench lift` seed 1: 382 of 410 -> 408 of 439
-//! held (93.2 % -> 92.9 %).
+//! colliding fit with a small error keeps its arm's regret low (`gamma = 0.2`
+//! only scales it), so the sequential search returns to centres whose fits
+//! collide. It was chosen on `dexplan bench isf` (seed 1: 41.0 -> 43.9 valid of
+//! 60) but held no more grasps on the `bench grasp` sets 2 and 3 (642 vs 640),
+//! so the printed update is the default (`docs/notes/isf-departures.md`).
 //!
 //! Deterministic and parallel ([`bandit`]): with `batch_size = 1` (the
 //! default) the samples follow the sequential Alg. 3 exactly, every sample
