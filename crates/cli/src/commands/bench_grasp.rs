@@ -47,6 +47,16 @@ const TARGET_TOP5: f64 = 0.85;
 /// Density of the simulated objects (kg/m^3) and their mass range (kg).
 const DENSITY: f64 = 500.0;
 const MASS_RANGE: [f64; 2] = [0.005, 0.5];
+
+/// The simulated mass of a mesh object (kg): [`DENSITY`] times its volume, within [`MASS_RANGE`].
+pub(super) fn density_mass(mesh: &dexplan_geometry::Mesh) -> f64 {
+    (DENSITY * mesh.signed_volume()).clamp(MASS_RANGE[0], MASS_RANGE[1])
+}
+
+/// [`density_mass`] as the lift protocol records it.
+pub(super) fn density_mass_protocol() -> String {
+    format!("{DENSITY} kg/m^3 x volume, {}-{} kg", MASS_RANGE[0], MASS_RANGE[1])
+}
 /// Spare opening an object must leave (m).
 const SPARE: f64 = 0.002;
 /// Built-in grippers of the zoo.
@@ -140,7 +150,7 @@ fn make_object(seed: usize, points: usize, cloud_seed: u64) -> anyhow::Result<Ob
     let cloud = mesh.sample_surface(points, cloud_seed)?;
     let sides = principal_sides(&mesh);
     let size = mesh.aabb().map_or(0.0, |b| b.extent().max());
-    let mass = (DENSITY * mesh.signed_volume()).clamp(MASS_RANGE[0], MASS_RANGE[1]);
+    let mass = density_mass(&mesh);
     Ok(Object { seed, mesh, cloud, thinnest: sides[0], size, mass })
 }
 
@@ -236,7 +246,7 @@ pub(crate) fn run_grasp(a: GraspBenchArgs) -> anyhow::Result<()> {
             "cloud_seed": a.seed,
             "planner_seed": a.seed,
             "fits": "thinnest principal side within the opening range, 2 mm to spare",
-            "mass": format!("{DENSITY} kg/m^3 x volume, {}-{} kg", MASS_RANGE[0], MASS_RANGE[1]),
+            "mass": density_mass_protocol(),
             "lift": lift_protocol(&lift, "position", "soft"),
         },
         "threads": pool.current_num_threads(),

@@ -12,6 +12,7 @@
 //! the time per grasp in tangent search, projection and tests, and collision detection for CPO and
 //! PPO; and (Fig. 4.9) the mean isotropy, `Q_vol` and Ferrari-Canny epsilon of the parallel grasp,
 //! of the mapped start and after splitting, and the optimised quality `Q` before and after.
+//! With `--lift`, the Fig. 4.10 comparison in the simulator ([`lift`]).
 
 use std::time::Instant;
 
@@ -25,6 +26,9 @@ use serde_json::{Value, json};
 
 use crate::failure::input_error;
 use crate::output::print_json;
+
+#[path = "bench_split_lift.rs"]
+mod lift;
 
 /// Schema tag of `dexplan bench split --json`.
 pub(crate) const SPLIT_SCHEMA: &str = "dexplan.bench.split/1";
@@ -73,6 +77,10 @@ pub(crate) struct SplitBenchArgs {
     /// Cap every object's point count (for quick runs; the protocol uses none).
     #[arg(long, value_name = "N")]
     max_points: Option<usize>,
+    /// Also lift-test every parallel grasp with the gripper and its split grasp with the hand in the
+    /// simulator, and list the Fig. 4.10 pairs (the parallel grasp drops, the split one holds).
+    #[arg(long)]
+    lift: bool,
 }
 
 pub(crate) fn run_split(a: SplitBenchArgs) -> anyhow::Result<()> {
@@ -95,6 +103,7 @@ pub(crate) fn run_split(a: SplitBenchArgs) -> anyhow::Result<()> {
     let isf = IsfSettings { samples: 20, seed: a.seed, ..IsfSettings::default() };
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     let mut rows = Vec::new();
+    let mut lift_rows = Vec::new();
     let mut all: Vec<SplitOutcome> = Vec::new();
     for (name, count) in &list {
         let spec = &specs.iter().find(|(n, _)| n == name).expect("benchmark object").1;
@@ -103,13 +112,11 @@ pub(crate) fn run_split(a: SplitBenchArgs) -> anyhow::Result<()> {
         let cloud = mesh.sample_surface(points, a.seed)?;
         let coarse = mesh.sample_surface(ISF_POINTS, a.seed)?;
         let planned = pool.install(|| Planner::new(&gripper, &coarse, None, &isf)?.plan())?;
-        let parallel: Vec<_> = planned
-            .grasps
+        let chosen: Vec<_> =
+            planned.grasps.iter().enumerate().filter(|(_, g)| g.is_valid()).take(a.grasps).collect();
+        let parallel: Vec<_> = chosen
             .iter()
-            .enumerate()
-            .filter(|(_, g)| g.is_valid())
-            .take(a.grasps)
-            .map(|(i, g)| parallel_from_grasp(g, &gripper, i, name))
+            .map(|(i, g)| parallel_from_grasp(g, &gripper, *i, name))
             .collect::<Result<_, _>>()?;
         let t0 = Instant::now();
         let splitter = pool.install(|| Splitter::new(&hand, &cloud, &settings))?;
@@ -132,8 +139,16 @@ pub(crate) fn run_split(a: SplitBenchArgs) -> anyhow::Result<()> {
             "q_before": mean(&|o| o.before.q),
             "q_after": mean(&|o| o.after.q),
         }));
+        if a.lift {
+            let configs: Vec<_> = chosen.iter().map(|(_, g)| g.config.clone()).collect();
+            lift_rows
+                .push(pool.install(|| lift::lift_pairs(&gripper, &hand, &mesh, name, &configs, &outcomes))?);
+        }
         all.extend(outcomes);
     }
+    let lift_report = a.lift.then(
+        || json!({"protocol": lift::protocol(), "objects": lift_rows, "summary": lift::summary(&lift_rows)}),
+    );
     let n = all.len().max(1) as f64;
     let mean = |f: &dyn Fn(&SplitOutcome) -> f64| all.iter().map(f).sum::<f64>() / n;
     let ms = |f: &dyn Fn(&SplitOutcome) -> f64| mean(&|o| f(o) * 1e3);
@@ -209,9 +224,16 @@ pub(crate) fn run_split(a: SplitBenchArgs) -> anyhow::Result<()> {
             "quality": quality,
             "summary": summary,
         });
+        let mut doc = doc;
+        if let Some(l) = lift_report {
+            doc["lift"] = l;
+        }
         return print_json(&doc);
     }
     print_tables(&protocol, &rows, &breakdown, &quality, &summary);
+    if let Some(l) = &lift_report {
+        lift::print(l["objects"].as_array().map_or(&[][..], Vec::as_slice), &l["summary"]);
+    }
     Ok(())
 }
 

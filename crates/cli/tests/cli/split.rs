@@ -175,3 +175,41 @@ fn bench_split_reports_tables_4_1_4_2_and_fig_4_9() {
     assert!(text.contains("Table 4.2") && text.contains("epsilon") && text.contains("#CPO/PPO"), "{text}");
     assert_input_error(&dexplan(&["bench", "split", "--objects", "teapot"], d), &["teapot"]);
 }
+
+#[test]
+fn bench_split_lift_tests_both_grasps_of_every_pair() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let args = [
+        "bench",
+        "split",
+        "--objects",
+        "screwdriver",
+        "--max-points",
+        "3000",
+        "--grasps",
+        "3",
+        "--lift",
+        "--json",
+    ];
+    let out = dexplan(&args, d);
+    assert_ok(&out);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let (row, lift) = (&doc["objects"][0], &doc["lift"]["objects"][0]);
+    let n = |v: &serde_json::Value, k: &str| v[k].as_u64().unwrap();
+    assert_eq!(n(lift, "parallel_tested"), n(row, "parallel_grasps"));
+    assert_eq!(n(lift, "split_tested"), n(row, "valid"));
+    assert!(n(lift, "parallel_held") <= n(lift, "parallel_tested"));
+    assert!(n(lift, "split_held") <= n(lift, "split_tested"));
+    // Measured: the 100 N parallel jaws hold every screwdriver grasp (6 of 6 at full size).
+    assert!(n(lift, "parallel_held") >= 2, "{lift}");
+    let indices =
+        |k: &str| -> Vec<u64> { lift[k].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect() };
+    let (pairs, reverse) = (indices("pairs"), indices("reverse"));
+    assert!(pairs.iter().chain(&reverse).all(|&i| i < n(row, "parallel_grasps")));
+    assert!(pairs.iter().all(|i| !reverse.contains(i)));
+    let s = &doc["lift"]["summary"];
+    assert_eq!(n(s, "pairs"), pairs.len() as u64);
+    assert_eq!(n(s, "split_held"), n(lift, "split_held"));
+    assert!(doc["lift"]["protocol"]["pair"].as_str().unwrap().contains("Fig. 4.10"));
+}
