@@ -15,7 +15,7 @@
 //! outlier distance, the largest error a correspondence may have. In Alg. 3 a
 //! colliding fit with a small error keeps its arm's regret low (`gamma = 0.2`
 //! only scales it), so the sequential search returns to centres whose fits
-//! collide. It was chosen on `dexplan bench isf` (seed 1: 41.0 -> 43.9 valid of
+//! collide. It adds valid grasps on the `dexplan bench isf` objects (seed 1: 43.6 -> 43.9 of
 //! 60) but held no more grasps on the `bench grasp` sets 2 and 3 (642 vs 640),
 //! so the printed update is the default (`docs/notes/isf-departures.md`).
 //!
