@@ -8,16 +8,17 @@
 //! updates the regret: `regret_k <- (regret_k trial_k + error) / (trial_k + 1)`,
 //! `regret_k <- (1 + gamma col) regret_k`, `trial_k += 1`.
 //!
-//! An extension of the update, [`RegretFeedback::Valid`] (off by default;
+//! Extension of the update ([`RegretFeedback::Valid`], the default;
 //! [`RegretFeedback::Thesis`] is the printed update): `error` is the ISF fitting error only when the
 //! sample gives a valid grasp (collision-free, possibly after
 //! [`crate::isf::repair`], with every finger touching); otherwise it is the
 //! outlier distance, the largest error a correspondence may have. In Alg. 3 a
 //! colliding fit with a small error keeps its arm's regret low (`gamma = 0.2`
-//! only scales it), so the sequential search returns to centres whose fits
-//! collide. It adds valid grasps on the `dexplan bench isf` objects (seed 1: 43.6 -> 43.9 of
-//! 60) but held no more grasps on the `bench grasp` sets 2 and 3 (642 vs 640),
-//! so the printed update is the default (`docs/notes/isf-departures.md`).
+//! only scales it), so the sequential search keeps returning to centres whose
+//! fits collide. Chosen on `dexplan bench isf` (seed 1: 43.6 -> 43.9 valid of 60);
+//! re-measured on `dexplan bench grasp` objects nobody chose it on, it holds more
+//! grasps on set 1 (1238 vs 1199 of the two curved grippers) and as many on sets 2
+//! and 3 (642 vs 640), so it stays (`docs/notes/isf-departures.md`).
 //!
 //! Deterministic and parallel ([`bandit`]): with `batch_size = 1` (the
 //! default) the samples follow the sequential Alg. 3 exactly, every sample

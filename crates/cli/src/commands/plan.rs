@@ -457,9 +457,9 @@ fn diagnose(
     let (wmin, wmax) = (w_lo.min(w_hi), w_lo.max(w_hi));
     let smallest = cloud.aabb().map_or(0.0, |b| b.extent().min());
     let colliding = grasps.iter().filter(|g| g.collision).count();
-    let idle = grasps.iter().filter(|g| !g.collision && !g.touches_every_finger()).count();
-    let closed =
-        grasps.iter().filter(|g| !g.collision && g.touches_every_finger() && g.closed_at_limit).count();
+    let closed = grasps.iter().filter(|g| !g.collision && g.closed_at_limit).count();
+    let idle =
+        grasps.iter().filter(|g| !g.collision && !g.closed_at_limit && !g.touches_every_finger()).count();
     let why = if smallest > wmax {
         format!(
             "the object's smallest extent is {:.1} cm but the gripper opens at most {:.1} cm",

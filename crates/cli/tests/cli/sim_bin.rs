@@ -165,8 +165,7 @@ fn sim_bin_writes_a_settled_cloud_with_labels_poses_and_mcap_and_isf_plans_on_it
                     .all(|c| c["points"].as_array().unwrap().len() >= 3)
         })
         .collect();
-    // Measured: 2 of 300 with the printed regret update of Alg. 3 (6 with the valid-only feedback).
-    assert!(valid.len() >= 2, "{} valid grasps", valid.len());
+    assert!(valid.len() >= 5, "{} valid grasps", valid.len());
     // Every contact point of the valid grasps is a cloud point on an object (label >= 2).
     let label_of = |p: &Value| {
         let q: Vec<f64> = p.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();

@@ -138,7 +138,7 @@ pub struct IsfSettings {
     /// rolled on a face, and moving it out does not make that a good grasp.
     pub repair_fingers: bool,
     /// What a sample feeds back to the regret update of Alg. 3
-    /// ([`RegretFeedback::Thesis`], Alg. 3, by default; [`RegretFeedback::Valid`] is ours).
+    /// ([`RegretFeedback::Valid`] by default; [`RegretFeedback::Thesis`] is Alg. 3).
     pub regret_feedback: RegretFeedback,
     /// Adapt the correspondence distance and finger repair to flat pads
     /// ([`Self::for_hand`], not in the thesis; `false`: the values as given).
@@ -152,14 +152,13 @@ pub struct IsfSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RegretFeedback {
-    /// Alg. 3 as printed (default): `e` is the ISF fitting error of every sample.
+    /// Alg. 3 as printed: `e` is the ISF fitting error of every sample.
     Thesis,
-    /// Ours: `e` is the fitting error only when the sample gives a valid grasp
-    /// (collision-free after any repair, every finger touching), else the outlier
-    /// distance [`IsfSettings::max_correspondence_distance`], so that a colliding fit
-    /// with a small error does not keep its arm's regret low. It adds valid grasps
-    /// on the `bench isf` objects it was chosen on but holds no more grasps on
-    /// objects nobody chose it on (`docs/notes/isf-departures.md`), so it is off.
+    /// Ours (default): `e` is the fitting error only when the sample gives a
+    /// valid grasp (collision-free after any repair, every finger touching),
+    /// else the outlier distance [`IsfSettings::max_correspondence_distance`].
+    /// With the printed update a colliding fit with a small error keeps its
+    /// arm's regret low and the search returns to it (see [`crate::sampling`]).
     Valid,
 }
 
@@ -192,7 +191,7 @@ impl Default for IsfSettings {
             close_to_contact: true,
             repair_distance: 0.01,
             repair_fingers: false,
-            regret_feedback: RegretFeedback::Thesis,
+            regret_feedback: RegretFeedback::Valid,
             hand_scaling: true,
             seed: 1,
         }

@@ -100,21 +100,20 @@ fn samples_without_a_valid_grasp_feed_back_the_outlier_distance() {
     // A 5 cm cylinder: the gripper opens to 3 cm, so no sample is valid,
     // though many fits touch it with both fingers at a small error (the
     // bounding boxes collide). Every arm's regret is then at least the
-    // outlier distance (its mean error, scaled up by collisions) with the `Valid` feedback;
-    // with the printed update (the default) the small errors of those fits keep some arm
-    // below it.
+    // outlier distance (its mean error, scaled up by collisions) with the `Valid` feedback (the
+    // default); with the printed update the small errors of those fits keep some arm below it.
     use dexplan_grasp::isf::RegretFeedback;
     let cloud = cylinder(0.025, 0.08, 2000);
     let hand = HandModel::builtin("parallel-curved").unwrap();
-    let printed = IsfSettings { samples: 18, ..Default::default() };
-    assert_eq!(printed.regret_feedback, RegretFeedback::Thesis);
+    let settings = IsfSettings { samples: 18, ..Default::default() };
+    assert_eq!(settings.regret_feedback, RegretFeedback::Valid);
+    let printed = IsfSettings { regret_feedback: RegretFeedback::Thesis, ..settings };
     let res = Planner::new(&hand, &cloud, None, &printed).unwrap().plan().unwrap();
     assert!(
         res.stats.regrets.iter().any(|&r| r < printed.max_correspondence_distance),
         "{:?}",
         res.stats.regrets
     );
-    let settings = IsfSettings { regret_feedback: RegretFeedback::Valid, ..printed };
     let res = Planner::new(&hand, &cloud, None, &settings).unwrap().plan().unwrap();
     assert_eq!(res.stats.collision_free, 0);
     let touching = res.grasps.iter().filter(|g| g.touches_every_finger()).collect::<Vec<_>>();
