@@ -14,6 +14,8 @@
 //! - [`run`]: the loop that drives a `dexplan_sim::scenarios` environment, settling times, sweeps
 //!   and MCAP recording.
 //!
+//! The spatial case (the four-finger 12-DOF hand holding a cylinder, ch. 8.5): [`spatial`].
+//!
 //! The ch. 8 toolbox: [`lti`] (state space, interconnection and LFTs, c2d, Riccati, H-inf norm
 //! and synthesis, weights, the mu upper bound, the RMC presets of Tables 8.1/8.2).
 //!
@@ -32,6 +34,7 @@ pub mod mic;
 mod record;
 pub mod rmc;
 pub mod run;
+pub mod spatial;
 pub mod tracking;
 
 pub use error::{ManipError, Result};

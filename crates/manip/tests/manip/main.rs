@@ -1,5 +1,6 @@
 //! Integration tests of dexplan-manip: one test binary (one link).
 
+mod cylinder;
 mod gaits;
 mod lti;
 mod planar;

@@ -4,13 +4,14 @@
 //! gravity-compensated; the object feels gravity. Physics at 0.5 ms, control at 2 ms (thesis).
 //!
 //! Start configuration: inverse kinematics puts every fingertip sphere centre on the circle of
-//! radius `r + r_tip - preload` around the cylinder axis at the cylinder's mid height. With
+//! radius `r + r_tip - preload` around the cylinder axis at the cylinder's `rim` above its bottom face. With
 //! the built-in hand the finger bases sit at 40 mm from the axis, inside `r + r_tip` = 44 mm,
 //! so a finger cannot reach the cylinder's side in its own vertical plane except fully
 //! stretched (tip height 89.8-90.8 mm, no room to lift). Each contact is therefore turned by
 //! `pinwheel` about the axis from its finger's base direction: the lateral joints (J2) lean
 //! the fingers sideways, all the same way, and the fingers reach the side bent, with room to
-//! lift 11 mm. The cylinder is short (`length`) so that the links below the tips stay clear.
+//! lift 11 mm. The contacts lie on a ring `rim` above the cylinder's bottom face, so that the
+//! distal links below the tips stay clear of the side.
 //!
 //! Tactile readings carry the seeded errors of thesis 9.4: a constant offset of every
 //! contact point plus Gaussian noise (`tactile_offset`, `tactile_sigma`; default zero).
@@ -49,6 +50,9 @@ pub struct CylinderScenario {
     pub start: Isometry3<f64>,
     /// Goal pose of a set-point task (default: start + (4, 4, 11) mm and 0.5 rad about z, ch. 8.5).
     pub goal: Isometry3<f64>,
+    /// Height of the contact ring above the cylinder's bottom face (m): the tips touch the side
+    /// just above the bottom rim, where the leaning distal links below them stay clear.
+    pub rim: f64,
     /// Angle (rad) each contact is turned about the axis from its finger's base direction.
     pub pinwheel: f64,
     /// Fingertip penetration at the start (m).
@@ -69,20 +73,23 @@ pub struct CylinderScenario {
 
 impl Default for CylinderScenario {
     fn default() -> Self {
-        let start = Isometry3::translation(0.0, 0.0, 0.06);
+        // Contact ring 60 mm above the palm: centre = 0.06 + length / 2 - rim.
+        let z0 = 0.06 + 0.03 - 0.003;
+        let start = Isometry3::translation(0.0, 0.0, z0);
         let goal = Isometry3::from_parts(
-            nalgebra::Translation3::new(0.004, 0.004, 0.06 + 0.011),
+            nalgebra::Translation3::new(0.004, 0.004, z0 + 0.011),
             nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.5),
         );
         Self {
             hand: "four-finger-12dof".into(),
             radius: 0.035,
-            length: 0.02,
+            length: 0.06,
             mass: 0.535,
             friction: 1.0,
             start,
             goal,
-            pinwheel: 1.4,
+            pinwheel: -1.7,
+            rim: 0.003,
             preload: 2e-4,
             tactile_offset: Vector3::zeros(),
             tactile_sigma: 0.0,
@@ -106,6 +113,12 @@ impl CylinderScenario {
         };
         pos(self.radius, "radius")?;
         pos(self.length, "length")?;
+        if !(self.rim.is_finite() && self.rim >= 0.0 && self.rim <= self.length) {
+            return Err(SimError::invalid(format!(
+                "cylinder scenario: rim {} must lie in [0, length = {}]",
+                self.rim, self.length
+            )));
+        }
         pos(self.mass, "mass")?;
         pos(self.control_period, "control_period")?;
         pos(self.horizon, "horizon")?;
@@ -175,8 +188,8 @@ fn start_configuration(model: &HandModel, tips: &[Fingertip], s: &CylinderScenar
     // Start from the middle of the lower quarter of every joint range (fingers slightly bent).
     let mut q: Vec<f64> = (0..n).map(|d| mid_low(lo[d], hi[d])).collect();
     robot.link_poses(&Isometry3::identity(), &vec![0.0; n], &mut poses)?;
-    let axis_point = s.start.translation.vector;
     let axis = s.start.rotation * Vector3::z();
+    let axis_point = s.start.translation.vector + axis * (s.rim - s.length / 2.0);
     let reach = s.radius - s.preload;
     let targets: Vec<Point3<f64>> = tips
         .iter()
@@ -399,7 +412,7 @@ mod tests {
             let c = poses[t.link] * t.centre;
             let r = (c.x * c.x + c.y * c.y).sqrt();
             assert!((r - (s.radius + t.radius - s.preload)).abs() < 1e-8, "radius {r}");
-            assert!((c.z - s.start.translation.z).abs() < 1e-8);
+            assert!((c.z - (s.start.translation.z - s.length / 2.0 + s.rim)).abs() < 1e-8);
         }
         println!("q0 = {:?}", env.initial_q());
     }
@@ -431,7 +444,7 @@ mod tests {
             env.advance().unwrap();
         }
         env.read(&mut r).unwrap();
-        assert!(r.object_pose.translation.z < 0.06 - 1e-3, "z = {}", r.object_pose.translation.z);
+        assert!(r.object_pose.translation.z < 0.087 - 1e-3, "z = {}", r.object_pose.translation.z);
     }
 
     #[test]
