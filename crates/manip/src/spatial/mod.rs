@@ -9,4 +9,7 @@ pub mod run;
 
 pub use controller::{SpatialController, SpatialGains, SpatialSettings, SpatialTick};
 pub use grasp::{SpatialContact, SpatialGrasp, contact_frame, rotation_error};
-pub use run::{CylinderRunSettings, SpatialRunResult, pose_error, run_cylinder, settling_time_axes};
+pub use run::{
+    CylinderRunSettings, SpatialRunResult, SpatialSweepPoint, pose_error, run_cylinder, run_cylinder_sweep,
+    settling_time_axes,
+};

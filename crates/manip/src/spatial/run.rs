@@ -192,6 +192,42 @@ pub fn run_cylinder(settings: &CylinderRunSettings) -> Result<SpatialRunResult> 
     Ok(res)
 }
 
+/// One point of a cylinder mass sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpatialSweepPoint {
+    /// The swept mass error.
+    pub value: f64,
+    /// Settling time (s).
+    pub settling_time: Option<f64>,
+    /// Settling time per axis.
+    pub settling_axes: [Option<f64>; 6],
+    /// Final pose error.
+    pub final_error: [f64; 6],
+    /// Whether the grasp was lost.
+    pub grasp_lost: bool,
+}
+
+/// Runs `base` once per value of a mass sweep ([`crate::run::Sweep`]).
+pub fn run_cylinder_sweep(
+    base: &CylinderRunSettings,
+    sweep: &crate::run::Sweep,
+) -> Result<(Vec<SpatialSweepPoint>, Vec<SpatialRunResult>)> {
+    let mut points = Vec::with_capacity(sweep.values.len());
+    let mut runs = Vec::with_capacity(sweep.values.len());
+    for &v in &sweep.values {
+        let r = run_cylinder(&CylinderRunSettings { mass_error: v, ..base.clone() })?;
+        points.push(SpatialSweepPoint {
+            value: v,
+            settling_time: r.settling_time,
+            settling_axes: r.settling_axes,
+            final_error: r.final_error,
+            grasp_lost: r.grasp_lost,
+        });
+        runs.push(r);
+    }
+    Ok((points, runs))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

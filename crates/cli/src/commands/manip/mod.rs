@@ -3,6 +3,7 @@
 
 mod gait;
 mod run;
+mod run_cylinder;
 mod synth;
 
 use clap::{Args, Subcommand};

@@ -16,56 +16,64 @@ use crate::plot::{PlotSpec, Series, line_plot_png};
 /// `dexplan manip run` arguments.
 #[derive(Debug, Args)]
 pub(crate) struct RunArgs {
-    /// Scenario: `planar` (two-finger 4-DOF hand, 0.5 kg box, thesis 7.3).
+    /// Scenario: `planar` (two-finger 4-DOF hand, 0.5 kg box, thesis 7.3) or `cylinder`
+    /// (four-finger 12-DOF hand, 0.535 kg cylinder, thesis 8.5; controller `mic`).
     #[arg(long, default_value = "planar")]
-    scenario: String,
+    pub(super) scenario: String,
     /// High-level controller: `mic` (modified impedance control), `dob` (disturbance observer)
     /// or `rmc` (robust manipulation controller, ch. 8).
     #[arg(long, default_value = "mic")]
-    controller: String,
+    pub(super) controller: String,
     /// Weights of the RMC design: `planar` (this project's) or `table-8.1` (the thesis').
     #[arg(long, default_value = "planar")]
-    rmc_preset: String,
+    pub(super) rmc_preset: String,
     /// Relative error of the true object mass against the controller's belief (0.2 = 20% heavier).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    mass_error: f64,
+    pub(super) mass_error: f64,
     /// Sweep the mass error: `mass=FROM:TO:COUNT`, e.g. `mass=-0.4:0.5:10`.
     #[arg(long)]
-    sweep: Option<String>,
-    /// Simulated time per run (s).
-    #[arg(long, default_value_t = 6.0)]
-    horizon: f64,
+    pub(super) sweep: Option<String>,
+    /// Simulated time per run (s; default 6 planar, 5 cylinder).
+    #[arg(long)]
+    pub(super) horizon: Option<f64>,
     /// Write the time series (or the sweep) as JSON.
     #[arg(long, value_name = "JSON")]
-    out: Option<PathBuf>,
+    pub(super) out: Option<PathBuf>,
     /// Record the run as MCAP (Foxglove schemas; not with --sweep).
     #[arg(long, value_name = "MCAP")]
-    mcap: Option<PathBuf>,
+    pub(super) mcap: Option<PathBuf>,
     /// Plot the pose error profiles (mm, deg) as PNG; a sweep plots the mean over its runs.
     #[arg(long, value_name = "PNG")]
-    plot: Option<PathBuf>,
+    pub(super) plot: Option<PathBuf>,
     /// Overwrite existing output files.
     #[arg(long)]
-    force: bool,
+    pub(super) force: bool,
     /// Print the summary as JSON.
     #[arg(long)]
-    json: bool,
+    pub(super) json: bool,
 }
 
-fn fmt_s(t: Option<f64>) -> String {
+/// `--horizon` or `default`, in (0, 600] s.
+pub(super) fn checked_horizon(h: Option<f64>, default: f64) -> anyhow::Result<f64> {
+    let h = h.unwrap_or(default);
+    if !(h.is_finite() && h > 0.0 && h <= 600.0) {
+        return Err(input_error(format!("--horizon {h}: must be in (0, 600] s")));
+    }
+    Ok(h)
+}
+
+pub(super) fn fmt_s(t: Option<f64>) -> String {
     t.map_or_else(|| "not settled".into(), |v| format!("{v:.3} s"))
 }
 
 pub(crate) fn run(a: RunArgs) -> anyhow::Result<()> {
     match a.scenario.as_str() {
         "planar" => {}
-        "cylinder" => {
-            return Err(input_error(
-                "--scenario cylinder: not yet: the four-finger cylinder scenario is not built (accepted: planar)",
-            ));
-        }
+        "cylinder" => return super::run_cylinder::run(a),
         other => {
-            return Err(input_error(format!("--scenario '{other}': unknown scenario (accepted: planar)")));
+            return Err(input_error(format!(
+                "--scenario '{other}': unknown scenario (accepted: planar, cylinder)"
+            )));
         }
     }
     let high_level = match a.controller.as_str() {
@@ -84,9 +92,7 @@ pub(crate) fn run(a: RunArgs) -> anyhow::Result<()> {
             a.rmc_preset
         )));
     }
-    if !(a.horizon.is_finite() && a.horizon > 0.0 && a.horizon <= 600.0) {
-        return Err(input_error(format!("--horizon {}: must be in (0, 600] s", a.horizon)));
-    }
+    let horizon = checked_horizon(a.horizon, 6.0)?;
     let sweep = match &a.sweep {
         Some(s) => Some(s.parse::<Sweep>().map_err(|e| input_error(format!("--sweep: {e}")))?),
         None => None,
@@ -107,7 +113,7 @@ pub(crate) fn run(a: RunArgs) -> anyhow::Result<()> {
         mass_error: a.mass_error,
         ..Default::default()
     };
-    settings.scenario.horizon = a.horizon;
+    settings.scenario.horizon = horizon;
     let bad = |e: dexplan_manip::ManipError| match e {
         dexplan_manip::ManipError::Invalid(m) => input_error(m),
         other => anyhow::anyhow!(other),
