@@ -42,3 +42,22 @@ def test_mass_error_sets_the_true_mass():
 def test_bad_arguments_raise(kwargs):
     with pytest.raises(InvalidInputError):
         run(**{"horizon": 0.1, **kwargs})
+
+
+def test_cylinder_run_settles_with_six_axis_series():
+    r = run("mic", horizon=4.0, scenario="cylinder")
+    n = r["time"].shape[0]
+    for key, width in [("position", 3), ("error", 6), ("force", 6), ("measured_normal", 4)]:
+        assert r[key].shape == (n, width), key
+    np.testing.assert_allclose(r["error"][0], r["step"], atol=1e-12)
+    assert not r["grasp_lost"] and r["scenario"] == "cylinder"
+    assert r["settling_time"] is not None and r["settling_time"] < 3.5
+    assert np.abs(r["final_error"][:3]).max() < 3e-4
+    # The lift of 11 mm happened: z rose by the step.
+    assert r["position"][-1][2] - r["position"][0][2] == pytest.approx(0.011, abs=5e-4)
+
+
+@pytest.mark.parametrize("kwargs", [{"scenario": "sphere"}, {"scenario": "cylinder", "controller": "rmc"}])
+def test_bad_cylinder_arguments_raise(kwargs):
+    with pytest.raises(InvalidInputError):
+        run(**{"horizon": 0.1, **kwargs})

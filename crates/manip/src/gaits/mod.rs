@@ -13,6 +13,7 @@ pub mod lp;
 pub mod planner;
 pub mod quality;
 pub mod report;
+pub mod rotate;
 pub mod velocity;
 
 pub use jump::{JumpController, JumpSettings, JumpStep, jump_triggered};
@@ -22,6 +23,7 @@ pub use quality::{
     FingerState, Quality, QualitySettings, grasp_quality, object_quality_gradient, select_free_finger,
 };
 pub use report::{FingerReport, GaitStepReport, gait_step};
+pub use rotate::{GaitRunResult, RotateSettings, run_rotate};
 pub use velocity::{
     PlannerInput, PlannerSettings, PlannerStep, VelocityForceGains, VelocityPlanner, joint_limit_weight,
     velocity_force_torque,

@@ -178,6 +178,26 @@ impl GaitPlanner {
     /// `tau` at that finger's DOFs (other entries untouched). `q` is in the palm frame the
     /// contacts are given in.
     pub fn tick(&mut self, q: &[f64], contacts: &[Option<TipContact>], tau: &mut [f64]) -> Result<GaitTick> {
+        self.tick_measured(q, None, contacts, tau)
+    }
+
+    /// As [`Self::tick`]; with measured joint velocities `qd` the velocity term of (9.7) acts on
+    /// the velocity error, `K_v (qdot_des - qdot)` (a velocity servo on a torque-driven hand
+    /// without joint damping, where `K_v qdot_des` alone would accelerate the finger).
+    pub fn tick_measured(
+        &mut self,
+        q: &[f64],
+        qd: Option<&[f64]>,
+        contacts: &[Option<TipContact>],
+        tau: &mut [f64],
+    ) -> Result<GaitTick> {
+        if qd.is_some_and(|v| v.len() != q.len()) {
+            return Err(ManipError::invalid(format!(
+                "gait planner: {} joint velocities for {} DOFs",
+                qd.map_or(0, <[f64]>::len),
+                q.len()
+            )));
+        }
         if tau.len() != q.len() {
             return Err(ManipError::invalid(format!(
                 "gait planner: {} torques for {} DOFs",
@@ -237,7 +257,11 @@ impl GaitPlanner {
         let step = self.lp.step(&input, &mut qdot)?;
         let f_act = contacts[k].map_or(0.0, |c| c.normal_force);
         let mut tau_k = vec![0.0; jk.ncols()];
-        velocity_force_torque(&self.settings.gains, &jk, &self.last_normal, &qdot, f_act, &mut tau_k)?;
+        let command: Vec<f64> = match qd {
+            Some(v) => qdot.iter().zip(&finger.dofs).map(|(d, &j)| d - v[j]).collect(),
+            None => qdot.clone(),
+        };
+        velocity_force_torque(&self.settings.gains, &jk, &self.last_normal, &command, f_act, &mut tau_k)?;
         for (i, &d) in finger.dofs.iter().enumerate() {
             tau[d] = tau_k[i];
         }

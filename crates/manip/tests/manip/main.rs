@@ -4,3 +4,4 @@ mod cylinder;
 mod gaits;
 mod lti;
 mod planar;
+mod rotate;

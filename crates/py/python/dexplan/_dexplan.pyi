@@ -383,7 +383,12 @@ def care(A: _ArrayLike, G: _ArrayLike, Q: _ArrayLike) -> _F64: ...
 def lqr(A: _ArrayLike, B: _ArrayLike, Q: _ArrayLike, R: _ArrayLike) -> tuple[_F64, _F64]: ...
 def rmc_synth(preset: str) -> dict[str, Any]: ...
 def manip_run(
-    controller: str = "mic", mass_error: float = 0.0, horizon: float = 6.0, rmc_preset: str = "planar"
+    controller: str = "mic",
+    mass_error: float = 0.0,
+    horizon: float = 6.0,
+    rmc_preset: str = "planar",
+    scenario: str = "planar",
+    seed: int = 0,
 ) -> dict[str, Any]: ...
 def gait_step(
     hand: Union[Hand, str],

@@ -5,7 +5,8 @@ This holds the ch. 8 LTI toolbox of the robust manipulation controller, the same
 (quality analysis, the force-closure guarded free finger, its LP velocity and torques; the same
 as ``dexplan manip gait``). The closed-loop gait scenarios (``dexplan.manip.gait``) are not built
 yet. ``run`` drives the planar two-finger scenario with MIC, the DOB baseline or RMC (the same as
-``dexplan manip run --scenario planar --controller mic|dob|rmc``) and returns numpy time series.
+``dexplan manip run --scenario planar --controller mic|dob|rmc``) and returns numpy time series;
+``run(scenario="cylinder")`` drives the four-finger cylinder task of thesis 8.5 with MIC.
 
 >>> from dexplan.manip import StateSpace, hinf_norm
 >>> import numpy as np
@@ -21,9 +22,24 @@ from dexplan.lti import ControlError, StateSpace, c2d, care, hinf_norm, hinfsyn,
 
 
 
-def run(controller: str = "mic", mass_error: float = 0.0, horizon: float = 6.0, rmc_preset: str = "planar") -> dict[str, Any]:
-    """Runs ``controller`` (``mic``, ``dob`` or ``rmc``) on the planar scenario; see ``manip_run``."""
-    return manip_run(controller=controller, mass_error=mass_error, horizon=horizon, rmc_preset=rmc_preset)
+def run(
+    controller: str = "mic",
+    mass_error: float = 0.0,
+    horizon: float = 6.0,
+    rmc_preset: str = "planar",
+    scenario: str = "planar",
+    seed: int = 0,
+) -> dict[str, Any]:
+    """Runs ``controller`` (``mic``, ``dob`` or ``rmc``) on ``scenario`` (``planar``, or
+    ``cylinder`` with ``mic``: the four-finger task of thesis 8.5); see ``manip_run``."""
+    return manip_run(
+        controller=controller,
+        mass_error=mass_error,
+        horizon=horizon,
+        rmc_preset=rmc_preset,
+        scenario=scenario,
+        seed=seed,
+    )
 
 
 __all__ = [

@@ -1,6 +1,7 @@
 //! `dexplan manip gait`: one step of the ch. 9 finger-gait planner on a hand state: the
 //! quality analysis (9.1) per finger, the free finger (force-closure guarded) and its LP (9.6)
-//! velocity and velocity-force (9.7) torques. The closed-loop rotate/flip scenarios are not built.
+//! velocity and velocity-force (9.7) torques. `dexplan manip gait run` runs the closed-loop
+//! lift-and-rotate scenario ([`super::gait_run`]).
 
 use std::path::PathBuf;
 
@@ -15,14 +16,17 @@ use crate::output::{check_writable, print_json};
 
 /// `dexplan manip gait` arguments.
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
 pub(crate) struct GaitArgs {
+    #[command(subcommand)]
+    command: Option<GaitCommand>,
     /// Hand name (e.g. `four-finger-12dof`) or URDF path.
     #[arg(long, default_value = "four-finger-12dof")]
     hand: String,
     /// Hand state JSON: `{"q": [...], "contacts": [{"point": [x,y,z], "normal": [x,y,z],
     /// "force": N} or null, one per finger]}`, palm frame, normals into the object.
     #[arg(long, value_name = "JSON")]
-    state: PathBuf,
+    state: Option<PathBuf>,
     /// Friction coefficient of the force-closure check (default: the thesis planner value 0.5236).
     #[arg(long)]
     mu: Option<f64>,
@@ -53,9 +57,22 @@ struct ContactEntry {
     force: f64,
 }
 
+#[derive(Debug, clap::Subcommand)]
+enum GaitCommand {
+    /// Run a closed-loop finger-gait scenario in the simulator (thesis 9.4): `rotate-cylinder`
+    /// lifts the cylinder 11 mm and rotates it about z at 0.2 rad/s, with or without gaits.
+    Run(super::gait_run::GaitRunArgs),
+}
+
 pub(crate) fn run(a: GaitArgs) -> anyhow::Result<()> {
+    if let Some(GaitCommand::Run(r)) = a.command {
+        return super::gait_run::run(r);
+    }
+    let state_path = a.state.clone().ok_or_else(|| {
+        input_error("--state JSON is required for one planner step (or run a scenario: dexplan manip gait run)")
+    })?;
     if let Some(out) = &a.out {
-        check_writable(out, a.force, &[&a.state])?;
+        check_writable(out, a.force, &[&state_path])?;
     }
     let mut settings = GaitSettings::default();
     let mu = a.mu.unwrap_or(settings.quality.mu);
@@ -64,10 +81,10 @@ pub(crate) fn run(a: GaitArgs) -> anyhow::Result<()> {
     }
     settings.quality.mu = mu;
     let model = HandModel::load(&a.hand).map_err(|e| input_error(format!("--hand {}: {e}", a.hand)))?;
-    let text = std::fs::read_to_string(&a.state)
-        .map_err(|e| input_error(format!("{}: cannot read: {e}", a.state.display())))?;
+    let text = std::fs::read_to_string(&state_path)
+        .map_err(|e| input_error(format!("{}: cannot read: {e}", state_path.display())))?;
     let state: StateFile = serde_json::from_str(&text)
-        .map_err(|e| input_error(format!("{}: not a gait state: {e}", a.state.display())))?;
+        .map_err(|e| input_error(format!("{}: not a gait state: {e}", state_path.display())))?;
     let contacts: Vec<Option<TipContact>> = state
         .contacts
         .iter()
@@ -80,7 +97,7 @@ pub(crate) fn run(a: GaitArgs) -> anyhow::Result<()> {
         })
         .collect();
     let report = gait_step(&model, &state.q, &contacts, &settings)
-        .map_err(|e| input_error(format!("{}: {e}", a.state.display())))?;
+        .map_err(|e| input_error(format!("{}: {e}", state_path.display())))?;
     if let Some(out) = &a.out {
         std::fs::write(out, serde_json::to_string_pretty(&report)?)
             .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", out.display()))?;

@@ -2,6 +2,7 @@
 //! the robust controller's synthesis.
 
 mod gait;
+mod gait_run;
 mod run;
 mod run_cylinder;
 mod synth;
@@ -23,7 +24,8 @@ enum ManipCommand {
     /// weights of Table 8.1 or 8.2) and report gamma, controller order and robust margin.
     Synth(synth::SynthArgs),
     /// One finger-gait planner step (thesis ch. 9) on a hand state: quality analysis, the free
-    /// finger (never one whose release loses force closure) and its LP velocity and torques.
+    /// finger (never one whose release loses force closure) and its LP velocity and torques;
+    /// `gait run` runs the closed-loop lift-and-rotate scenario.
     Gait(gait::GaitArgs),
 }
 
