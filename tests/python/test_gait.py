@@ -53,3 +53,26 @@ def test_bad_input_raises_invalid_input():
         gait_step("four-finger-12dof", q, points, normals[:3])
     with pytest.raises(InvalidInputError):
         gait_step("four-finger-12dof", q, points, np.zeros((4, 3)))
+
+
+def test_gait_run_returns_numpy_series_and_never_releases_unsafely():
+    from dexplan.manip import gait
+
+    r = gait(target=10.0)
+    n = r["time"].shape[0]
+    assert n > 10 and np.all(np.diff(r["time"]) > 0)
+    for key in ["rotation", "reference_rotation", "position_error", "orientation_error", "quality", "free_finger"]:
+        assert r[key].shape == (n,), key
+    assert r["gaits"] and r["unsafe_releases"] == 0 and not r["grasp_lost"]
+    assert r["max_rotation"] > np.radians(8.0)
+    off = gait(target=5.0, gaits=False)
+    assert np.isnan(off["quality"]).all() and (off["free_finger"] == -1).all()
+
+
+def test_gait_run_rejects_bad_arguments():
+    from dexplan import InvalidInputError
+    from dexplan.manip import gait
+
+    for kwargs in [{"scenario": "flip-box"}, {"target": 0.0}, {"rate": float("nan")}]:
+        with pytest.raises(InvalidInputError):
+            gait(**kwargs)

@@ -82,3 +82,56 @@ pub(crate) fn gait_step<'py>(
     d.set_item("fingers", fingers)?;
     Ok(d)
 }
+
+/// The closed-loop lift-and-rotate task of thesis 9.4 on the four-finger cylinder, the same as
+/// `dexplan manip gait run --scenario rotate-cylinder`: `gaits` switches the finger-gait stage,
+/// `target` is the rotation to reach (deg), `rate` the rotation rate (rad/s), `seed` the seed
+/// of the tactile noise. Returns a dict of numpy time series sampled every 20 ms (`time`,
+/// `rotation` and `reference_rotation` (rad), `position_error` (m), `orientation_error` (rad),
+/// `quality` (NaN without gaits), `free_finger` (-1 = none), `fingers_in_contact`) and the
+/// summary (`max_rotation`, `reached_target`, `grasp_lost`, `stall_time`, `stall_rotation`,
+/// `max_position_error`, `max_orientation_error`, `gaits_started`, `unsafe_releases`).
+#[pyfunction]
+#[pyo3(signature = (scenario="rotate-cylinder", gaits=true, target=360.0, rate=0.2, seed=0))]
+pub(crate) fn gait_run<'py>(
+    py: Python<'py>,
+    scenario: &str,
+    gaits: bool,
+    target: f64,
+    rate: f64,
+    seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use dexplan_manip::gaits::{RotateSettings, run_rotate};
+    if scenario != "rotate-cylinder" {
+        return Err(invalid(format!("scenario '{scenario}': expected rotate-cylinder")));
+    }
+    if !(target.is_finite() && target > 0.0 && target <= 3600.0) {
+        return Err(invalid(format!("target {target}: must be in (0, 3600] deg")));
+    }
+    if !(rate.is_finite() && rate > 0.0 && rate <= 5.0) {
+        return Err(invalid(format!("rate {rate}: must be in (0, 5] rad/s")));
+    }
+    let settings = RotateSettings { gaits, target: target.to_radians(), rate, seed, ..Default::default() };
+    let r = guard(|| py.detach(|| run_rotate(&settings)).map_err(|e| invalid(e.to_string())))?;
+    let d = PyDict::new(py);
+    d.set_item("time", PyArray1::from_slice(py, &r.time))?;
+    d.set_item("rotation", PyArray1::from_slice(py, &r.rotation))?;
+    d.set_item("reference_rotation", PyArray1::from_slice(py, &r.reference_rotation))?;
+    d.set_item("position_error", PyArray1::from_slice(py, &r.position_error))?;
+    d.set_item("orientation_error", PyArray1::from_slice(py, &r.orientation_error))?;
+    d.set_item("quality", PyArray1::from_slice(py, &r.quality))?;
+    d.set_item("free_finger", PyArray1::from_slice(py, &r.free_finger))?;
+    let nc: Vec<u64> = r.fingers_in_contact.iter().map(|&n| n as u64).collect();
+    d.set_item("fingers_in_contact", PyArray1::from_slice(py, &nc))?;
+    d.set_item("max_rotation", r.max_rotation)?;
+    d.set_item("reached_target", r.reached_target)?;
+    d.set_item("grasp_lost", r.grasp_lost)?;
+    d.set_item("stall_time", r.stall_time)?;
+    d.set_item("stall_rotation", r.stall_rotation)?;
+    d.set_item("max_position_error", r.max_position_error)?;
+    d.set_item("max_orientation_error", r.max_orientation_error)?;
+    d.set_item("gaits_started", r.gaits_started)?;
+    d.set_item("unsafe_releases", r.unsafe_releases)?;
+    d.set_item("gaits", r.gaits)?;
+    Ok(d)
+}

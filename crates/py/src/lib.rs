@@ -77,6 +77,7 @@ fn _dexplan(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lti::lqr, m)?)?;
     m.add_function(wrap_pyfunction!(lti::rmc_synth, m)?)?;
     m.add_function(wrap_pyfunction!(gait::gait_step, m)?)?;
+    m.add_function(wrap_pyfunction!(gait::gait_run, m)?)?;
     m.add_function(wrap_pyfunction!(manip_run::manip_run, m)?)?;
     Ok(())
 }

@@ -6,7 +6,19 @@ use crate::common::{assert_ok, dexplan, stderr};
 #[test]
 fn cylinder_run_settles_and_writes_its_outputs_once() {
     let dir = tempfile::tempdir().unwrap();
-    let args = ["manip", "run", "--scenario", "cylinder", "--horizon", "4", "--out", "r.json", "--plot", "e.png", "--json"];
+    let args = [
+        "manip",
+        "run",
+        "--scenario",
+        "cylinder",
+        "--horizon",
+        "4",
+        "--out",
+        "r.json",
+        "--plot",
+        "e.png",
+        "--json",
+    ];
     let out = dexplan(&args, dir.path());
     assert_ok(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

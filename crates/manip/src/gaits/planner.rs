@@ -100,6 +100,7 @@ pub struct GaitPlanner {
     last_normal: Vector3<f64>,
     poses: Vec<Isometry3<f64>>,
     jac: Matrix3xX<f64>,
+    kv_cap: Vec<f64>,
 }
 
 impl GaitPlanner {
@@ -139,7 +140,23 @@ impl GaitPlanner {
             last_normal: Vector3::z(),
             poses: vec![Isometry3::identity(); model.robot().num_links()],
             jac: Matrix3xX::zeros(n),
+            kv_cap: Vec::new(),
         })
+    }
+
+    /// Upper bounds of `K_v` per DOF for [`Self::tick_measured`] (e.g. `I_ii / (2 T)` of a
+    /// discrete velocity loop at period `T`: a light distal link cannot take the thesis gain at
+    /// 2 ms without the loop going unstable). Empty: no bound.
+    pub fn set_velocity_gain_caps(&mut self, caps: Vec<f64>) -> Result<()> {
+        if !(caps.is_empty() || caps.len() == self.model.num_dofs()) || caps.iter().any(|c| !(*c >= 0.0)) {
+            return Err(ManipError::invalid(format!(
+                "gait planner: {} K_v caps for {} DOFs (need one >= 0 per DOF)",
+                caps.len(),
+                self.model.num_dofs()
+            )));
+        }
+        self.kv_cap = caps;
+        Ok(())
     }
 
     /// The finger currently gaiting.
@@ -258,7 +275,19 @@ impl GaitPlanner {
         let f_act = contacts[k].map_or(0.0, |c| c.normal_force);
         let mut tau_k = vec![0.0; jk.ncols()];
         let command: Vec<f64> = match qd {
-            Some(v) => qdot.iter().zip(&finger.dofs).map(|(d, &j)| d - v[j]).collect(),
+            Some(v) => {
+                let k_v = self.settings.gains.k_v;
+                qdot.iter()
+                    .zip(&finger.dofs)
+                    .map(|(d, &j)| {
+                        let scale = match self.kv_cap.get(j) {
+                            Some(&cap) if k_v > cap => cap / k_v,
+                            _ => 1.0,
+                        };
+                        scale * (d - v[j])
+                    })
+                    .collect()
+            }
             None => qdot.clone(),
         };
         velocity_force_torque(&self.settings.gains, &jk, &self.last_normal, &command, f_act, &mut tau_k)?;

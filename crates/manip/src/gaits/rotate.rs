@@ -83,7 +83,8 @@ impl RotateSettings {
     pub fn reference(&self, t: f64) -> (Isometry3<f64>, Vector6<f64>) {
         let s = (t / self.lift_time).clamp(0.0, 1.0);
         let lift = self.lift * s * s * (3.0 - 2.0 * s);
-        let lift_rate = if t < self.lift_time { self.lift * 6.0 * s * (1.0 - s) / self.lift_time } else { 0.0 };
+        let lift_rate =
+            if t < self.lift_time { self.lift * 6.0 * s * (1.0 - s) / self.lift_time } else { 0.0 };
         let spin = (t - self.lift_time).max(0.0) * self.rate;
         let w = if t >= self.lift_time { self.rate } else { 0.0 };
         let start = self.scenario.start;
@@ -194,13 +195,18 @@ pub fn run_rotate(settings: &RotateSettings) -> Result<GaitRunResult> {
     let mut env = scenario.build()?;
     env.reset(s.seed)?;
     let period = scenario.control_period;
-    let mut ctl = SpatialController::new(env.hand(), env.fingertips(), Isometry3::identity(), period, s.controller)?;
+    let mut ctl =
+        SpatialController::new(env.hand(), env.fingertips(), Isometry3::identity(), period, s.controller)?;
     let hand = env.hand().clone();
     let mut gait = s.gait;
     if gait.delta_q.is_none() {
         gait.delta_q = Some(start_quality(&env, &gait)?);
     }
     let mut planner = GaitPlanner::new(&hand, &fingertip_points(&hand), gait)?;
+    let mut poses = vec![Isometry3::identity(); hand.robot().num_links()];
+    hand.robot().link_poses(&Isometry3::identity(), env.initial_q(), &mut poses)?;
+    let m_h = crate::dynamics::hand_inertia(hand.robot(), &poses)?;
+    planner.set_velocity_gain_caps((0..hand.num_dofs()).map(|d| 0.5 * m_h[(d, d)] / period).collect())?;
     let nf = hand.fingers().len();
     let (q_min, q_max) = hand.robot().dof_limits();
     let steps = (scenario.horizon / period).round() as usize;
@@ -260,7 +266,9 @@ pub fn run_rotate(settings: &RotateSettings) -> Result<GaitRunResult> {
             let gt = planner.tick_measured(&r.q, Some(&r.qd), &contacts, &mut tau)?;
             quality = gt.quality.total;
             free = gt.free_finger;
-            if gt.started && let Some(f) = gt.free_finger {
+            if gt.started
+                && let Some(f) = gt.free_finger
+            {
                 res.gaits_started += 1;
                 let rest: Vec<FingerState> = (0..nf)
                     .filter(|&g| g != f)

@@ -125,10 +125,16 @@ impl SpatialController {
             return Err(ManipError::invalid(format!("control period must be positive, got {period}")));
         }
         if !(settings.nominal_mass.is_finite() && settings.nominal_mass > 0.0) {
-            return Err(ManipError::invalid(format!("nominal mass must be positive, got {}", settings.nominal_mass)));
+            return Err(ManipError::invalid(format!(
+                "nominal mass must be positive, got {}",
+                settings.nominal_mass
+            )));
         }
         if tips.len() < 3 {
-            return Err(ManipError::invalid(format!("a spatial grasp needs >= 3 fingertips, got {}", tips.len())));
+            return Err(ManipError::invalid(format!(
+                "a spatial grasp needs >= 3 fingertips, got {}",
+                tips.len()
+            )));
         }
         let robot = hand.robot().clone();
         let n = robot.num_dofs();

@@ -115,7 +115,10 @@ pub fn run_cylinder(settings: &CylinderRunSettings) -> Result<SpatialRunResult> 
     let nominal = settings.controller.nominal_mass;
     let mass = nominal * (1.0 + settings.mass_error);
     if !(mass.is_finite() && mass > 0.0) {
-        return Err(ManipError::invalid(format!("mass error {} gives a non-positive mass", settings.mass_error)));
+        return Err(ManipError::invalid(format!(
+            "mass error {} gives a non-positive mass",
+            settings.mass_error
+        )));
     }
     let mut scenario = settings.scenario.clone();
     scenario.mass = mass;

@@ -12,7 +12,8 @@ fn mic_settles_the_cylinder_task() {
     let r = run_cylinder(&s).unwrap();
     assert!(!r.grasp_lost, "grasp lost");
     assert_eq!(r.qp_failures, 0);
-    let t = r.settling_time.unwrap_or_else(|| panic!("not settled: {:?} {:?}", r.settling_axes, r.final_error));
+    let t =
+        r.settling_time.unwrap_or_else(|| panic!("not settled: {:?} {:?}", r.settling_axes, r.final_error));
     assert!(t < 3.5, "settling {t} s");
     let e = r.final_error;
     assert!(e[..3].iter().all(|v| v.abs() < 3e-4), "position error {e:?}");

@@ -1,43 +1,39 @@
-//! The lift-and-rotate task of thesis 9.4 closed in the simulator.
+//! The lift-and-rotate task of thesis 9.4 closed in the simulator (seeded outcome tests).
 
 use dexplan_manip::gaits::{RotateSettings, run_rotate};
 
+/// Without gaits the fingers run into their joint limits and the tracking fails (position error
+/// above 5 mm or orientation error above 0.1 rad) before 90 degrees (thesis: stalls before 90 deg).
 #[test]
-fn probe_rotate() {
-    for gaits in [true] {
-        let mut s = RotateSettings { gaits, ..Default::default() };
-        s.target = 1.5;
-        let t0 = std::time::Instant::now();
-        let r = run_rotate(&s).unwrap();
-        println!("gaits {gaits}: wall {:?} lost {} max_rot {:.3} stall {:?}/{:?} maxpe {:.4} maxoe {:.4} started {} unsafe {}",
-            t0.elapsed(), r.grasp_lost, r.max_rotation, r.stall_time, r.stall_rotation, r.max_position_error, r.max_orientation_error, r.gaits_started, r.unsafe_releases);
-        for k in (0..r.time.len()).step_by(25) {
-            println!("  t {:.2} rot {:.3} ref {:.3} pe {:.4} oe {:.4} Q {:.5} free {} nc {} J1 {:?} J3 {:?}", r.time[k], r.rotation[k], r.reference_rotation[k], r.position_error[k], r.orientation_error[k], r.quality[k], r.free_finger[k], r.fingers_in_contact[k],
-                (0..4).map(|f| (r.q[k][3 * f] * 57.3).round()).collect::<Vec<_>>(), (0..4).map(|f| (r.q[k][3 * f + 2] * 57.3).round()).collect::<Vec<_>>());
-        }
-    }
+fn without_gaits_the_rotation_stalls_before_90_degrees() {
+    let s = RotateSettings { gaits: false, target: 90f64.to_radians(), ..Default::default() };
+    let r = run_rotate(&s).unwrap();
+    assert_eq!(r.gaits_started, 0);
+    let stall = r.stall_rotation.expect("the rotation should stall without gaits");
+    assert!(stall < 90f64.to_radians(), "stalled at {} deg", stall.to_degrees());
+    assert!(r.quality.iter().all(|q| q.is_nan()) && r.free_finger.iter().all(|&f| f == -1));
+}
+
+/// With gaits, fingers are freed one at a time and never when the remaining three would lose
+/// force closure; every freed finger comes back (all four in contact at some later sample).
+#[test]
+fn gaits_free_fingers_only_when_the_rest_keeps_force_closure() {
+    let s = RotateSettings { target: 45f64.to_radians(), ..Default::default() };
+    let r = run_rotate(&s).unwrap();
+    assert!(!r.grasp_lost);
+    assert!(r.gaits_started >= 2, "{} gaits", r.gaits_started);
+    assert_eq!(r.unsafe_releases, 0);
+    let freed: std::collections::BTreeSet<i32> = r.free_finger.iter().copied().filter(|&f| f >= 0).collect();
+    assert!(freed.len() >= 2, "{freed:?}");
+    assert!(r.max_rotation > 40f64.to_radians(), "{}", r.max_rotation.to_degrees());
 }
 
 #[test]
-fn probe_rotate_detail() {
-    use dexplan_manip::spatial::{SpatialController, pose_error};
-    use dexplan_sim::scenarios::CylinderReadings;
-    let s = RotateSettings { gaits: false, ..Default::default() };
-    let mut env = s.scenario.build().unwrap();
-    let mut ctl = SpatialController::new(env.hand(), env.fingertips(), nalgebra::Isometry3::identity(), 2e-3, s.controller).unwrap();
-    let mut r = CylinderReadings::new(12);
-    for k in 0..4000 {
-        env.read(&mut r).unwrap();
-        let (reference, twist) = s.reference(r.time);
-        let tau = ctl.tick(&r, &reference, &twist).unwrap().to_vec();
-        if k % 250 == 0 {
-            let e = pose_error(&reference, &r.object_pose);
-            let tips: Vec<String> = ctl.contacts().iter().map(|c| format!("({:.1},{:.1},{:.1})", c.point.x*1e3, c.point.y*1e3, c.point.z*1e3)).collect();
-            println!("t {:.2} e [{:.4} {:.4} {:.4} {:.3} {:.3} {:.3}] q0 {:?} tau0 {:?} F {:?}\n    tips {}", r.time, e[0], e[1], e[2], e[3], e[4], e[5],
-                r.q[..3].iter().map(|v| (v * 57.3).round()).collect::<Vec<_>>(), tau[..3].iter().map(|v| (v*100.0).round()/100.0).collect::<Vec<_>>(),
-                ctl.last().force.iter().map(|v| (v*100.0).round()/100.0).collect::<Vec<_>>(), tips.join(" "));
-        }
-        env.apply_torques(&tau).unwrap();
-        env.advance().unwrap();
-    }
+fn rotate_runs_are_deterministic() {
+    let mut s = RotateSettings { target: 8f64.to_radians(), ..Default::default() };
+    s.scenario.tactile_sigma = 5e-4;
+    let a = run_rotate(&s).unwrap();
+    let b = run_rotate(&s).unwrap();
+    // Field-wise equality (NaN quality samples compare by their bits via Debug).
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
 }

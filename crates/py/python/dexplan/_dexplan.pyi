@@ -390,6 +390,9 @@ def manip_run(
     scenario: str = "planar",
     seed: int = 0,
 ) -> dict[str, Any]: ...
+def gait_run(
+    scenario: str = "rotate-cylinder", gaits: bool = True, target: float = 360.0, rate: float = 0.2, seed: int = 0
+) -> dict[str, Any]: ...
 def gait_step(
     hand: Union[Hand, str],
     q: Sequence[float],

@@ -108,7 +108,9 @@ impl CylinderScenario {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(SimError::invalid(format!("cylinder scenario: {what} must be positive and finite, got {v}")))
+                Err(SimError::invalid(format!(
+                    "cylinder scenario: {what} must be positive and finite, got {v}"
+                )))
             }
         };
         pos(self.radius, "radius")?;
@@ -131,7 +133,9 @@ impl CylinderScenario {
         let finite = [self.pinwheel, self.preload].into_iter().chain(self.tactile_offset.iter().copied());
         let poses = [self.start, self.goal].into_iter().flat_map(|p| p.to_homogeneous().data.0.concat());
         if !finite.chain(poses).all(f64::is_finite) {
-            return Err(SimError::invalid("cylinder scenario: poses, pinwheel, preload and offsets must be finite"));
+            return Err(SimError::invalid(
+                "cylinder scenario: poses, pinwheel, preload and offsets must be finite",
+            ));
         }
         Ok(())
     }
@@ -166,14 +170,20 @@ fn fingertip_spheres(model: &HandModel) -> Result<Vec<Fingertip>> {
         });
         let (centre, radius) = sphere.ok_or_else(|| SimError::Robot {
             robot: robot.name().into(),
-            message: format!("fingertip link '{}' has no sphere collision (the cylinder scenario needs one)", link.name),
+            message: format!(
+                "fingertip link '{}' has no sphere collision (the cylinder scenario needs one)",
+                link.name
+            ),
         })?;
         out.push(Fingertip { link: f.tip, centre, radius });
     }
     if out.len() < 3 {
         return Err(SimError::Robot {
             robot: robot.name().into(),
-            message: format!("the cylinder scenario needs at least three fingers, the hand has {}", out.len()),
+            message: format!(
+                "the cylinder scenario needs at least three fingers, the hand has {}",
+                out.len()
+            ),
         });
     }
     Ok(out)
@@ -196,7 +206,9 @@ fn start_configuration(model: &HandModel, tips: &[Fingertip], s: &CylinderScenar
         .map(|t| {
             let base = poses[t.link] * t.centre - Point3::from(axis_point);
             let radial = (base - axis * axis.dot(&base)).try_normalize(1e-9).unwrap_or(Vector3::x());
-            let turned = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), s.pinwheel) * radial;
+            let turned =
+                nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), s.pinwheel)
+                    * radial;
             Point3::from(axis_point + turned * (reach + t.radius))
         })
         .collect();
@@ -232,7 +244,10 @@ fn start_configuration(model: &HandModel, tips: &[Fingertip], s: &CylinderScenar
     }
     Err(SimError::Robot {
         robot: robot.name().into(),
-        message: format!("the fingertips cannot reach the cylinder side at the start pose {:?}", s.start.translation),
+        message: format!(
+            "the fingertips cannot reach the cylinder side at the start pose {:?}",
+            s.start.translation
+        ),
     })
 }
 

@@ -15,5 +15,5 @@ pub mod cylinder;
 pub mod insertion;
 pub mod planar;
 
-pub use planar::{Fingertip, PlanarEnv, PlanarPose, PlanarReadings, PlanarScenario, planar_pose};
 pub use cylinder::{CylinderEnv, CylinderReadings, CylinderScenario};
+pub use planar::{Fingertip, PlanarEnv, PlanarPose, PlanarReadings, PlanarScenario, planar_pose};

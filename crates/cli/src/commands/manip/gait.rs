@@ -69,7 +69,9 @@ pub(crate) fn run(a: GaitArgs) -> anyhow::Result<()> {
         return super::gait_run::run(r);
     }
     let state_path = a.state.clone().ok_or_else(|| {
-        input_error("--state JSON is required for one planner step (or run a scenario: dexplan manip gait run)")
+        input_error(
+            "--state JSON is required for one planner step (or run a scenario: dexplan manip gait run)",
+        )
     })?;
     if let Some(out) = &a.out {
         check_writable(out, a.force, &[&state_path])?;

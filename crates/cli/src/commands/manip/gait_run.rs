@@ -61,7 +61,9 @@ pub(crate) fn run(a: GaitRunArgs) -> anyhow::Result<()> {
             )));
         }
         other => {
-            return Err(input_error(format!("--scenario '{other}': unknown scenario (accepted: rotate-cylinder)")));
+            return Err(input_error(format!(
+                "--scenario '{other}': unknown scenario (accepted: rotate-cylinder)"
+            )));
         }
     }
     if a.mcap.is_some() {

@@ -136,7 +136,8 @@ fn plot_errors(path: &std::path::Path, title: &str, runs: &[SpatialRunResult]) -
                 .iter()
                 .enumerate()
                 .map(|(i, &t)| {
-                    let vals: Vec<f64> = runs.iter().filter_map(|r| r.error.get(i).map(|e| e[k] * scale)).collect();
+                    let vals: Vec<f64> =
+                        runs.iter().filter_map(|r| r.error.get(i).map(|e| e[k] * scale)).collect();
                     (t, vals.iter().sum::<f64>() / vals.len().max(1) as f64)
                 })
                 .collect()
