@@ -148,7 +148,9 @@ impl GaitPlanner {
     /// discrete velocity loop at period `T`: a light distal link cannot take the thesis gain at
     /// 2 ms without the loop going unstable). Empty: no bound.
     pub fn set_velocity_gain_caps(&mut self, caps: Vec<f64>) -> Result<()> {
-        if !(caps.is_empty() || caps.len() == self.model.num_dofs()) || caps.iter().any(|c| !(*c >= 0.0)) {
+        if !(caps.is_empty() || caps.len() == self.model.num_dofs())
+            || caps.iter().any(|c| c.is_nan() || *c < 0.0)
+        {
             return Err(ManipError::invalid(format!(
                 "gait planner: {} K_v caps for {} DOFs (need one >= 0 per DOF)",
                 caps.len(),
