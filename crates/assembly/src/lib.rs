@@ -6,10 +6,11 @@
 //!   `dexplan_sim::scenarios::insertion`, and a 1-D point mass for tests.
 //! - [`train`](mod@train): training and evaluation loops, learning curves.
 //! - [`policy`]: policy files (`dexplan.assembly-policy/1`).
-//! - [`trajopt`]: the LQG/iLQG trajectory update of the semi-supervisor (10.11), checked
-//!   against the Riccati recursion.
-//!
-//! Not yet: dynamics fitting, the KL trust region and eta dual (10.11-10.12), guided-DDPG (Alg. 10).
+//! - [`trajopt`]: the deterministic iLQG step, checked against the Riccati recursion.
+//! - [`dynamics`]: time-varying linear-Gaussian dynamics fitted from rollouts with a prior.
+//! - [`controller`]: linear-Gaussian controllers, the linearised actor, the cost expansion.
+//! - [`supervisor`]: the semi-supervisor, LQG under a KL trust region with the eta dual and
+//!   the adaptive epsilon (10.11-10.12).
 //!
 //! ```
 //! use dexplan_assembly::{Algo, AgentSettings, PointMass, TrainSettings, train};
@@ -24,9 +25,12 @@
 #![warn(missing_docs)]
 
 pub mod agent;
+pub mod controller;
+pub mod dynamics;
 mod error;
 pub mod policy;
 pub mod replay;
+pub mod supervisor;
 pub mod task;
 pub mod train;
 pub mod trajopt;

@@ -6,10 +6,8 @@
 //! K_t; the forward pass applies u_t = u_bar_t + k_t + K_t (x_t - x_bar_t).
 //! On a linear-quadratic problem one step reaches the optimum, whose gains
 //! are the Riccati recursion's ([`riccati_gains`]).
-//!
-//! Not yet: fitting the time-varying linear-Gaussian dynamics from rollouts,
-//! the KL trust region with the dual update of eta and the adaptive epsilon
-//! (10.11-10.12), and guided-DDPG (Alg. 10).
+//! The stochastic, KL-constrained version the semi-supervisor uses is
+//! [`crate::supervisor`].
 
 use nalgebra::{DMatrix, DVector};
 

@@ -48,6 +48,26 @@ impl Adam {
     pub fn steps(&self) -> u64 {
         self.t
     }
+
+    /// The moment estimates (m, v) and step count, for checkpoints.
+    pub fn moments(&self) -> (&[f64], &[f64], u64) {
+        (&self.m, &self.v, self.t)
+    }
+
+    /// Restores moment estimates and step count saved by [`Adam::moments`].
+    pub fn set_moments(&mut self, m: &[f64], v: &[f64], t: u64) -> Result<(), NnError> {
+        if m.len() != v.len() {
+            return Err(NnError::Invalid(format!(
+                "Adam moments of different lengths ({} and {})",
+                m.len(),
+                v.len()
+            )));
+        }
+        self.m = m.to_vec();
+        self.v = v.to_vec();
+        self.t = t;
+        Ok(())
+    }
 }
 
 impl Optimizer for Adam {

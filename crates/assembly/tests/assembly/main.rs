@@ -3,4 +3,5 @@
 
 mod learners;
 mod policy_files;
+mod supervisor;
 mod trajopt;
