@@ -8,6 +8,10 @@
 //!   TD3 updates it every `policy_delay` critic updates.
 //! - Targets: Polyak averaging with rate tau (10.5).
 //!
+//! - Guided-DDPG (Alg. 10) adds the semi-supervisor's terms: the critic also
+//!   regresses Q(s_i, a_i) on the supervision values Q_i^to (10.13), the actor
+//!   also imitates the supervised actions a_i (10.14), both weighted by w_to.
+//!
 //! Exploration is Gaussian (sigma in action units) for both; the networks are
 //! `obs -> hidden... -> act` (ReLU, tanh output) and `obs + act -> hidden... -> 1`.
 
@@ -18,6 +22,20 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{AssemblyError, Result};
 use crate::replay::Batch;
+use crate::state::{AdamState, RngState, restore_params};
+
+/// The evolving state of an [`Agent`] (networks, targets, optimisers, generator).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AgentState {
+    actor: Vec<f64>,
+    actor_target: Vec<f64>,
+    critics: Vec<Vec<f64>>,
+    critic_targets: Vec<Vec<f64>>,
+    actor_opt: AdamState,
+    critic_opts: Vec<AdamState>,
+    rng: RngState,
+    updates: u64,
+}
 
 /// Which learner.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -27,6 +45,8 @@ pub enum Algo {
     Ddpg,
     /// Twin delayed DDPG.
     Td3,
+    /// DDPG guided by the trajectory-optimisation semi-supervisor (Alg. 10).
+    GuidedDdpg,
 }
 
 impl Algo {
@@ -35,6 +55,7 @@ impl Algo {
         match self {
             Self::Ddpg => "ddpg",
             Self::Td3 => "td3",
+            Self::GuidedDdpg => "guided-ddpg",
         }
     }
 
@@ -43,10 +64,10 @@ impl Algo {
         match name {
             "ddpg" => Ok(Self::Ddpg),
             "td3" => Ok(Self::Td3),
-            "guided-ddpg" => Err(AssemblyError::invalid(
-                "algorithm 'guided-ddpg' is not implemented yet (known: ddpg, td3)",
-            )),
-            _ => Err(AssemblyError::invalid(format!("unknown algorithm '{name}' (known: ddpg, td3)"))),
+            "guided-ddpg" => Ok(Self::GuidedDdpg),
+            _ => Err(AssemblyError::invalid(format!(
+                "unknown algorithm '{name}' (known: ddpg, td3, guided-ddpg)"
+            ))),
         }
     }
 }
@@ -79,13 +100,13 @@ pub struct AgentSettings {
 }
 
 impl AgentSettings {
-    /// Defaults for `algo`.
+    /// Defaults for `algo` (guided-DDPG: the thesis's soft update 0.001).
     pub fn new(algo: Algo) -> Self {
         Self {
             algo,
             hidden: vec![64, 64],
             gamma: 0.99,
-            tau: 0.005,
+            tau: if algo == Algo::GuidedDdpg { 0.001 } else { 0.005 },
             actor_lr: 1e-3,
             critic_lr: 1e-3,
             batch_size: 64,
@@ -151,6 +172,20 @@ pub struct Agent {
     d_out: Vec<f64>,
     d_act: Vec<f64>,
     act_buf: Vec<f64>,
+    grad_buf: Vec<f64>,
+}
+
+/// A mini-batch of supervision data from R1: states, supervised actions, values Q^to.
+#[derive(Debug, Clone, Default)]
+pub struct SupervisionBatch {
+    /// Rows.
+    pub size: usize,
+    /// s_i (size x obs_dim).
+    pub obs: Vec<f64>,
+    /// a_i (size x act_dim).
+    pub act: Vec<f64>,
+    /// Q_i^to.
+    pub q: Vec<f64>,
 }
 
 impl Agent {
@@ -184,6 +219,7 @@ impl Agent {
             d_out: Vec::new(),
             d_act: Vec::new(),
             act_buf: Vec::new(),
+            grad_buf: Vec::new(),
             obs_dim,
             act_dim,
             settings,
@@ -203,6 +239,39 @@ impl Agent {
     /// Critic updates so far.
     pub fn updates(&self) -> u64 {
         self.updates
+    }
+
+    /// Everything that evolves during learning (for checkpoints).
+    pub fn state(&self) -> AgentState {
+        AgentState {
+            actor: self.actor.params().to_vec(),
+            actor_target: self.actor_target.params().to_vec(),
+            critics: self.critics.iter().map(|c| c.params().to_vec()).collect(),
+            critic_targets: self.critic_targets.iter().map(|c| c.params().to_vec()).collect(),
+            actor_opt: AdamState::of(&self.actor_opt),
+            critic_opts: self.critic_opts.iter().map(AdamState::of).collect(),
+            rng: RngState::of(&self.rng),
+            updates: self.updates,
+        }
+    }
+
+    /// Restores a state saved by [`Agent::state`] from an agent of the same settings.
+    pub fn restore(&mut self, s: &AgentState) -> Result<()> {
+        let nc = self.critics.len();
+        if s.critics.len() != nc || s.critic_targets.len() != nc || s.critic_opts.len() != nc {
+            return Err(AssemblyError::invalid("checkpoint: the number of critics differs"));
+        }
+        restore_params(&mut self.actor, &s.actor, "the actor")?;
+        restore_params(&mut self.actor_target, &s.actor_target, "the target actor")?;
+        for k in 0..nc {
+            restore_params(&mut self.critics[k], &s.critics[k], "a critic")?;
+            restore_params(&mut self.critic_targets[k], &s.critic_targets[k], "a target critic")?;
+            s.critic_opts[k].restore(&mut self.critic_opts[k])?;
+        }
+        s.actor_opt.restore(&mut self.actor_opt)?;
+        self.rng = s.rng.restore()?;
+        self.updates = s.updates;
+        Ok(())
     }
 
     /// The deterministic action u(s) into `out`.
@@ -225,6 +294,16 @@ impl Agent {
     /// One learning step on a mini-batch: critic(s), then (every
     /// `policy_delay` for TD3) actor and target networks. Returns the critic loss.
     pub fn update(&mut self, batch: &Batch) -> Result<f64> {
+        self.update_supervised(batch, None)
+    }
+
+    /// [`Agent::update`] with the semi-supervisor's terms of (10.13) and
+    /// (10.14) on `supervision` weighted by w_to (guided-DDPG).
+    pub fn update_supervised(
+        &mut self,
+        batch: &Batch,
+        supervision: Option<(&SupervisionBatch, f64)>,
+    ) -> Result<f64> {
         let (n, o, a) = (batch.size, self.obs_dim, self.act_dim);
         let s = &self.settings;
         // Target actions u'(s') (+ clipped smoothing noise for TD3).
@@ -261,12 +340,28 @@ impl Agent {
                 *d = 2.0 * e / n as f64;
             }
             c.backward(&self.sa, &self.d_out, &mut self.ws_critic, Grads::Params)?;
-            opt.step(c.params_mut(), self.ws_critic.grad());
+            if let Some((sup, w)) = supervision.filter(|(s, w)| s.size > 0 && *w > 0.0) {
+                // + w_to / N_to sum_i (Q(s_i, a_i) - Q_i^to)^2   (10.13)
+                self.grad_buf.clear();
+                self.grad_buf.extend_from_slice(self.ws_critic.grad());
+                let mut sa = std::mem::take(&mut self.act_buf);
+                concat(&sup.obs, &sup.act, sup.size, o, a, &mut sa);
+                let q = c.forward(&sa, sup.size, &mut self.ws_critic)?;
+                let d: Vec<f64> = q.iter().zip(&sup.q).map(|(qi, y)| 2.0 * w * (qi - y) / sup.size as f64).collect();
+                c.backward(&sa, &d, &mut self.ws_critic, Grads::Params)?;
+                for (g, extra) in self.grad_buf.iter_mut().zip(self.ws_critic.grad()) {
+                    *g += extra;
+                }
+                self.act_buf = sa;
+                opt.step(c.params_mut(), &self.grad_buf);
+            } else {
+                opt.step(c.params_mut(), self.ws_critic.grad());
+            }
         }
         self.updates += 1;
         let delay = if s.algo == Algo::Td3 { s.policy_delay as u64 } else { 1 };
         if self.updates.is_multiple_of(delay) {
-            self.update_actor(batch)?;
+            self.update_actor(batch, supervision)?;
             let tau = self.settings.tau;
             self.actor_target.soft_update_from(&self.actor, tau)?;
             for (t, c) in self.critic_targets.iter_mut().zip(&self.critics) {
@@ -277,7 +372,7 @@ impl Agent {
     }
 
     /// Actor step: maximise Q1(s, u(s)) by dL/da = -dQ/da / n through the critic.
-    fn update_actor(&mut self, batch: &Batch) -> Result<()> {
+    fn update_actor(&mut self, batch: &Batch, supervision: Option<(&SupervisionBatch, f64)>) -> Result<()> {
         let (n, o, a) = (batch.size, self.obs_dim, self.act_dim);
         let act = self.actor.forward(&batch.obs, n, &mut self.ws_actor)?;
         self.act_buf.clear();
@@ -295,7 +390,20 @@ impl Agent {
         }
         // The actor's workspace still holds its forward pass on batch.obs.
         self.actor.backward(&batch.obs, &self.d_act, &mut self.ws_actor, Grads::Params)?;
-        self.actor_opt.step(self.actor.params_mut(), self.ws_actor.grad());
+        if let Some((sup, w)) = supervision.filter(|(s, w)| s.size > 0 && *w > 0.0) {
+            // + w_to / N_to sum_i ||u(s_i) - a_i||^2   (10.14, minimised)
+            self.grad_buf.clear();
+            self.grad_buf.extend_from_slice(self.ws_actor.grad());
+            let u = self.actor.forward(&sup.obs, sup.size, &mut self.ws_actor)?;
+            let d: Vec<f64> = u.iter().zip(&sup.act).map(|(ui, ai)| 2.0 * w * (ui - ai) / sup.size as f64).collect();
+            self.actor.backward(&sup.obs, &d, &mut self.ws_actor, Grads::Params)?;
+            for (g, extra) in self.grad_buf.iter_mut().zip(self.ws_actor.grad()) {
+                *g += extra;
+            }
+            self.actor_opt.step(self.actor.params_mut(), &self.grad_buf);
+        } else {
+            self.actor_opt.step(self.actor.params_mut(), self.ws_actor.grad());
+        }
         Ok(())
     }
 }

@@ -9,6 +9,7 @@
 //! - [`trajopt`]: the deterministic iLQG step, checked against the Riccati recursion.
 //! - [`dynamics`]: time-varying linear-Gaussian dynamics fitted from rollouts with a prior.
 //! - [`controller`]: linear-Gaussian controllers, the linearised actor, the cost expansion.
+//! - [`guided`]: guided-DDPG (Alg. 10), its supervision buffer R1 and checkpoints.
 //! - [`supervisor`]: the semi-supervisor, LQG under a KL trust region with the eta dual and
 //!   the adaptive epsilon (10.11-10.12).
 //!
@@ -27,17 +28,20 @@
 pub mod agent;
 pub mod controller;
 pub mod dynamics;
+pub mod guided;
 mod error;
 pub mod policy;
 pub mod replay;
+mod state;
 pub mod supervisor;
 pub mod task;
 pub mod train;
 pub mod trajopt;
 
-pub use agent::{Agent, AgentSettings, Algo, actor_network};
+pub use agent::{Agent, AgentSettings, AgentState, Algo, SupervisionBatch, actor_network};
+pub use guided::{Budget, CHECKPOINT_SCHEMA, Checkpoint, GuidedSettings, train_guided};
 pub use error::{AssemblyError, Result};
 pub use policy::{POLICY_SCHEMA, Policy};
-pub use replay::{Batch, ReplayBuffer};
+pub use replay::{Batch, ReplayBuffer, SupervisionBuffer};
 pub use task::{LegoTask, Outcome, PointMass, Task};
 pub use train::{EpisodeStat, EvalReport, TrainReport, TrainSettings, evaluate, train};

@@ -3,9 +3,12 @@
 //! sampled uniformly with a seeded generator.
 
 use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+use crate::agent::SupervisionBatch;
 
 /// A ring buffer of transitions.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReplayBuffer {
     obs_dim: usize,
     act_dim: usize,
@@ -46,11 +49,11 @@ impl ReplayBuffer {
             capacity,
             len: 0,
             next: 0,
-            obs: vec![0.0; capacity * obs_dim],
-            act: vec![0.0; capacity * act_dim],
-            reward: vec![0.0; capacity],
-            next_obs: vec![0.0; capacity * obs_dim],
-            done: vec![0.0; capacity],
+            obs: Vec::new(),
+            act: Vec::new(),
+            reward: Vec::new(),
+            next_obs: Vec::new(),
+            done: Vec::new(),
         }
     }
 
@@ -67,11 +70,21 @@ impl ReplayBuffer {
     /// Appends a transition, overwriting the oldest when full.
     pub fn push(&mut self, obs: &[f64], act: &[f64], reward: f64, next_obs: &[f64], done: bool) {
         let (o, a, i) = (self.obs_dim, self.act_dim, self.next);
-        self.obs[i * o..(i + 1) * o].copy_from_slice(obs);
-        self.act[i * a..(i + 1) * a].copy_from_slice(act);
-        self.reward[i] = reward;
-        self.next_obs[i * o..(i + 1) * o].copy_from_slice(next_obs);
-        self.done[i] = if done { 1.0 } else { 0.0 };
+        let d = if done { 1.0 } else { 0.0 };
+        if self.len < self.capacity {
+            // Storage grows with use, so a 1e6 capacity costs nothing up front.
+            self.obs.extend_from_slice(obs);
+            self.act.extend_from_slice(act);
+            self.reward.push(reward);
+            self.next_obs.extend_from_slice(next_obs);
+            self.done.push(d);
+        } else {
+            self.obs[i * o..(i + 1) * o].copy_from_slice(obs);
+            self.act[i * a..(i + 1) * a].copy_from_slice(act);
+            self.reward[i] = reward;
+            self.next_obs[i * o..(i + 1) * o].copy_from_slice(next_obs);
+            self.done[i] = d;
+        }
         self.next = (i + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
     }
@@ -95,6 +108,70 @@ impl ReplayBuffer {
             batch.reward[r] = self.reward[i];
             batch.next_obs[r * o..(r + 1) * o].copy_from_slice(&self.next_obs[i * o..(i + 1) * o]);
             batch.done[r] = self.done[i];
+        }
+    }
+}
+
+/// The supervision buffer R1 of guided-DDPG (Alg. 10): a ring of
+/// (s_i, a_i, Q_i^to) from the semi-supervisor's trajectories.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SupervisionBuffer {
+    obs_dim: usize,
+    act_dim: usize,
+    capacity: usize,
+    len: usize,
+    next: usize,
+    obs: Vec<f64>,
+    act: Vec<f64>,
+    q: Vec<f64>,
+}
+
+impl SupervisionBuffer {
+    /// An empty buffer for `capacity` entries (thesis 2000).
+    pub fn new(obs_dim: usize, act_dim: usize, capacity: usize) -> Self {
+        let capacity = capacity.max(1);
+        Self { obs_dim, act_dim, capacity, len: 0, next: 0, obs: Vec::new(), act: Vec::new(), q: Vec::new() }
+    }
+
+    /// Stored entries.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether nothing is stored.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Appends an entry, overwriting the oldest when full.
+    pub fn push(&mut self, obs: &[f64], act: &[f64], q: f64) {
+        let (o, a, i) = (self.obs_dim, self.act_dim, self.next);
+        if self.len < self.capacity {
+            self.obs.extend_from_slice(obs);
+            self.act.extend_from_slice(act);
+            self.q.push(q);
+        } else {
+            self.obs[i * o..(i + 1) * o].copy_from_slice(obs);
+            self.act[i * a..(i + 1) * a].copy_from_slice(act);
+            self.q[i] = q;
+        }
+        self.next = (i + 1) % self.capacity;
+        self.len = (self.len + 1).min(self.capacity);
+    }
+
+    /// Fills `batch` with `size` entries drawn uniformly with replacement (none if empty).
+    pub fn sample(&self, size: usize, rng: &mut impl RngExt, batch: &mut SupervisionBatch) {
+        let (o, a) = (self.obs_dim, self.act_dim);
+        let size = if self.len == 0 { 0 } else { size };
+        batch.size = size;
+        batch.obs.resize(size * o, 0.0);
+        batch.act.resize(size * a, 0.0);
+        batch.q.resize(size, 0.0);
+        for r in 0..size {
+            let i = rng.random_range(0..self.len);
+            batch.obs[r * o..(r + 1) * o].copy_from_slice(&self.obs[i * o..(i + 1) * o]);
+            batch.act[r * a..(r + 1) * a].copy_from_slice(&self.act[i * a..(i + 1) * a]);
+            batch.q[r] = self.q[i];
         }
     }
 }

@@ -34,6 +34,26 @@ pub trait Task {
     fn reset(&mut self, seed: u64, obs: &mut [f64]) -> Result<()>;
     /// Applies `action`; writes the next observation into `obs`.
     fn step(&mut self, action: &[f64], obs: &mut [f64]) -> Result<Outcome>;
+    /// A smooth model of the per-step cost l(x, u) over observations and
+    /// actions, which the semi-supervisor expands (guided-DDPG); `None`: the
+    /// task cannot be guided.
+    fn supervisor_cost(&self) -> Option<fn(&[f64], &[f64]) -> f64> {
+        None
+    }
+}
+
+fn point_mass_cost(x: &[f64], u: &[f64]) -> f64 {
+    x[0] * x[0] + 0.1 * x[1] * x[1] + 0.01 * u[0] * u[0]
+}
+
+/// The thesis cost l = 1e-4 ||a|| + ||FK(s) - p_tgt|| over the Lego task's
+/// features (tip position in mm from the nominal target; distance in cm),
+/// with the norms smoothed as sqrt(d^2 + alpha^2), alpha = 0.1 mm (the
+/// clearance) and 0.01 action units, so the expansion has a Hessian.
+fn lego_cost(x: &[f64], u: &[f64]) -> f64 {
+    let d2: f64 = x[..3].iter().map(|v| v * v).sum();
+    let a2: f64 = u.iter().map(|v| v * v).sum();
+    0.1 * (d2 + 0.01).sqrt() + 1e-4 * (a2 + 1e-4).sqrt()
 }
 
 /// A point mass on a line between inelastic walls at +-2, x'' = 2u (|u| <= 1),
@@ -89,13 +109,16 @@ impl Task for PointMass {
         }
         self.t += 1;
         obs.copy_from_slice(&[self.x, self.v]);
-        let reward = -(self.x * self.x + 0.1 * self.v * self.v + 0.01 * u * u);
+        let reward = -point_mass_cost(&[self.x, self.v], &[u]);
         Ok(Outcome {
             reward,
             terminated: false,
             truncated: self.t >= self.horizon,
             success: self.x.abs() < 0.05 && self.v.abs() < 0.05,
         })
+    }
+    fn supervisor_cost(&self) -> Option<fn(&[f64], &[f64]) -> f64> {
+        Some(point_mass_cost)
     }
 }
 
@@ -147,5 +170,8 @@ impl Task for LegoTask {
         obs.copy_from_slice(&step.observation.features());
         let success = step.observation.inserted;
         Ok(Outcome { reward: step.reward, terminated: success, truncated: step.done && !success, success })
+    }
+    fn supervisor_cost(&self) -> Option<fn(&[f64], &[f64]) -> f64> {
+        Some(lego_cost)
     }
 }

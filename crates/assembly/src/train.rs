@@ -44,6 +44,9 @@ pub struct EpisodeStat {
     pub steps: usize,
     /// Whether the task's success criterion held at the end.
     pub success: bool,
+    /// A semi-supervisor rollout (guided-DDPG), not one of the actor's.
+    #[serde(default)]
+    pub supervised: bool,
 }
 
 /// The outcome of training.
@@ -60,14 +63,22 @@ pub struct TrainReport {
 }
 
 impl TrainReport {
-    /// The first episode (1-based count) after which the success rate over
-    /// the last `window` episodes reached `rate`, if it did.
+    /// The rollout count (1-based, every rollout counted, the
+    /// semi-supervisor's too) after which the actor's success rate over its
+    /// last `window` rollouts reached `rate`, if it did.
     pub fn rollouts_to_success_rate(&self, window: usize, rate: f64) -> Option<usize> {
         let w = window.max(1);
-        (w..=self.episodes.len()).find(|&end| {
-            let ok = self.episodes[end - w..end].iter().filter(|e| e.success).count();
-            ok as f64 >= rate * w as f64
-        })
+        let mut last: std::collections::VecDeque<bool> = std::collections::VecDeque::new();
+        for (i, e) in self.episodes.iter().enumerate().filter(|(_, e)| !e.supervised) {
+            last.push_back(e.success);
+            if last.len() > w {
+                last.pop_front();
+            }
+            if last.len() == w && last.iter().filter(|s| **s).count() as f64 >= rate * w as f64 {
+                return Some(i + 1);
+            }
+        }
+        None
     }
 }
 
@@ -89,7 +100,7 @@ pub fn train(
     let mut streak = 0;
     for ep in 0..settings.episodes {
         task.reset(seed.wrapping_mul(1_000_003).wrapping_add(ep as u64), &mut obs)?;
-        let mut stat = EpisodeStat { ret: 0.0, steps: 0, success: false };
+        let mut stat = EpisodeStat { ret: 0.0, steps: 0, success: false, supervised: false };
         loop {
             if report.env_steps < settings.warmup_steps {
                 act.iter_mut().for_each(|v| *v = rng.random_range(-1.0..1.0));

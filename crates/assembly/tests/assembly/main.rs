@@ -3,5 +3,6 @@
 
 mod learners;
 mod policy_files;
+mod guided;
 mod supervisor;
 mod trajopt;
