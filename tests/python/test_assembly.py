@@ -80,3 +80,17 @@ def test_envs_module_example_runs():
 
     failures, tried = doctest.testmod(dexplan.envs)
     assert tried > 0 and failures == 0
+
+
+def test_guided_ddpg_trains_checkpoints_and_resumes(tmp_path):
+    ck = tmp_path / "ck.json"
+    # One epoch: 4 semi-supervisor batches of 5 rollouts, then 21 actor rollouts.
+    s = asm.train("lego-2x2", algo="guided-ddpg", seed=4, episodes=41, stop_after=0, checkpoint=ck)
+    assert s["rollouts"] == 41 and sum(s["supervised"]) == 20
+    assert json.loads(ck.read_text())["epoch"] == 1
+    r = asm.train("lego-2x2", algo="guided-ddpg", seed=4, episodes=43, stop_after=0, resume=ck, checkpoint=ck)
+    assert r["rollouts"] == 43 and r["returns"][:41] == s["returns"]
+    with pytest.raises(dexplan.InvalidInputError, match="guided-ddpg"):
+        asm.train("lego-2x2", algo="td3", episodes=1, checkpoint=tmp_path / "x.json")
+    with pytest.raises(dexplan.InvalidInputError, match="seed"):
+        asm.train("lego-2x2", algo="guided-ddpg", seed=5, episodes=50, resume=ck)

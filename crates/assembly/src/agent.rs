@@ -97,6 +97,11 @@ pub struct AgentSettings {
     pub noise_clip: f64,
     /// TD3 actor update period (default 2; DDPG always 1).
     pub policy_delay: usize,
+    /// Divide the actor's Q term by the batch's mean |Q| (TD3+BC's normalisation), so that
+    /// the supervision term of (10.14) is weighed against Q independently of the reward's
+    /// units (default: on for guided-DDPG only).
+    #[serde(default)]
+    pub normalize_q: bool,
 }
 
 impl AgentSettings {
@@ -114,6 +119,7 @@ impl AgentSettings {
             target_noise: 0.2,
             noise_clip: 0.5,
             policy_delay: 2,
+            normalize_q: algo == Algo::GuidedDdpg,
         }
     }
 
@@ -379,9 +385,14 @@ impl Agent {
         self.act_buf.extend_from_slice(act);
         concat(&batch.obs, &self.act_buf, n, o, a, &mut self.sa);
         let critic = &self.critics[0];
-        critic.forward(&self.sa, n, &mut self.ws_critic)?;
+        let q = critic.forward(&self.sa, n, &mut self.ws_critic)?;
+        let scale = if self.settings.normalize_q {
+            1.0 / (q.iter().map(|v| v.abs()).sum::<f64>() / n as f64).max(1e-6)
+        } else {
+            1.0
+        };
         self.d_out.clear();
-        self.d_out.resize(n, -1.0 / n as f64);
+        self.d_out.resize(n, -scale / n as f64);
         critic.backward(&self.sa, &self.d_out, &mut self.ws_critic, Grads::Input)?;
         let g = self.ws_critic.input_grad();
         self.d_act.resize(n * a, 0.0);

@@ -167,8 +167,10 @@ pub fn kl_lqg(
         let quu = qm.view((n, n), (m, m)).into_owned();
         let qux = qm.view((n, 0), (m, n)).into_owned();
         let qu = qv.rows(n, m).into_owned();
-        let ch = ((&quu + quu.transpose()) * 0.5)
-            .cholesky()
+        if !qm.iter().chain(qv.iter()).all(|v| v.is_finite()) {
+            return Err(AssemblyError::invalid(format!("LQG: non-finite Q-function at step {t}")));
+        }
+        let ch = regularized_cholesky((&quu + quu.transpose()) * 0.5)
             .ok_or_else(|| AssemblyError::invalid("LQG: Q_uu is not positive definite"))?;
         let gain = -ch.solve(&qux);
         let k = -ch.solve(&qu);
@@ -182,6 +184,19 @@ pub fn kl_lqg(
         out.k[t] = k;
     }
     Ok(out)
+}
+
+/// Cholesky of `m`, adding the Levenberg-Marquardt term mu I (mu from 1e-9 of the mean
+/// diagonal, growing tenfold) when round-off makes it indefinite.
+fn regularized_cholesky(m: DMatrix<f64>) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
+    if let Some(c) = m.clone().cholesky() {
+        return Some(c);
+    }
+    let scale = (m.trace() / m.nrows().max(1) as f64).abs().max(1e-12);
+    (0..12).find_map(|k| {
+        let mu = scale * 1e-9 * 10f64.powi(k);
+        (&m + DMatrix::identity(m.nrows(), m.ncols()) * mu).cholesky()
+    })
 }
 
 /// The solution of the dual (10.12) for one epsilon.
@@ -209,23 +224,26 @@ pub fn solve_dual(
         let kl = trajectory_kl(&controller, p_hat, d)?;
         Ok(DualSolution { controller, eta, kl })
     };
-    let low = eval(lo)?;
-    if low.kl <= epsilon {
+    // A backward pass that fails (Q_uu numerically indefinite at a tiny eta) counts as a
+    // step too large: eta goes up, as in GPS.
+    if let Ok(low) = eval(lo)
+        && low.kl <= epsilon
+    {
         return Ok(low);
     }
     let mut best = eval(hi)?;
     for _ in 0..iterations {
         let mid = (lo * hi).sqrt();
-        let s = eval(mid)?;
-        if s.kl > epsilon {
-            lo = mid;
-        } else {
-            hi = mid;
-            let close = s.kl > 0.9 * epsilon;
-            best = s;
-            if close {
-                break;
+        match eval(mid) {
+            Ok(s) if s.kl <= epsilon => {
+                hi = mid;
+                let close = s.kl > 0.9 * epsilon;
+                best = s;
+                if close {
+                    break;
+                }
             }
+            _ => lo = mid,
         }
     }
     Ok(best)

@@ -1,11 +1,12 @@
 //! `dexplan.assembly` and `dexplan.envs`: the peg-in-hole environment of
 //! thesis ch. 10.4 (`dexplan_sim::scenarios::insertion`) step by step from
-//! Python, and DDPG/TD3 training and evaluation (`dexplan-assembly`).
+//! Python, and DDPG/TD3/guided-DDPG training and evaluation (`dexplan-assembly`).
 
 use std::path::PathBuf;
 
 use dexplan_assembly::{
-    AgentSettings, Algo, AssemblyError, LegoTask, Policy, TrainSettings, evaluate, train,
+    AgentSettings, Algo, AssemblyError, Budget, Checkpoint, GuidedSettings, LegoTask, Policy, TrainSettings,
+    evaluate, train, train_guided,
 };
 use dexplan_sim::env::Env;
 use dexplan_sim::scenarios::insertion::{ACTION_DIM, InsertionEnv, InsertionScenario, OBSERVATION_DIM};
@@ -111,10 +112,12 @@ impl PyInsertionEnv {
     }
 }
 
-/// Trains DDPG or TD3 on an insertion task; writes the policy to `out` (when
-/// given) and returns a summary dict with the learning curve.
+/// Trains DDPG, TD3 or guided-DDPG on an insertion task; writes the policy
+/// to `out` (when given) and returns a summary dict with the learning curve.
+/// guided-DDPG writes its state to `checkpoint` after every epoch and
+/// continues from `resume`.
 #[pyfunction]
-#[pyo3(signature = (task="lego-2x2", algo="td3", seed=1, episodes=300, out=None, stop_after=20, force=false))]
+#[pyo3(signature = (task="lego-2x2", algo="td3", seed=1, episodes=300, out=None, stop_after=20, force=false, checkpoint=None, resume=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn assembly_train<'py>(
     py: Python<'py>,
@@ -125,29 +128,40 @@ pub(crate) fn assembly_train<'py>(
     out: Option<PathBuf>,
     stop_after: usize,
     force: bool,
+    checkpoint: Option<PathBuf>,
+    resume: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let algo = Algo::from_name(algo).map_err(assembly_err)?;
     if episodes == 0 {
         return Err(invalid("episodes must be at least 1"));
     }
-    if let Some(p) = &out
-        && p.exists()
-        && !force
-    {
-        return Err(FileError::new_err(format!(
-            "{}: file exists; pass force=True to overwrite it",
-            p.display()
-        )));
+    if algo != Algo::GuidedDdpg && (checkpoint.is_some() || resume.is_some()) {
+        return Err(invalid("checkpoint and resume are for algo='guided-ddpg'"));
     }
+    for p in [&out, &checkpoint].into_iter().flatten() {
+        if p.exists() && !force && resume.as_ref() != Some(p) {
+            return Err(FileError::new_err(format!(
+                "{}: file exists; pass force=True to overwrite it",
+                p.display()
+            )));
+        }
+    }
+    let resume = resume.as_deref().map(Checkpoint::load).transpose().map_err(assembly_err)?;
     let s = scenario(task, "nominal", "ur5")?;
     let task_name = task.to_string();
     let (policy, report) = py
         .detach(|| -> Result<_, AssemblyError> {
             let mut t = LegoTask::new(s)?;
-            let mut settings = TrainSettings::new(AgentSettings::new(algo));
-            settings.episodes = episodes;
-            settings.stop_after_successes = stop_after;
-            let (agent, report) = train(&mut t, &settings, seed, |_, _| {})?;
+            let (agent, report) = if algo == Algo::GuidedDdpg {
+                let budget = Budget { max_rollouts: episodes, stop_after_successes: stop_after };
+                let g = GuidedSettings::default();
+                train_guided(&mut t, &g, seed, budget, resume, checkpoint.as_deref(), |_, _| {})?
+            } else {
+                let mut settings = TrainSettings::new(AgentSettings::new(algo));
+                settings.episodes = episodes;
+                settings.stop_after_successes = stop_after;
+                train(&mut t, &settings, seed, |_, _| {})?
+            };
             let policy = Policy { task: task_name, algo, seed, actor: agent.actor().clone() };
             if let Some(p) = &out {
                 policy.save(p, Some(&report))?;
@@ -164,6 +178,8 @@ pub(crate) fn assembly_train<'py>(
     d.set_item("seconds", report.seconds)?;
     d.set_item("returns", report.episodes.iter().map(|e| e.ret).collect::<Vec<_>>())?;
     d.set_item("successes", report.episodes.iter().map(|e| e.success).collect::<Vec<_>>())?;
+    d.set_item("supervised", report.episodes.iter().map(|e| e.supervised).collect::<Vec<_>>())?;
+    d.set_item("rollouts_to_half_success", report.rollouts_to_success_rate(10, 0.5))?;
     d.set_item("rollouts_to_consistent_success", report.rollouts_to_success_rate(20, 1.0))?;
     d.set_item("policy_json", policy.to_json(Some(&report)).map_err(assembly_err)?)?;
     Ok(d)

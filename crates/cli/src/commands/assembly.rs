@@ -1,6 +1,6 @@
 //! `dexplan assembly`: learned peg-in-hole insertion (thesis ch. 10).
 //!
-//! `train` runs DDPG or TD3 (`dexplan-assembly`) on a task of
+//! `train` runs DDPG, TD3 or guided-DDPG (`dexplan-assembly`) on a task of
 //! `dexplan_sim::scenarios::insertion` and writes the actor as a
 //! `dexplan.assembly-policy/1` file, optionally with a learning-curve PNG;
 //! `eval` runs a policy deterministically on the task or one of its variants
@@ -10,7 +10,8 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
 use dexplan_assembly::{
-    AgentSettings, Algo, AssemblyError, EvalReport, LegoTask, Policy, TrainSettings, evaluate, train,
+    AgentSettings, Algo, AssemblyError, Budget, Checkpoint, EvalReport, GuidedSettings, LegoTask, Policy,
+    TrainSettings, evaluate, train, train_guided,
 };
 use dexplan_sim::scenarios::insertion::{INSERTION_VARIANTS, InsertionScenario};
 use serde_json::json;
@@ -29,7 +30,7 @@ pub(crate) struct AssemblyArgs {
 
 #[derive(Debug, Subcommand)]
 enum AssemblyCommand {
-    /// Train an insertion policy (DDPG or TD3) and write it as a dexplan.assembly-policy/1 file.
+    /// Train an insertion policy (DDPG, TD3 or guided-DDPG) and write it as a dexplan.assembly-policy/1 file.
     Train(TrainArgs),
     /// Evaluate a policy file on its task or a variant: success rate and mean return.
     Eval(EvalArgs),
@@ -50,15 +51,24 @@ struct TrainArgs {
     /// Task: lego-2x2 (ujoint is not implemented yet).
     #[arg(long, default_value = "lego-2x2")]
     task: String,
-    /// Learner: ddpg or td3 (guided-ddpg is not implemented yet).
+    /// Learner: ddpg, td3 or guided-ddpg (thesis Alg. 10).
     #[arg(long, default_value = "td3")]
     algo: String,
     /// Random seed (networks, exploration, episode starts).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Training episodes (rollouts).
+    /// Training episodes (rollouts; guided-ddpg counts its semi-supervisor's rollouts too).
     #[arg(long, default_value_t = 300)]
     episodes: usize,
+    /// guided-ddpg: c of the supervision weight w_to = c / (c + N_roll) (thesis Fig. 10.6: 1-10 comparable).
+    #[arg(long, default_value_t = GuidedSettings::default().decay)]
+    decay: f64,
+    /// guided-ddpg: write the full learner state to this file after every epoch.
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// guided-ddpg: continue a stopped run from its checkpoint file (same task, seed and settings).
+    #[arg(long)]
+    resume: Option<PathBuf>,
     /// Stop once this many consecutive episodes succeed (0: run every episode).
     #[arg(long, default_value_t = 20)]
     stop_after: usize,
@@ -124,21 +134,47 @@ fn run_train(a: TrainArgs) -> anyhow::Result<()> {
     if a.episodes == 0 {
         return Err(input_error("--episodes must be at least 1"));
     }
+    if algo != Algo::GuidedDdpg && (a.checkpoint.is_some() || a.resume.is_some()) {
+        return Err(input_error("--checkpoint and --resume are for --algo guided-ddpg"));
+    }
     check_writable(&a.out, a.force, &[])?;
     if let Some(c) = &a.curve {
         check_writable(c, a.force, &[])?;
     }
+    if let Some(c) = &a.checkpoint {
+        check_writable(c, a.force || a.resume.as_ref() == Some(c), &[])?;
+    }
+    let resume = a.resume.as_deref().map(Checkpoint::load).transpose().map_err(policy_error)?;
     let mut task = task_for(&a.task, "nominal", &a.common.arm)?;
-    let mut settings = TrainSettings::new(AgentSettings::new(algo));
-    settings.episodes = a.episodes;
-    settings.stop_after_successes = a.stop_after;
     let progress = Progress::new(a.episodes as u64, "rollouts");
-    let mut successes = 0usize;
-    let (agent, report) = train(&mut task, &settings, a.seed, |i, stat| {
-        successes += usize::from(stat.success);
-        progress.set_label(&format!("rollout {} | successes {successes} | return {:.1}", i + 1, stat.ret));
+    let (mut successes, mut supervised) = (0usize, 0usize);
+    let on_episode = |i: usize, stat: &dexplan_assembly::EpisodeStat| {
+        if stat.supervised {
+            supervised += 1;
+        } else {
+            successes += usize::from(stat.success);
+        }
+        progress.set_label(&format!(
+            "rollout {} ({supervised} supervisor) | actor successes {successes} | return {:.1}",
+            i + 1,
+            stat.ret
+        ));
         progress.inc(1);
-    })?;
+    };
+    let (agent, report) = if algo == Algo::GuidedDdpg {
+        let budget = Budget { max_rollouts: a.episodes, stop_after_successes: a.stop_after };
+        if !(a.decay.is_finite() && a.decay > 0.0) {
+            return Err(input_error(format!("--decay must be positive, got {}", a.decay)));
+        }
+        let settings = GuidedSettings { decay: a.decay, ..GuidedSettings::default() };
+        train_guided(&mut task, &settings, a.seed, budget, resume, a.checkpoint.as_deref(), on_episode)
+            .map_err(policy_error)?
+    } else {
+        let mut settings = TrainSettings::new(AgentSettings::new(algo));
+        settings.episodes = a.episodes;
+        settings.stop_after_successes = a.stop_after;
+        train(&mut task, &settings, a.seed, on_episode)?
+    };
     progress.finish();
     let policy = Policy { task: a.task.clone(), algo, seed: a.seed, actor: agent.actor().clone() };
     policy.save(&a.out, Some(&report)).map_err(policy_error)?;
@@ -157,7 +193,8 @@ fn run_train(a: TrainArgs) -> anyhow::Result<()> {
         "updates": report.updates,
         "seconds": report.seconds,
         "env_steps_per_second": report.env_steps as f64 / report.seconds.max(1e-9),
-        "successes": report.episodes.iter().filter(|e| e.success).count(),
+        "successes": report.episodes.iter().filter(|e| e.success && !e.supervised).count(),
+        "supervisor_rollouts": report.episodes.iter().filter(|e| e.supervised).count(),
         "rollouts_to_half_success_over_10": first,
         "rollouts_to_20_consecutive_successes": consistent,
         "policy": a.out.display().to_string(),
@@ -185,23 +222,29 @@ fn run_train(a: TrainArgs) -> anyhow::Result<()> {
 }
 
 fn write_curve(path: &Path, report: &dexplan_assembly::TrainReport, title: &str) -> anyhow::Result<()> {
-    let returns: Vec<(f64, f64)> =
-        report.episodes.iter().enumerate().map(|(i, e)| ((i + 1) as f64, e.ret)).collect();
-    let window = 10usize;
-    let rate: Vec<(f64, f64)> = (1..=report.episodes.len())
-        .map(|end| {
-            let start = end.saturating_sub(window);
-            let ok = report.episodes[start..end].iter().filter(|e| e.success).count();
-            // Success rate scaled to the return axis' magnitude would mislead: plot it as 0-100 %.
-            (end as f64, 100.0 * ok as f64 / (end - start) as f64)
-        })
-        .collect();
+    // x: rollouts so far (the semi-supervisor's included); success % over the actor's last 10.
+    let (mut actor, mut supervisor, mut rate) = (Vec::new(), Vec::new(), Vec::new());
+    let mut last: std::collections::VecDeque<bool> = std::collections::VecDeque::new();
+    for (i, e) in report.episodes.iter().enumerate() {
+        let x = (i + 1) as f64;
+        if e.supervised {
+            supervisor.push((x, e.ret));
+            continue;
+        }
+        actor.push((x, e.ret));
+        last.push_back(e.success);
+        if last.len() > 10 {
+            last.pop_front();
+        }
+        rate.push((x, 100.0 * last.iter().filter(|s| **s).count() as f64 / last.len() as f64));
+    }
     let spec = PlotSpec { title, x_label: "rollout", y_label: "return / success % (last 10)", log_y: false };
-    line_plot_png(
-        path,
-        &spec,
-        &[Series { label: "return", points: &returns }, Series { label: "success % (10)", points: &rate }],
-    )
+    let mut series = vec![Series { label: "actor return", points: &actor }];
+    if !supervisor.is_empty() {
+        series.push(Series { label: "semi-supervisor return", points: &supervisor });
+    }
+    series.push(Series { label: "actor success % (10)", points: &rate });
+    line_plot_png(path, &spec, &series)
 }
 
 fn run_eval(a: EvalArgs) -> anyhow::Result<()> {

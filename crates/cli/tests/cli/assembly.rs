@@ -94,9 +94,53 @@ fn bad_policy_files_and_variants_exit_2_naming_them() {
     let out = dexplan(&["assembly", "eval", "--policy", "ujoint.json"], dir.path());
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("ujoint.json"), "{}", stderr(&out));
-    let out = dexplan(&["assembly", "train", "--algo", "guided-ddpg", "--out", "p.json"], dir.path());
+    let out = dexplan(&["assembly", "train", "--algo", "bogus", "--out", "p.json"], dir.path());
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("guided-ddpg"), "{}", stderr(&out));
+    let out = dexplan(&["assembly", "train", "--algo", "td3", "--checkpoint", "c.json", "--out", "p.json"], dir.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--checkpoint"), "{}", stderr(&out));
+    let out = dexplan(
+        &["assembly", "train", "--algo", "guided-ddpg", "--resume", "corrupt.json", "--out", "p.json"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("corrupt.json"), "{}", stderr(&out));
+}
+
+#[test]
+fn guided_ddpg_checkpoints_and_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let train = |episodes: &str, extra: &[&str]| {
+        let args = [
+            &["assembly", "train", "--algo", "guided-ddpg", "--seed", "2", "--stop-after", "0"][..],
+            &["--episodes", episodes, "--out", "p.json", "--force", "--json"],
+            extra,
+        ]
+        .concat();
+        let out = dexplan(&args, dir.path());
+        assert_ok(&out);
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    // One epoch: 4 semi-supervisor batches of 5 rollouts, then 21 actor rollouts.
+    let first = train("41", &["--checkpoint", "ck.json", "--curve", "curve.png"]);
+    assert_eq!(first["rollouts"], 41);
+    assert_eq!(first["supervisor_rollouts"], 20);
+    let ck: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("ck.json")).unwrap()).unwrap();
+    assert_eq!(ck["schema"], "dexplan.assembly-checkpoint/1");
+    assert_eq!(ck["epoch"], 1);
+    let png = std::fs::read(dir.path().join("curve.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    // The checkpoint is not overwritten without --force, unless resumed from.
+    let out = dexplan(
+        &["assembly", "train", "--algo", "guided-ddpg", "--episodes", "41", "--checkpoint", "ck.json", "--out", "q.json"],
+        dir.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let resumed = train("43", &["--resume", "ck.json", "--checkpoint", "ck.json"]);
+    assert_eq!(resumed["rollouts"], 43);
+    assert_eq!(resumed["env_steps"].as_u64().unwrap() > first["env_steps"].as_u64().unwrap(), true);
 }
 
 #[test]

@@ -417,6 +417,8 @@ def assembly_train(
     out: Optional[_Path] = None,
     stop_after: int = 20,
     force: bool = False,
+    checkpoint: Optional[_Path] = None,
+    resume: Optional[_Path] = None,
 ) -> dict[str, Any]: ...
 def assembly_evaluate(
     policy: _Path, variant: str = "nominal", episodes: int = 20, seed: int = 1000

@@ -1,4 +1,4 @@
-"""Learned assembly (thesis ch. 10): DDPG and TD3 on the peg-in-hole tasks.
+"""Learned assembly (thesis ch. 10): DDPG, TD3 and guided-DDPG on the peg-in-hole tasks.
 
 :func:`train` runs a learner on a task of the simulator (``"lego-2x2"``: a
 2x2 Lego-like brick into a 0.1 mm-clearance socket by a UR5-class arm with a
@@ -33,13 +33,25 @@ def train(
     out: Optional[Union[str, os.PathLike[str]]] = None,
     stop_after: int = 20,
     force: bool = False,
+    checkpoint: Optional[Union[str, os.PathLike[str]]] = None,
+    resume: Optional[Union[str, os.PathLike[str]]] = None,
 ) -> dict[str, Any]:
-    """Train ``algo`` ("ddpg" or "td3") on ``task`` for up to ``episodes``
-    rollouts (stopping after ``stop_after`` consecutive successes; 0 never);
-    write the policy to ``out`` if given (an existing file needs ``force``).
-    Returns rollouts, env steps, seconds, per-rollout returns and successes,
-    the rollout count to 20 consecutive successes (or None) and the policy JSON."""
-    return assembly_train(task, algo, seed, episodes, None if out is None else os.fspath(out), stop_after, force)
+    """Train ``algo`` ("ddpg", "td3" or "guided-ddpg", thesis Alg. 10) on
+    ``task`` for up to ``episodes`` rollouts (guided-DDPG's semi-supervisor
+    rollouts included), stopping after ``stop_after`` consecutive successes
+    of the actor (0: never); write the policy to ``out`` if given (an existing
+    file needs ``force``). guided-DDPG writes its full state to ``checkpoint``
+    after every epoch and continues a stopped run from ``resume``.
+    Returns rollouts, env steps, seconds, per-rollout returns, successes and
+    ``supervised`` flags, the rollout counts to 50% success over 10 and to 20
+    consecutive successes (or None) and the policy JSON."""
+
+    def path(p: Optional[Union[str, os.PathLike[str]]]) -> Optional[str]:
+        return None if p is None else os.fspath(p)
+
+    return assembly_train(
+        task, algo, seed, episodes, path(out), stop_after, force, path(checkpoint), path(resume)
+    )
 
 
 def evaluate(
