@@ -353,7 +353,8 @@ impl Agent {
                 let mut sa = std::mem::take(&mut self.act_buf);
                 concat(&sup.obs, &sup.act, sup.size, o, a, &mut sa);
                 let q = c.forward(&sa, sup.size, &mut self.ws_critic)?;
-                let d: Vec<f64> = q.iter().zip(&sup.q).map(|(qi, y)| 2.0 * w * (qi - y) / sup.size as f64).collect();
+                let d: Vec<f64> =
+                    q.iter().zip(&sup.q).map(|(qi, y)| 2.0 * w * (qi - y) / sup.size as f64).collect();
                 c.backward(&sa, &d, &mut self.ws_critic, Grads::Params)?;
                 for (g, extra) in self.grad_buf.iter_mut().zip(self.ws_critic.grad()) {
                     *g += extra;
@@ -406,7 +407,8 @@ impl Agent {
             self.grad_buf.clear();
             self.grad_buf.extend_from_slice(self.ws_actor.grad());
             let u = self.actor.forward(&sup.obs, sup.size, &mut self.ws_actor)?;
-            let d: Vec<f64> = u.iter().zip(&sup.act).map(|(ui, ai)| 2.0 * w * (ui - ai) / sup.size as f64).collect();
+            let d: Vec<f64> =
+                u.iter().zip(&sup.act).map(|(ui, ai)| 2.0 * w * (ui - ai) / sup.size as f64).collect();
             self.actor.backward(&sup.obs, &d, &mut self.ws_actor, Grads::Params)?;
             for (g, extra) in self.grad_buf.iter_mut().zip(self.ws_actor.grad()) {
                 *g += extra;

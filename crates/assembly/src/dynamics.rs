@@ -181,7 +181,8 @@ pub fn fit_dynamics(data: &Trajectories, settings: &FitSettings) -> Result<Linea
     for (mu_t, s_t) in &per_step {
         let d = mu_t - &mu0;
         let mu = (&mu0 * k + mu_t * big_n) / (k + big_n);
-        let mut sigma = (&s0 * k + s_t * big_n + &d * d.transpose() * (big_n * k / (big_n + k))) / (big_n + k);
+        let mut sigma =
+            (&s0 * k + s_t * big_n + &d * d.transpose() * (big_n * k / (big_n + k))) / (big_n + k);
         sigma = (&sigma + sigma.transpose()) * 0.5;
         let mut szz = sigma.view((0, 0), (nz, nz)).into_owned();
         for i in 0..nz {

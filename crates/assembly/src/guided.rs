@@ -25,7 +25,7 @@ use crate::error::{AssemblyError, Result};
 use crate::replay::{Batch, ReplayBuffer, SupervisionBuffer};
 use crate::state::RngState;
 use crate::supervisor::{Supervisor, SupervisorSettings};
-use crate::task::Task;
+use crate::task::{CostFn, Task};
 use crate::train::{EpisodeStat, TrainReport};
 
 /// Settings of guided-DDPG (defaults: the thesis's parameter list).
@@ -139,7 +139,7 @@ struct Run<'a> {
     task: &'a mut dyn Task,
     settings: &'a GuidedSettings,
     seed: u64,
-    cost: fn(&[f64], &[f64]) -> f64,
+    cost: CostFn,
     agent: Agent,
     rng: ChaCha8Rng,
     r1: SupervisionBuffer,
@@ -174,7 +174,11 @@ impl Run<'_> {
         let s = self.reset_seed();
         self.task.reset(s, &mut self.obs)?;
         let a = self.task.act_dim();
-        let mut r = Rollout { states: vec![DVector::from_column_slice(&self.obs)], controls: vec![], rewards: vec![] };
+        let mut r = Rollout {
+            states: vec![DVector::from_column_slice(&self.obs)],
+            controls: vec![],
+            rewards: vec![],
+        };
         let mut stat = EpisodeStat { ret: 0.0, steps: 0, success: false, supervised: true };
         let mut xi = vec![0.0; a];
         loop {
@@ -211,13 +215,20 @@ impl Run<'_> {
         let out = self.task.step(&self.act, &mut self.next)?;
         self.report.env_steps += 1;
         if !out.reward.is_finite() || !self.next.iter().all(|v| v.is_finite()) {
-            return Err(AssemblyError::Sim(format!("task '{}' returned a non-finite transition", self.task.name())));
+            return Err(AssemblyError::Sim(format!(
+                "task '{}' returned a non-finite transition",
+                self.task.name()
+            )));
         }
         Ok(out)
     }
 
     /// `samples` rollouts padded to a common horizon (a finished episode stays in its last state).
-    fn sample_batch(&mut self, sampler: &Sampler<'_>, budget: &Budget) -> Result<Option<(Trajectories, Vec<Rollout>)>> {
+    fn sample_batch(
+        &mut self,
+        sampler: &Sampler<'_>,
+        budget: &Budget,
+    ) -> Result<Option<(Trajectories, Vec<Rollout>)>> {
         let mut rolls = Vec::new();
         for _ in 0..self.settings.samples {
             if self.report.episodes.len() >= budget.max_rollouts {
@@ -244,15 +255,20 @@ impl Run<'_> {
     fn supervise(&mut self, supervisor: &mut Supervisor, budget: &Budget) -> Result<bool> {
         supervisor.restart();
         let sigma = self.settings.controller_sigma;
-        let Some((mut data, _)) = self.sample_batch(&Sampler::Actor(sigma), budget)? else { return Ok(false) };
+        let Some((mut data, _)) = self.sample_batch(&Sampler::Actor(sigma), budget)? else {
+            return Ok(false);
+        };
         let means = data.mean_states();
         let horizon = data.controls[0].len();
-        let mut reference = LinearGaussianController::linearize(self.agent.actor(), &means[..horizon], sigma)?;
+        let mut reference =
+            LinearGaussianController::linearize(self.agent.actor(), &means[..horizon], sigma)?;
         let mut p = reference.clone();
         for it in 0..self.settings.n_trajopt {
             p = supervisor.update(&data, &reference, &self.cost)?.controller;
             if it + 1 < self.settings.n_trajopt {
-                let Some((d, _)) = self.sample_batch(&Sampler::Controller(&p), budget)? else { return Ok(false) };
+                let Some((d, _)) = self.sample_batch(&Sampler::Controller(&p), budget)? else {
+                    return Ok(false);
+                };
                 // Successive sub-iterations stay near the previous distribution (10.11).
                 data = pad_or_cut(d, p.horizon());
                 reference = p.clone();
@@ -267,8 +283,8 @@ impl Run<'_> {
                 q = r.rewards[t] + gamma * q;
                 qs[t] = q;
             }
-            for t in 0..r.rewards.len() {
-                self.r1.push(r.states[t].as_slice(), r.controls[t].as_slice(), qs[t]);
+            for ((x, u), q) in r.states.iter().zip(&r.controls).zip(&qs) {
+                self.r1.push(x.as_slice(), u.as_slice(), *q);
             }
         }
         Ok(true)
@@ -334,7 +350,7 @@ pub fn train_guided(
     let cost = task.supervisor_cost().ok_or_else(|| {
         AssemblyError::invalid(format!("task '{}' has no cost model for the semi-supervisor", task.name()))
     })?;
-    if settings.samples == 0 || settings.n_trajopt == 0 || !(settings.decay > 0.0) {
+    if settings.samples == 0 || settings.n_trajopt == 0 || settings.decay.is_nan() || settings.decay <= 0.0 {
         return Err(AssemblyError::invalid("guided-DDPG: samples, n_trajopt and c must be positive"));
     }
     let (o, a) = (task.obs_dim(), task.act_dim());

@@ -28,8 +28,8 @@
 pub mod agent;
 pub mod controller;
 pub mod dynamics;
-pub mod guided;
 mod error;
+pub mod guided;
 pub mod policy;
 pub mod replay;
 mod state;
@@ -39,8 +39,8 @@ pub mod train;
 pub mod trajopt;
 
 pub use agent::{Agent, AgentSettings, AgentState, Algo, SupervisionBatch, actor_network};
-pub use guided::{Budget, CHECKPOINT_SCHEMA, Checkpoint, GuidedSettings, train_guided};
 pub use error::{AssemblyError, Result};
+pub use guided::{Budget, CHECKPOINT_SCHEMA, Checkpoint, GuidedSettings, train_guided};
 pub use policy::{POLICY_SCHEMA, Policy};
 pub use replay::{Batch, ReplayBuffer, SupervisionBuffer};
 pub use task::{LegoTask, Outcome, PointMass, Task};

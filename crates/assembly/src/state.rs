@@ -26,10 +26,9 @@ impl RngState {
     /// A generator at this state.
     pub(crate) fn restore(&self) -> Result<ChaCha8Rng> {
         use rand::SeedableRng;
-        let pos: u128 = self
-            .word_pos
-            .parse()
-            .map_err(|_| AssemblyError::invalid(format!("checkpoint: bad generator position '{}'", self.word_pos)))?;
+        let pos: u128 = self.word_pos.parse().map_err(|_| {
+            AssemblyError::invalid(format!("checkpoint: bad generator position '{}'", self.word_pos))
+        })?;
         let mut rng = ChaCha8Rng::from_seed(self.seed);
         rng.set_stream(self.stream);
         rng.set_word_pos(pos);

@@ -9,6 +9,9 @@ use dexplan_sim::scenarios::insertion::{InsertionEnv, InsertionScenario, OBSERVA
 
 use crate::error::{AssemblyError, Result};
 
+/// A per-step cost l(x, u) over observations and actions.
+pub type CostFn = fn(&[f64], &[f64]) -> f64;
+
 /// The outcome of one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outcome {
@@ -37,7 +40,7 @@ pub trait Task {
     /// A smooth model of the per-step cost l(x, u) over observations and
     /// actions, which the semi-supervisor expands (guided-DDPG); `None`: the
     /// task cannot be guided.
-    fn supervisor_cost(&self) -> Option<fn(&[f64], &[f64]) -> f64> {
+    fn supervisor_cost(&self) -> Option<CostFn> {
         None
     }
 }
@@ -117,7 +120,7 @@ impl Task for PointMass {
             success: self.x.abs() < 0.05 && self.v.abs() < 0.05,
         })
     }
-    fn supervisor_cost(&self) -> Option<fn(&[f64], &[f64]) -> f64> {
+    fn supervisor_cost(&self) -> Option<CostFn> {
         Some(point_mass_cost)
     }
 }
@@ -171,7 +174,7 @@ impl Task for LegoTask {
         let success = step.observation.inserted;
         Ok(Outcome { reward: step.reward, terminated: success, truncated: step.done && !success, success })
     }
-    fn supervisor_cost(&self) -> Option<fn(&[f64], &[f64]) -> f64> {
+    fn supervisor_cost(&self) -> Option<CostFn> {
         Some(lego_cost)
     }
 }

@@ -2,9 +2,7 @@
 //! deterministic for a seed, and a run stopped after an epoch and resumed
 //! from its checkpoint ends bit for bit where the uninterrupted run ends.
 
-use dexplan_assembly::{
-    Budget, Checkpoint, GuidedSettings, PointMass, TrainReport, evaluate, train_guided,
-};
+use dexplan_assembly::{Budget, Checkpoint, GuidedSettings, PointMass, TrainReport, evaluate, train_guided};
 
 fn settings() -> GuidedSettings {
     let mut s = GuidedSettings { epochs: 3, n_ddpg: 6, n_inc: 3, samples: 5, ..GuidedSettings::default() };
@@ -21,7 +19,8 @@ fn supervised(r: &TrainReport) -> usize {
 #[test]
 fn guided_ddpg_learns_the_point_mass() {
     let s = GuidedSettings { epochs: 4, ..settings() };
-    let (agent, report) = train_guided(&mut PointMass::default(), &s, 3, OPEN, None, None, |_, _| {}).unwrap();
+    let (agent, report) =
+        train_guided(&mut PointMass::default(), &s, 3, OPEN, None, None, |_, _| {}).unwrap();
     // 4 epochs of 3 + 1 supervisor batches of 5 rollouts, and 6 + 9 + 12 + 15 actor rollouts.
     assert_eq!(supervised(&report), 4 * 4 * 5);
     assert_eq!(report.episodes.len() - supervised(&report), 6 + 9 + 12 + 15);
@@ -40,13 +39,15 @@ fn guided_ddpg_is_deterministic_and_resumes_bit_for_bit() {
     assert_eq!(ra.episodes, rb.episodes);
     // Stop after the first epoch (20 supervisor rollouts + 6 actor rollouts), then resume.
     let first = Budget { max_rollouts: 26, stop_after_successes: 0 };
-    let (_, r1) = train_guided(&mut PointMass::default(), &s, 7, first, None, Some(&path), |_, _| {}).unwrap();
+    let (_, r1) =
+        train_guided(&mut PointMass::default(), &s, 7, first, None, Some(&path), |_, _| {}).unwrap();
     assert_eq!(r1.episodes.len(), 26);
     let ck = Checkpoint::load(&path).unwrap();
     assert_eq!(ck.epoch, 1);
     let mut seen = 0;
     let (c, rc) =
-        train_guided(&mut PointMass::default(), &s, 7, OPEN, Some(ck), Some(&path), |_, _| seen += 1).unwrap();
+        train_guided(&mut PointMass::default(), &s, 7, OPEN, Some(ck), Some(&path), |_, _| seen += 1)
+            .unwrap();
     assert_eq!(c.actor().params(), a.actor().params());
     assert_eq!(rc.episodes, ra.episodes);
     assert_eq!(seen, ra.episodes.len());

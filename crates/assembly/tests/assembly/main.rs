@@ -1,8 +1,8 @@
 //! Integration tests of dexplan-assembly: learners on the point mass, policy
 //! files, and the Lego task wiring.
 
+mod guided;
 mod learners;
 mod policy_files;
-mod guided;
 mod supervisor;
 mod trajopt;

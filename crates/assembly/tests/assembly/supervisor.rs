@@ -44,7 +44,12 @@ fn system(horizon: usize, varying: bool) -> LinearGaussianDynamics {
     }
 }
 
-fn rollouts(d: &LinearGaussianDynamics, c: &LinearGaussianController, count: usize, seed: u64) -> Trajectories {
+fn rollouts(
+    d: &LinearGaussianDynamics,
+    c: &LinearGaussianController,
+    count: usize,
+    seed: u64,
+) -> Trajectories {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut out = Trajectories::default();
     for _ in 0..count {

@@ -97,7 +97,10 @@ fn bad_policy_files_and_variants_exit_2_naming_them() {
     let out = dexplan(&["assembly", "train", "--algo", "bogus", "--out", "p.json"], dir.path());
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("guided-ddpg"), "{}", stderr(&out));
-    let out = dexplan(&["assembly", "train", "--algo", "td3", "--checkpoint", "c.json", "--out", "p.json"], dir.path());
+    let out = dexplan(
+        &["assembly", "train", "--algo", "td3", "--checkpoint", "c.json", "--out", "p.json"],
+        dir.path(),
+    );
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("--checkpoint"), "{}", stderr(&out));
     let out = dexplan(
@@ -134,7 +137,18 @@ fn guided_ddpg_checkpoints_and_resumes() {
     assert_eq!(&png[1..4], b"PNG");
     // The checkpoint is not overwritten without --force, unless resumed from.
     let out = dexplan(
-        &["assembly", "train", "--algo", "guided-ddpg", "--episodes", "41", "--checkpoint", "ck.json", "--out", "q.json"],
+        &[
+            "assembly",
+            "train",
+            "--algo",
+            "guided-ddpg",
+            "--episodes",
+            "41",
+            "--checkpoint",
+            "ck.json",
+            "--out",
+            "q.json",
+        ],
         dir.path(),
     );
     assert_eq!(out.status.code(), Some(2));
