@@ -16,7 +16,7 @@ Issue 20 targets: guided-DDPG needs >= 4x fewer rollouts than DDPG; a whole guid
 training takes < 10 min.
 
 Usage: bench/assembly_learning.py [--dexplan target/release/dexplan] [--seeds 1,2,3]
-       [--algos guided-ddpg,guided-ddpg@100,ddpg,td3] [--episodes 400] [--stop-after 20]
+       [--algos guided-ddpg,guided-ddpg@10,ddpg,td3] [--episodes 400] [--stop-after 20]
        [--jobs 2] [--json out.json]
 ("guided-ddpg@C" runs guided-DDPG with w_to = C / (C + N_roll).)
 """
@@ -56,7 +56,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dexplan", default=os.path.join(os.environ.get("CARGO_TARGET_DIR", "target"), "release", "dexplan"))
     ap.add_argument("--seeds", default="1,2,3")
-    ap.add_argument("--algos", default="guided-ddpg,guided-ddpg@100,ddpg,td3")
+    ap.add_argument("--algos", default="guided-ddpg,guided-ddpg@10,ddpg,td3")
     ap.add_argument("--episodes", type=int, default=400)
     ap.add_argument("--jobs", type=int, default=1, help="runs in parallel (each is single-threaded)")
     ap.add_argument("--stop-after", type=int, default=20)

@@ -43,7 +43,9 @@ pub struct GuidedSettings {
     pub n_trajopt: usize,
     /// Rollouts per sub-iteration and for R1 (the thesis does not state it; 5, GPS's usual).
     pub samples: usize,
-    /// c of w_to = c / (c + N_roll) (thesis: 1 to 10 comparable).
+    /// c of w_to = c / (c + N_roll) (default 100: on the Lego task c = 10 never reached 50%
+    /// success within 400 rollouts over 3 seeds, c = 100 did on 2 of 3; the thesis found 1-10
+    /// best, without our Q normalisation of the actor term).
     pub decay: f64,
     /// Capacity of R1 (2000).
     pub supervision_buffer: usize,
@@ -66,7 +68,7 @@ impl Default for GuidedSettings {
             n_inc: 15,
             n_trajopt: 3,
             samples: 5,
-            decay: 10.0,
+            decay: 100.0,
             supervision_buffer: 2000,
             buffer: 1_000_000,
             supervision_batch: 64,

@@ -60,7 +60,7 @@ struct TrainArgs {
     /// Training episodes (rollouts; guided-ddpg counts its semi-supervisor's rollouts too).
     #[arg(long, default_value_t = 300)]
     episodes: usize,
-    /// guided-ddpg: c of the supervision weight w_to = c / (c + N_roll) (thesis Fig. 10.6: 1-10 comparable).
+    /// guided-ddpg: c of the supervision weight w_to = c / (c + N_roll) (thesis Fig. 10.6).
     #[arg(long, default_value_t = GuidedSettings::default().decay)]
     decay: f64,
     /// guided-ddpg: write the full learner state to this file after every epoch.

@@ -154,7 +154,7 @@ fn guided_ddpg_checkpoints_and_resumes() {
     assert_eq!(out.status.code(), Some(2));
     let resumed = train("43", &["--resume", "ck.json", "--checkpoint", "ck.json"]);
     assert_eq!(resumed["rollouts"], 43);
-    assert_eq!(resumed["env_steps"].as_u64().unwrap() > first["env_steps"].as_u64().unwrap(), true);
+    assert!(resumed["env_steps"].as_u64().unwrap() > first["env_steps"].as_u64().unwrap());
 }
 
 #[test]
