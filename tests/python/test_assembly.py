@@ -92,5 +92,7 @@ def test_guided_ddpg_trains_checkpoints_and_resumes(tmp_path):
     assert r["rollouts"] == 43 and r["returns"][:41] == s["returns"]
     with pytest.raises(dexplan.InvalidInputError, match="guided-ddpg"):
         asm.train("lego-2x2", algo="td3", episodes=1, checkpoint=tmp_path / "x.json")
+    with pytest.raises(dexplan.InvalidInputError, match="decay"):
+        asm.train("lego-2x2", algo="guided-ddpg", episodes=1, decay=0.0)
     with pytest.raises(dexplan.InvalidInputError, match="seed"):
         asm.train("lego-2x2", algo="guided-ddpg", seed=5, episodes=50, resume=ck)

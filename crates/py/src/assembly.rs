@@ -114,10 +114,10 @@ impl PyInsertionEnv {
 
 /// Trains DDPG, TD3 or guided-DDPG on an insertion task; writes the policy
 /// to `out` (when given) and returns a summary dict with the learning curve.
-/// guided-DDPG writes its state to `checkpoint` after every epoch and
-/// continues from `resume`.
+/// guided-DDPG writes its state to `checkpoint` after every epoch, continues
+/// from `resume`, and weighs its supervision by w_to = decay / (decay + N_roll).
 #[pyfunction]
-#[pyo3(signature = (task="lego-2x2", algo="td3", seed=1, episodes=300, out=None, stop_after=20, force=false, checkpoint=None, resume=None))]
+#[pyo3(signature = (task="lego-2x2", algo="td3", seed=1, episodes=300, out=None, stop_after=20, force=false, checkpoint=None, resume=None, decay=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn assembly_train<'py>(
     py: Python<'py>,
@@ -130,13 +130,21 @@ pub(crate) fn assembly_train<'py>(
     force: bool,
     checkpoint: Option<PathBuf>,
     resume: Option<PathBuf>,
+    decay: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let algo = Algo::from_name(algo).map_err(assembly_err)?;
     if episodes == 0 {
         return Err(invalid("episodes must be at least 1"));
     }
-    if algo != Algo::GuidedDdpg && (checkpoint.is_some() || resume.is_some()) {
-        return Err(invalid("checkpoint and resume are for algo='guided-ddpg'"));
+    if algo != Algo::GuidedDdpg && (checkpoint.is_some() || resume.is_some() || decay.is_some()) {
+        return Err(invalid("checkpoint, resume and decay are for algo='guided-ddpg'"));
+    }
+    let mut guided = GuidedSettings::default();
+    if let Some(c) = decay {
+        if !(c.is_finite() && c > 0.0) {
+            return Err(invalid(format!("decay must be positive, got {c}")));
+        }
+        guided.decay = c;
     }
     for p in [&out, &checkpoint].into_iter().flatten() {
         if p.exists() && !force && resume.as_ref() != Some(p) {
@@ -154,8 +162,7 @@ pub(crate) fn assembly_train<'py>(
             let mut t = LegoTask::new(s)?;
             let (agent, report) = if algo == Algo::GuidedDdpg {
                 let budget = Budget { max_rollouts: episodes, stop_after_successes: stop_after };
-                let g = GuidedSettings::default();
-                train_guided(&mut t, &g, seed, budget, resume, checkpoint.as_deref(), |_, _| {})?
+                train_guided(&mut t, &guided, seed, budget, resume, checkpoint.as_deref(), |_, _| {})?
             } else {
                 let mut settings = TrainSettings::new(AgentSettings::new(algo));
                 settings.episodes = episodes;

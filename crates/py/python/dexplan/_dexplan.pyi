@@ -419,6 +419,7 @@ def assembly_train(
     force: bool = False,
     checkpoint: Optional[_Path] = None,
     resume: Optional[_Path] = None,
+    decay: Optional[float] = None,
 ) -> dict[str, Any]: ...
 def assembly_evaluate(
     policy: _Path, variant: str = "nominal", episodes: int = 20, seed: int = 1000

@@ -35,13 +35,15 @@ def train(
     force: bool = False,
     checkpoint: Optional[Union[str, os.PathLike[str]]] = None,
     resume: Optional[Union[str, os.PathLike[str]]] = None,
+    decay: Optional[float] = None,
 ) -> dict[str, Any]:
     """Train ``algo`` ("ddpg", "td3" or "guided-ddpg", thesis Alg. 10) on
     ``task`` for up to ``episodes`` rollouts (guided-DDPG's semi-supervisor
     rollouts included), stopping after ``stop_after`` consecutive successes
     of the actor (0: never); write the policy to ``out`` if given (an existing
     file needs ``force``). guided-DDPG writes its full state to ``checkpoint``
-    after every epoch and continues a stopped run from ``resume``.
+    after every epoch, continues a stopped run from ``resume``, and weighs its
+    supervision by ``w_to = decay / (decay + N_roll)`` (default 100).
     Returns rollouts, env steps, seconds, per-rollout returns, successes and
     ``supervised`` flags, the rollout counts to 50% success over 10 and to 20
     consecutive successes (or None) and the policy JSON."""
@@ -50,7 +52,7 @@ def train(
         return None if p is None else os.fspath(p)
 
     return assembly_train(
-        task, algo, seed, episodes, path(out), stop_after, force, path(checkpoint), path(resume)
+        task, algo, seed, episodes, path(out), stop_after, force, path(checkpoint), path(resume), decay
     )
 
 
