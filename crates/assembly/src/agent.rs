@@ -337,8 +337,8 @@ impl Agent {
         // Critic regression on (s, a).
         concat(&batch.obs, &batch.act, n, o, a, &mut self.sa);
         let mut loss = 0.0;
-        self.d_out.resize(n, 0.0);
         for (c, opt) in self.critics.iter_mut().zip(&mut self.critic_opts) {
+            self.d_out.resize(n, 0.0);
             let q = c.forward(&self.sa, n, &mut self.ws_critic)?;
             for ((d, qi), y) in self.d_out.iter_mut().zip(q).zip(&self.target_q) {
                 let e = qi - y;
@@ -353,9 +353,9 @@ impl Agent {
                 let mut sa = std::mem::take(&mut self.act_buf);
                 concat(&sup.obs, &sup.act, sup.size, o, a, &mut sa);
                 let q = c.forward(&sa, sup.size, &mut self.ws_critic)?;
-                let d: Vec<f64> =
-                    q.iter().zip(&sup.q).map(|(qi, y)| 2.0 * w * (qi - y) / sup.size as f64).collect();
-                c.backward(&sa, &d, &mut self.ws_critic, Grads::Params)?;
+                self.d_out.clear();
+                self.d_out.extend(q.iter().zip(&sup.q).map(|(qi, y)| 2.0 * w * (qi - y) / sup.size as f64));
+                c.backward(&sa, &self.d_out, &mut self.ws_critic, Grads::Params)?;
                 for (g, extra) in self.grad_buf.iter_mut().zip(self.ws_critic.grad()) {
                     *g += extra;
                 }
@@ -407,9 +407,9 @@ impl Agent {
             self.grad_buf.clear();
             self.grad_buf.extend_from_slice(self.ws_actor.grad());
             let u = self.actor.forward(&sup.obs, sup.size, &mut self.ws_actor)?;
-            let d: Vec<f64> =
-                u.iter().zip(&sup.act).map(|(ui, ai)| 2.0 * w * (ui - ai) / sup.size as f64).collect();
-            self.actor.backward(&sup.obs, &d, &mut self.ws_actor, Grads::Params)?;
+            self.d_act.clear();
+            self.d_act.extend(u.iter().zip(&sup.act).map(|(ui, ai)| 2.0 * w * (ui - ai) / sup.size as f64));
+            self.actor.backward(&sup.obs, &self.d_act, &mut self.ws_actor, Grads::Params)?;
             for (g, extra) in self.grad_buf.iter_mut().zip(self.ws_actor.grad()) {
                 *g += extra;
             }
