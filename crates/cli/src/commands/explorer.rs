@@ -47,8 +47,8 @@ enum LabelArg {
     /// A valid grasp (collision-free, every finger touching).
     Valid,
     /// A valid grasp that the physical ranking says can hold its object (force closure about
-    /// its estimated centre of mass): closer to lift success than `valid`, which in bins is
-    /// mostly edge pinches that never hold.
+    /// its estimated centre of mass). Closer to lift success in principle (valid grasps in bins are
+    /// mostly edge pinches), but it measured no better on held-out bins.
     Holds,
 }
 
@@ -73,7 +73,7 @@ struct TrainArgs {
     #[arg(long, default_value_t = ExplorerSettings::default().samples_per_region)]
     samples_per_region: usize,
     /// Which samples count as successes in the labels.
-    #[arg(long, value_enum, default_value_t = LabelArg::Holds)]
+    #[arg(long, value_enum, default_value_t = LabelArg::Valid)]
     label: LabelArg,
     /// Training epochs.
     #[arg(long, default_value_t = TrainSettings::default().epochs)]

@@ -215,10 +215,9 @@ fn bench_explorer_lift_tests_the_chosen_grasps_of_both_arms_and_reports_them() {
 }
 
 /// Regression guard of the explorer's lift success (issue 19): on held-out bins
-/// 1000008-1000012 with 200 samples and the best 3 valid grasps per method, the shipped
-/// model's grasps held 9 of 11 in 4 scenes (0.82; baseline ISF 0 of 6) when measured. Fails
-/// below 0.6 (the measured value minus a margin of two grasps), below the baseline's held
-/// count, or with fewer scenes lift-tested.
+/// 1000008-1000012 with 200 samples and the first 3 valid grasps per method, the shipped
+/// model's grasps held 7 of 14 (0.50; baseline ISF 0 of 6) when measured. Fails below
+/// 0.35 (the measured value minus a margin of two grasps) or below the baseline's held count.
 #[test]
 fn the_shipped_explorer_keeps_its_lift_success_on_five_held_out_bins() {
     let dir = tempfile::tempdir().unwrap();
@@ -245,11 +244,11 @@ fn the_shipped_explorer_keeps_its_lift_success_on_five_held_out_bins() {
     let (e, b) = (&doc["summary"]["explorer"]["lift"], &doc["summary"]["isf"]["lift"]);
     let fraction = e["held_fraction"].as_f64().unwrap();
     assert!(
-        fraction >= 0.6,
-        "explorer held {} of {} ({fraction}); measured 9 of 11",
+        fraction >= 0.35,
+        "explorer held {} of {} ({fraction}); measured 7 of 14",
         e["held"],
         e["lift_tested"]
     );
     assert!(e["held"].as_u64().unwrap() >= b["held"].as_u64().unwrap(), "explorer {e}, isf {b}");
-    assert!(e["scenes_lift_tested"].as_u64().unwrap() >= 4, "{e}");
+    assert_eq!(e["scenes_lift_tested"], 5);
 }

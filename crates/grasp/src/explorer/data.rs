@@ -5,7 +5,7 @@
 //! [`ExplorerSettings::samples_per_region`] samples started in each region (Alg. 3's start
 //! poses and repair, [`Planner::sample_at`]); the label is the fraction of those samples
 //! that succeeded by [`ExplorerSettings::label`]: by default a valid grasp (collision-free,
-//! every finger touching) that the physical ranking says can hold its object. Scenes and the samples
+//! every finger touching), or one the physical ranking also says can hold its object. Scenes and the samples
 //! of a scene run in parallel; sample `j` of region `k` has index `k m + j` under the
 //! scene's seed, so the data set is the same at any thread count.
 

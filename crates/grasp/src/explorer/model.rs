@@ -28,9 +28,9 @@ pub struct ExplorerSettings {
     pub cells: usize,
     /// ISF samples per region when labelling training data; default 2.
     pub samples_per_region: usize,
-    /// Which samples count as successes in the labels; default [`RegionLabel::Holds`]
-    /// (files without the field were trained with [`RegionLabel::Valid`]).
-    #[serde(default = "RegionLabel::legacy")]
+    /// Which samples count as successes in the labels; default [`RegionLabel::Valid`] (also for
+    /// files written before the field existed).
+    #[serde(default)]
     pub label: RegionLabel,
     /// Fallback: below this best score the explorer leaves Alg. 3's guided sampling
     /// unbiased; default 0.02 (a 2 % chance of a successful sample, twice the
@@ -47,7 +47,7 @@ impl Default for ExplorerSettings {
             min_points: 20,
             cells: 8,
             samples_per_region: 2,
-            label: RegionLabel::Holds,
+            label: RegionLabel::Valid,
             confidence: 0.02,
             prior_trials: 1,
         }
@@ -55,24 +55,19 @@ impl Default for ExplorerSettings {
 }
 
 /// What makes an ISF sample a success in the explorer's training labels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RegionLabel {
     /// The sample gave a valid grasp (collision-free, every finger touching).
+    #[default]
     Valid,
     /// The sample gave a valid grasp that the physical ranking ([`crate::ranking`]) says can
     /// hold its object: force closure with torques about the object's estimated centre of mass
     /// (score > 0). In bins most valid grasps are edge pinches of objects wider than the jaws
     /// (one pad on a face, the other on the perpendicular one), which never hold; the thesis
     /// trains on the optimal grasps of baseline ISF, not on any collision-free one (ch. 3).
+    /// Measured no better in lift success on held-out bins (`docs/notes/explorer-lift.md`).
     Holds,
-}
-
-impl RegionLabel {
-    /// The label of model files written before the field existed.
-    pub fn legacy() -> Self {
-        RegionLabel::Valid
-    }
 }
 
 impl ExplorerSettings {

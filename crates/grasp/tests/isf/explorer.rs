@@ -247,9 +247,9 @@ fn the_holds_label_keeps_the_valid_samples_that_can_hold_and_drops_edge_pinches(
     }
     assert!(holds_total > 0.0, "no region holds (valid {valid_total})");
     assert!(dropped >= 1 && holds_total < valid_total, "valid {valid_total}, holds {holds_total}");
-    // Model files written before the label existed were trained on valid samples.
+    // Model files written before the label existed were trained on valid samples (the default).
     let old = r#"{"region_size":1.0,"min_points":20,"cells":8,"samples_per_region":2,"confidence":0.02,"prior_trials":1}"#;
     let settings: ExplorerSettings = serde_json::from_str(old).unwrap();
     assert_eq!(settings.label, RegionLabel::Valid);
-    assert_eq!(ExplorerSettings::default().label, RegionLabel::Holds);
+    assert_eq!(ExplorerSettings::default().label, RegionLabel::Valid);
 }
