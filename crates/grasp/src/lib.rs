@@ -11,7 +11,8 @@
 //! planned grasps), and [`explorer`] (ch. 3: the learned grasp explorer for heavy clutter,
 //! starting ISF where a trained region scorer expects grasps), [`gto`] (ch. 6: grasp trajectory
 //! optimisation from a pre-grasp to the grasp) and [`ranking`] (the physical order of planned
-//! grasps). Planned (see `docs/architecture.md`): `mdisf` and `pipeline` (ch. 6).
+//! grasps), [`mdisf`] (ch. 6: multi-dimensional iterative surface fitting for multi-fingered
+//! hands, power and precision modes, Q_gsp ranking). Planned (see `docs/architecture.md`): `pipeline` (ch. 6).
 #![warn(missing_docs)]
 
 pub mod error;
@@ -19,6 +20,7 @@ pub mod explorer;
 pub mod grasp;
 pub mod gto;
 pub mod isf;
+pub mod mdisf;
 pub mod precision;
 pub mod quality;
 pub mod ranking;

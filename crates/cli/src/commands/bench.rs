@@ -50,6 +50,8 @@ mod grasp;
 mod gto;
 #[path = "bench_lift.rs"]
 mod lift;
+#[path = "bench_mdisf.rs"]
+pub(crate) mod mdisf;
 #[path = "bench_precision.rs"]
 mod precision;
 #[path = "bench_split.rs"]
@@ -75,6 +77,8 @@ enum Suite {
     Grasp(grasp::GraspBenchArgs),
     /// Table 5.1 of thesis ch. 5: PPO-JPO precision grasps of the BarrettHand on 12 objects.
     Precision(precision::PrecisionBenchArgs),
+    /// Table 6.1 of thesis ch. 6: MDISF power and precision grasps of the BarrettHand on 10 objects.
+    Mdisf(mdisf::MdisfBenchArgs),
     /// Tables 4.1/4.2 and Fig. 4.9 of thesis ch. 4: finger splitting of ISF parallel grasps.
     Split(split::SplitBenchArgs),
     /// Table 6.1 of thesis ch. 6: grasp trajectory optimisation (GTO) to the top precision grasps.
@@ -267,6 +271,7 @@ pub(crate) fn run(a: BenchArgs) -> anyhow::Result<()> {
         Suite::Lift(a) => lift::run_lift(a),
         Suite::Grasp(a) => grasp::run_grasp(a),
         Suite::Precision(a) => precision::run_precision(a),
+        Suite::Mdisf(a) => mdisf::run_mdisf(a),
         Suite::Split(a) => split::run_split(a),
         Suite::Gto(a) => gto::run_gto(a),
         Suite::Explorer(a) => explorer::run_explorer(a),
