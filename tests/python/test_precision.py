@@ -48,4 +48,4 @@ def test_precision_rejects_grippers_and_unknown_settings(box_on_ground):
     with pytest.raises(dexplan.InvalidInputError, match="unknown setting"):
         dexplan.plan(box_on_ground, "barrett-bh8-282", method="precision", alpha=1.0)
     with pytest.raises(dexplan.InvalidInputError, match="available: isf, precision"):
-        dexplan.plan(box_on_ground, "barrett-bh8-282", method="mdisf")
+        dexplan.plan(box_on_ground, "barrett-bh8-282", method="bogus")

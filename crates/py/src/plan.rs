@@ -276,6 +276,12 @@ pub(crate) fn cloud_arg(cloud: &Bound<'_, PyAny>) -> PyResult<PointCloud> {
 ///
 /// `method="split"` (thesis ch. 4: ISF with the parallel gripper `gripper`, default
 /// `parallel-jaw`, then finger splitting of its valid grasps; see `split`).
+/// `method="mdisf"` (thesis ch. 6, hands with 3 or more fingers: multi-dimensional iterative
+/// surface fitting with the object on the ground z = its lowest point; settings mode ("power" or
+/// "precision"), samples (10), clusters, seed, alpha (0.03), palm_regulation, volume_regulation
+/// (0: off), ground (True)); every collision-free grasp carries its quality (force closure, Q_gsp),
+/// ordered by epsilon, the top 3 by robust Q_gsp; without one in force closure the result's JSON
+/// has a `diagnosis`.
 /// `method="precision"` (thesis ch. 5, hands with 3 or more fingers: PPO-JPO with the object on
 /// the ground z = its lowest point; settings samples (10), clusters, seed, t_max (40), beta,
 /// w0, w_growth, ground (True)). `method="isf"` (thesis ch. 2, 1-DOF grippers). Settings: samples (K_s, 60), clusters (K, 6),
@@ -316,8 +322,8 @@ pub(crate) fn plan(
     if explorer.is_some() && method != "isf" {
         return Err(invalid(format!("explorer= works with method=\"isf\", not {method:?}")));
     }
-    if method != "isf" && method != "precision" && method != "split" {
-        return Err(invalid(format!("method {method:?} is not available; available: isf, precision, split")));
+    if !["isf", "precision", "split", "mdisf"].contains(&method) {
+        return Err(invalid(format!("method {method:?} is not available; available: isf, precision, split, mdisf")));
     }
     let hand_model = match hand.cast::<PyHand>() {
         Ok(h) => h.get().inner.clone(),
@@ -332,6 +338,9 @@ pub(crate) fn plan(
     }
     if method == "split" {
         return crate::split::plan_split(py, cloud_arg(cloud)?, hand_model, scene, settings);
+    }
+    if method == "mdisf" {
+        return plan_mdisf(py, cloud_arg(cloud)?, hand_model, scene, settings);
     }
     let mut s = IsfSettings::default();
     if let Some(kw) = settings {
@@ -461,6 +470,86 @@ fn plan_precision(
         .map_err(grasp_err)
     })?;
     let json = file.to_json();
+    let grasps = file.grasps.into_iter().map(|inner| PyGrasp { inner }).collect();
+    Ok(PyPlanResult { grasps, json, stats })
+}
+
+/// `plan(..., method="mdisf")`: MDISF (thesis ch. 6) with the object resting on the plane
+/// z = its lowest point (`ground=False`: no ground), ranked by `dexplan_grasp::mdisf::rank`.
+fn plan_mdisf(
+    py: Python<'_>,
+    mut object: PointCloud,
+    hand_model: dexplan_geometry::robot::HandModel,
+    scene: Option<PointCloud>,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyPlanResult> {
+    use dexplan_grasp::mdisf::{GraspMode, MdisfPlanner, MdisfSettings, RankSettings, diagnose, rank};
+    use dexplan_grasp::precision::Ground;
+    let mut s = MdisfSettings::default();
+    let mut ground = true;
+    if let Some(kw) = settings {
+        for (k, v) in kw.iter() {
+            let key: String = k.extract()?;
+            let bad = |_| invalid(format!("setting {key}: wrong type"));
+            match key.as_str() {
+                "mode" => {
+                    s.mode = match v.extract::<String>().map_err(bad)?.as_str() {
+                        "power" => GraspMode::Power,
+                        "precision" => GraspMode::Precision,
+                        m => return Err(invalid(format!("mode {m:?}: expected \"power\" or \"precision\""))),
+                    }
+                }
+                "samples" => s.samples = v.extract().map_err(bad)?,
+                "clusters" => s.clusters = v.extract().map_err(bad)?,
+                "seed" => s.seed = v.extract().map_err(bad)?,
+                "alpha" => s.alpha = v.extract().map_err(bad)?,
+                "palm_regulation" => s.palm_regulation = v.extract().map_err(bad)?,
+                "volume_regulation" => s.volume_regulation = v.extract().map_err(bad)?,
+                "ground" => ground = v.extract().map_err(bad)?,
+                other => {
+                    return Err(invalid(format!(
+                        "unknown setting {other:?}; known for method=\"mdisf\": mode, samples, clusters, seed, alpha, palm_regulation, volume_regulation, ground"
+                    )));
+                }
+            }
+        }
+    }
+    let hand_name = hand_model.name().to_string();
+    let (file, stats, diagnosis) = guard(|| {
+        py.detach(|| {
+            if !object.has_normals() {
+                object = estimate_normals(&object, NORMAL_K, NormalOrientation::Outward)?;
+            }
+            let lowest = object.points().iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+            let plane = ground.then(|| Ground {
+                point: nalgebra::Point3::new(0.0, 0.0, lowest),
+                normal: nalgebra::Vector3::z_axis(),
+            });
+            let planner = MdisfPlanner::new(&hand_model, &object, scene.as_ref(), plane, &s)?;
+            let mut result = planner.plan()?;
+            let normals = object.normals().unwrap_or_default();
+            let evaluator =
+                GraspEvaluator::new(&hand_model, object.points(), normals, &EvaluatorSettings::default())?;
+            let ranks = rank(&evaluator, &mut result.grasps, &RankSettings::default())?;
+            let diagnosis = if !ranks.iter().any(|r| r.force_closure) { Some(diagnose(&planner, &result.grasps)?) } else { None };
+            let st = &result.stats;
+            let stats =
+                (st.samples, st.collision_free, st.total_seconds, st.mean_error_before, st.mean_error_after);
+            let isf =
+                IsfSettings { seed: s.seed, samples: s.samples, clusters: s.clusters, ..Default::default() };
+            let file = GraspFile { hand: hand_name, object: "<python>".into(), settings: isf, grasps: result.grasps };
+            Ok::<_, dexplan_grasp::GraspError>((file, stats, diagnosis))
+        })
+        .map_err(grasp_err)
+    })?;
+    let mut json = file.to_json();
+    if let Some(why) = diagnosis {
+        // No valid grasp: the file says why (as `dexplan plan` writes it).
+        let module = py.import("json")?;
+        let doc = module.call_method1("loads", (json,))?;
+        doc.set_item("diagnosis", why)?;
+        json = module.call_method1("dumps", (doc,))?.extract()?;
+    }
     let grasps = file.grasps.into_iter().map(|inner| PyGrasp { inner }).collect();
     Ok(PyPlanResult { grasps, json, stats })
 }

@@ -5,7 +5,7 @@
 //! 2000 points with normals; power and precision mode (Fig. 6.9). Per object and mode:
 //! collision-free / total (no object point deeper than the tolerance inside a link box, nothing
 //! below the ground), valid (collision-free with every finger touching), force closure and `Q_gsp`
-//! (6.13) of the valid grasps (soft-finger contact extraction), planning time per collision-free
+//! (6.13) of the collision-free grasps (soft-finger contact extraction), planning time per collision-free
 //! grasp and ranking time. `--plot` writes the Fig. 6.7 error profile (mean fitting distance and
 //! collision cost per MDISF iteration, averaged over all samples).
 
@@ -147,9 +147,9 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
                 }));
             }
             let free = grasps.iter().filter(|g| !g.collision).count();
-            let valid = ranks.len();
+            let valid = grasps.iter().filter(|g| g.is_valid()).count();
             let fc = ranks.iter().filter(|r| r.force_closure).count();
-            let q_gsp = ranks.iter().map(|r| r.q_gsp).sum::<f64>() / valid.max(1) as f64;
+            let q_gsp = ranks.iter().map(|r| r.q_gsp).sum::<f64>() / ranks.len().max(1) as f64;
             let before: f64 = plan.runs.iter().map(|r| r.before.fitting).sum::<f64>() / plan.runs.len().max(1) as f64;
             let col_before: f64 =
                 plan.runs.iter().map(|r| r.before.collision).sum::<f64>() / plan.runs.len().max(1) as f64;
@@ -164,7 +164,7 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
                 "collision_free": free,
                 "valid": valid,
                 "force_closure": fc,
-                "mean_q_gsp": (valid > 0).then_some(q_gsp),
+                "mean_q_gsp": (!ranks.is_empty()).then_some(q_gsp),
                 "best_robust_q_gsp": ranks.first().and_then(|r| r.robust_q_gsp),
                 "seconds": seconds,
                 "rank_seconds": rank_seconds,
@@ -187,7 +187,7 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
             "mode": mode_name(mode),
             "collision_free_per_object": free / n,
             "valid_per_object": valid / n,
-            "force_closure_fraction": (valid > 0.0).then(|| fc / valid),
+            "force_closure_fraction": (free > 0.0).then(|| fc / free),
             "mean_q_gsp": (!gsp.is_empty()).then(|| gsp.iter().sum::<f64>() / gsp.len() as f64),
             "seconds": seconds,
             "rank_seconds": rank_s,
@@ -206,7 +206,8 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
         "Table 6.1 protocol (MDISF, {}, {} objects resting on the ground, {} points each, K = {}, {} samples, \
          alpha = {}, N_p = {}, L = {}, I_0 = {}, eps_0 = {}, T_max = {}, seed {}, {} thread(s)); collision-free: \
          no object point > {:.0} mm inside a link box and nothing below the ground; valid: collision-free with \
-         every finger touching; force closure and Q_gsp of the valid grasps (soft fingers, mu 0.5)",
+         every finger touching within the contact distance; force closure and Q_gsp of the collision-free grasps \
+         (soft-finger contact extraction, mu 0.5)",
         hand.name(),
         clouds.len(),
         OBJECT_POINTS,
@@ -262,8 +263,8 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
     }
     for s in &summaries {
         println!(
-            "{} mode: {:.2}/{} collision-free (thesis 6.2/10), {:.2}/{} valid, force closure {} of the valid \
-             (thesis 6.1/6.2), mean Q_gsp {} (thesis 2.07); {} ms per collision-free grasp (thesis 400 ms), \
+            "{} mode: {:.2}/{} collision-free (thesis 6.2/10), {:.2}/{} valid, force closure {} of the \
+             collision-free (thesis 6.1/6.2), mean Q_gsp {} (thesis 2.07); {} ms per collision-free grasp (thesis 400 ms), \
              ranking {:.0} ms in all",
             s["mode"].as_str().unwrap_or(""),
             s["collision_free_per_object"].as_f64().unwrap_or(0.0),

@@ -13,6 +13,9 @@ use dexplan_grasp::ranking::{RankingSettings, rank_grasps};
 use dexplan_grasp::{GraspError, GraspFile, Planner};
 
 use super::common::InputCloud;
+
+#[path = "plan_mdisf.rs"]
+mod mdisf;
 use crate::failure::{NothingValid, input_error};
 use crate::output::check_writable;
 
@@ -27,6 +30,10 @@ pub(crate) enum Method {
     /// ISF with the parallel gripper --split-gripper, then finger splitting of its valid grasps into
     /// grasps of --hand (iterative CPO-PPO, thesis ch. 4; hands with 3 or more fingers).
     Split,
+    /// Multi-dimensional iterative surface fitting with guided sampling (thesis ch. 6; hands with 3
+    /// or more fingers), power or precision grasps (--mode); each valid grasp carries its force
+    /// closure and Q_gsp. The object rests on the ground at the cloud's lowest z unless --no-ground.
+    Mdisf,
 }
 
 /// How `dexplan plan` orders the valid grasps of its file.
@@ -128,6 +135,9 @@ pub(crate) struct PlanArgs {
     /// `--method precision`: no ground plane (by default the object rests on the plane z = its lowest point).
     #[arg(long)]
     no_ground: bool,
+    /// `--method mdisf`: power or precision grasps (the fitting weights of thesis Fig. 6.4).
+    #[arg(long, value_enum, default_value = "power")]
+    pub(crate) mode: super::bench::mdisf::ModeArg,
     /// `--method split`: the virtual parallel gripper planned by ISF before splitting.
     #[arg(long, default_value = "parallel-jaw", value_name = "NAME|URDF")]
     pub(crate) split_gripper: String,
@@ -314,6 +324,9 @@ pub(crate) fn run(a: PlanArgs) -> anyhow::Result<()> {
     }
     if a.method == Method::Precision {
         return run_precision(a);
+    }
+    if a.method == Method::Mdisf {
+        return mdisf::run_mdisf(a);
     }
     if a.method == Method::Split {
         check_outputs(&a)?;

@@ -10,6 +10,7 @@ mod explorer;
 mod gait;
 mod general;
 mod hand_zoo;
+mod mdisf;
 mod nn;
 mod plan;
 mod render;

@@ -3,9 +3,13 @@
 //! `eta = e / e_prev` lies in `[1 - eps_l, 1 + eps_l]`, `eps_l = 2^l eps_0`. Each iteration matches
 //! every `2^l`-th front-surface point to the object (line 6: nearest neighbours with outlier,
 //! duplicate and opposed-normal filtering, [`KdTree::correspondences_oriented`]), finds the
-//! collision pairs (line 7, [`CollisionScene::collision_terms`]) and runs IPFO (line 8,
+//! collision pairs (line 7, [`CollisionScene::collision_terms`], plus the link-box corners below the ground) and runs IPFO (line 8,
 //! [`super::ipfo`]). The collision penalty weight `w` grows by `w_growth` per iteration (the
-//! penalty method; ch. 5's schedule, ch. 6 gives none). Every iteration's mean fitting distance
+//! penalty method; ch. 5's schedule, ch. 6 gives none) for at most [`W_GROWTH_STEPS`] iterations,
+//! and `eta` compares the errors at unit penalty weight (`E_fit + E_col`), which a growing weight
+//! would otherwise keep from settling. After the pyramid, a repair (an extension, as ISF's
+//! [`crate::isf::repair`]) runs up to [`REPAIR_ITERATIONS`] more IPFO calls with the fitting rows
+//! scaled by [`REPAIR_FIT_SCALE`] while the hand penetrates beyond the tolerance. Every iteration's mean fitting distance
 //! `E_fit / |I|` and unweighted collision cost `E_col` are recorded (Fig. 6.7).
 
 use dexplan_geometry::KdTree;
@@ -19,6 +23,16 @@ use crate::mdisf::ipfo::{IpfoParams, IpfoScratch, ipfo};
 use crate::mdisf::rows::{FitPair, System};
 use crate::mdisf::settings::MdisfSettings;
 use crate::precision::penalty::{CollisionScene, PenaltyScratch};
+use crate::precision::terms::{Term, TermKind};
+
+/// The penalty weight grows for at most this many iterations (ch. 5's `T_max`): beyond it the
+/// collision rows swamp the fitting and freeze the hand.
+pub const W_GROWTH_STEPS: i32 = 40;
+
+/// Most repair iterations after the pyramid.
+pub const REPAIR_ITERATIONS: usize = 10;
+/// Scale of the fitting rows' weights during repair.
+pub const REPAIR_FIT_SCALE: f64 = 0.1;
 
 /// One MDISF iteration of the error profile (Fig. 6.7).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -31,6 +45,8 @@ pub struct ProfilePoint {
     pub collision: f64,
     /// Correspondences `|I|`.
     pub pairs: usize,
+    /// `E_fit` as optimised (weighted, m^2).
+    pub fit_error: f64,
 }
 
 /// Result of MDISF from one start.
@@ -160,6 +176,22 @@ impl FitContext<'_> {
         sys.collision.beta = 0.0;
         sys.collision.pivot = self.pivot;
         self.scene.collision_terms(points, &ws.posed, &mut sys.collision, &mut ws.penalty);
+        // Box corners below the ground: the final check counts them (a palm cylinder's box sticks
+        // out beyond its sampled surface), so the penalty does too.
+        if let Some(g) = &self.scene.ground {
+            for (lb, b) in surface.boxes().iter().zip(&ws.posed.boxes) {
+                for (corner, in_link) in b.corners().iter().zip(lb.in_link.corners()) {
+                    if (corner - g.point).dot(&g.normal) < 0.0 {
+                        sys.collision.list.push(Term {
+                            link: lb.link,
+                            point: in_link,
+                            normal: nalgebra::Vector3::zeros(),
+                            kind: TermKind::Ground { o_g: g.point, n_g: g.normal.into_inner() },
+                        });
+                    }
+                }
+            }
+        }
         Ok(())
     }
 
@@ -171,6 +203,7 @@ impl FitContext<'_> {
             fitting: parts.mean_distance,
             collision: parts.collision,
             pairs: ws.system.fit.len(),
+            fit_error: parts.fit,
         })
     }
 
@@ -180,6 +213,7 @@ impl FitContext<'_> {
         let params = self.params();
         let mut config = start.clone();
         let mut w = s.w0;
+        let w_max = s.w0 * s.w_growth.powi(W_GROWTH_STEPS);
         let (mut calls, mut pfo) = (0, 0);
         let mut profile = Vec::new();
         let top = s.levels - 1;
@@ -197,14 +231,34 @@ impl FitContext<'_> {
                 let out = ipfo(self.hand, &ws.system, &mut config, &params, &mut ws.ipfo)?;
                 calls += 1;
                 pfo += out.iterations;
-                profile.push(self.profile_point(&config, level, ws)?);
-                w *= s.w_growth;
-                let eta = out.error / e_prev;
-                e_prev = out.error;
+                let point = self.profile_point(&config, level, ws)?;
+                profile.push(point);
+                w = (w * s.w_growth).min(w_max);
+                // eta on the error at unit penalty weight: with the weight growing, the weighted
+                // error grows by w_growth^2 per iteration and eta would never settle.
+                let e = point.fit_error + point.collision;
+                let eta = e / e_prev;
+                e_prev = e;
                 if (1.0 - eps..=1.0 + eps).contains(&eta) {
                     break;
                 }
             }
+        }
+        // Repair (an extension, as ISF's): while the hand penetrates beyond the tolerance, IPFO with
+        // the fitting rows scaled down so the collision pairs dominate.
+        for _ in 0..REPAIR_ITERATIONS {
+            self.linearise(&config, 0, w, ws)?;
+            if self.scene.penetration(&ws.posed) <= s.collision_tolerance {
+                break;
+            }
+            for f in &mut ws.system.fit {
+                f.sqrt_weight *= REPAIR_FIT_SCALE;
+            }
+            let out = ipfo(self.hand, &ws.system, &mut config, &params, &mut ws.ipfo)?;
+            calls += 1;
+            pfo += out.iterations;
+            profile.push(self.profile_point(&config, 0, ws)?);
+            w = (w * s.w_growth).min(w_max);
         }
         Ok(MdisfRun { config, profile, ipfo_calls: calls, pfo_iterations: pfo, before })
     }

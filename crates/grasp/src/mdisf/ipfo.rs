@@ -4,8 +4,8 @@
 //! box-constrained least squares (6.9)-(6.10): the unconstrained solution clipped to the joint box,
 //! then projected-gradient steps with `gamma = 0.1 N_jnt / trace(C^T C)` (capped at
 //! `1 / lambda_max(C^T C)`, so every step decreases the objective). IPFO stops when an iteration
-//! lowers the error by less than `Delta` (relative to the error at the call's start) and then
-//! returns the previous iterate (Alg. 8 lines 10-12).
+//! lowers the error by less than `Delta` and then returns the better of the last two iterates
+//! (Alg. 8 lines 10-12 return the previous one).
 
 use dexplan_geometry::robot::HandConfig;
 use nalgebra::{DMatrix, DVector, Isometry3};
@@ -52,7 +52,7 @@ impl IpfoScratch {
 pub struct IpfoParams {
     /// `T_max`.
     pub t_max: usize,
-    /// `Delta`, relative to the starting error.
+    /// `Delta` (m^2).
     pub delta: f64,
     /// Projected-gradient iterations of (6.10).
     pub finger_iterations: usize,
@@ -192,7 +192,7 @@ pub fn ipfo(
             config.q[d] = config.q[d].clamp(lo[d], hi[d]);
         }
         let e = objective(hand, system, config, s)?;
-        if prev.1 - e < p.delta * start || !e.is_finite() {
+        if prev.1 - e < p.delta || !e.is_finite() {
             if e > prev.1 || !e.is_finite() {
                 *config = prev.0;
                 return Ok(IpfoOutcome { start, error: prev.1, iterations });

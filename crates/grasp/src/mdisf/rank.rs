@@ -1,5 +1,5 @@
 //! Grasp imagination of ch. 6 ("Grasp Quality Evaluation"): force closure, Ferrari-Canny epsilon
-//! and `Q_gsp` (6.13) of every valid grasp from the thesis's contact extraction (soft fingers,
+//! and `Q_gsp` (6.13) of every collision-free grasp (Table 6.1 counts force closure among them) from the thesis's contact extraction (soft fingers,
 //! [`GraspEvaluator`]), then the robust `Q_gsp` (the mean over `N_t` perturbed configurations) for
 //! the best few only. The grasps are ordered by epsilon, the top `robust_top` re-ordered by robust
 //! `Q_gsp`: one wrench hull per grasp and `N_t` per top grasp, so ranking costs less than planning.
@@ -77,12 +77,12 @@ fn evaluate(evaluator: &GraspEvaluator, config: &HandConfig, posed: &mut dexplan
     Ok((summary, GraspRank { force_closure: epsilon > 0.0, epsilon, q_gsp, robust_q_gsp: None }))
 }
 
-/// Evaluates every valid grasp (in parallel; same values at any thread count), stores its
-/// [`QualitySummary`] and re-orders `grasps`: valid ones by epsilon with the top `robust_top`
-/// by robust `Q_gsp`, then the others in their order. Returns the rank of every valid grasp, in
-/// the new order.
+/// Evaluates every collision-free grasp (in parallel; same values at any thread count), stores
+/// its [`QualitySummary`] and re-orders `grasps`: collision-free ones by epsilon with the top
+/// `robust_top` by robust `Q_gsp`, then the colliding ones in their order. Returns the rank of
+/// every collision-free grasp, in the new order.
 pub fn rank(evaluator: &GraspEvaluator, grasps: &mut Vec<Grasp>, settings: &RankSettings) -> Result<Vec<GraspRank>> {
-    let valid: Vec<usize> = (0..grasps.len()).filter(|&i| grasps[i].is_valid()).collect();
+    let valid: Vec<usize> = (0..grasps.len()).filter(|&i| !grasps[i].collision).collect();
     let evaluated: Vec<Result<(QualitySummary, GraspRank)>> = valid
         .par_iter()
         .map_init(|| evaluator.posed_buffers(), |posed, &i| evaluate(evaluator, &grasps[i].config, posed))
@@ -109,14 +109,15 @@ pub fn rank(evaluator: &GraspEvaluator, grasps: &mut Vec<Grasp>, settings: &Rank
         b.1.robust_q_gsp.unwrap_or(0.0).total_cmp(&a.1.robust_q_gsp.unwrap_or(0.0)).then(a.0.cmp(&b.0))
     });
     let mut order: Vec<usize> = scored.iter().map(|(i, _)| *i).collect();
-    order.extend((0..grasps.len()).filter(|i| !grasps[*i].is_valid()));
+    order.extend((0..grasps.len()).filter(|i| grasps[*i].collision));
     let mut old: Vec<Option<Grasp>> = std::mem::take(grasps).into_iter().map(Some).collect();
     *grasps = order.iter().filter_map(|&i| old[i].take()).collect();
     Ok(scored.into_iter().map(|(_, r)| r).collect())
 }
 
 /// Why a plan found no valid grasp: the object against the hand's reach, how many samples
-/// penetrate (and how many of those the ground), how many leave a finger without contact.
+/// penetrate (and how many of those the ground), how many leave a finger without contact, how
+/// many collision-free ones are not in force closure (after [`rank`]).
 pub fn diagnose(planner: &MdisfPlanner, grasps: &[Grasp]) -> Result<String> {
     let points = planner.hand().points();
     let mut posed = points.buffers();
@@ -133,9 +134,11 @@ pub fn diagnose(planner: &MdisfPlanner, grasps: &[Grasp]) -> Result<String> {
     }
     let colliding = grasps.iter().filter(|g| g.collision).count();
     let idle = grasps.iter().filter(|g| !g.collision && !g.touches_every_finger()).count();
+    let open = grasps.iter().filter(|g| !g.collision && !g.quality.is_some_and(|q| q.force_closure)).count();
     let mut why = format!(
         "no valid grasp among {} samples: {colliding} penetrate the object, scene or ground ({on_ground} of them \
-         the ground) and {idle} leave a finger with fewer than {MIN_FINGER_CONTACTS} object points within {:.1} mm",
+         the ground), {idle} leave a finger with fewer than {MIN_FINGER_CONTACTS} object points within {:.1} mm \
+         and {open} collision-free ones are not in force closure",
         grasps.len(),
         planner.settings().contact_distance * 1e3
     );

@@ -33,8 +33,7 @@ pub struct MdisfSettings {
     pub i0: usize,
     /// `epsilon_0`, the tolerance of `eta = e / e_prev` at the finest level (Sec. 6.4: 0.02).
     pub eps0: f64,
-    /// `Delta`, IPFO's stop on the error reduction (Alg. 8 line 10; Sec. 6.4: 1e-5), relative to the
-    /// error at the start of the call (the absolute value depends on the pair count and units).
+    /// `Delta`, IPFO's stop on the error reduction (Alg. 8 line 10; Sec. 6.4: 1e-5 m^2).
     pub delta: f64,
     /// `T_max`, IPFO iterations per call (Alg. 8; Sec. 6.4: 20).
     pub t_max: usize,
@@ -58,7 +57,8 @@ pub struct MdisfSettings {
     /// Grasp-volume regulation `E_vr` (6.12): weight relative to the normal-alignment rows; 0
     /// switches it off. Spread DOFs (axis along the approach) are not regulated (`alpha_1^1 = 0`).
     pub volume_regulation: f64,
-    /// Correspondences farther than this fraction of the hand's reach are outliers.
+    /// Correspondences farther than this fraction of the hand's reach are outliers (not in the
+    /// thesis; 0.25 gave the most collision-free grasps of 0.15-0.5 in `dexplan bench mdisf`).
     pub outlier_fraction: f64,
     /// Start: each finger's own DOFs at this fraction of their range from the lower limit.
     pub open_fraction: f64,
@@ -96,7 +96,7 @@ impl Default for MdisfSettings {
             max_translation_fraction: 0.1,
             palm_regulation: 0.0,
             volume_regulation: 0.0,
-            outlier_fraction: 0.5,
+            outlier_fraction: 0.25,
             open_fraction: 0.3,
             clusters: 6,
             samples: 10,
