@@ -16,6 +16,7 @@
 //! * [`rows`]: the residuals and their palm and finger Jacobians;
 //! * [`ipfo`]: Alg. 8 with the thesis step size of (6.10);
 //! * [`fit`]: Alg. 9 from one start and its error profile (Fig. 6.7);
+//! * [`close`]: closing the fingers onto the object after the fit (an extension);
 //! * [`planner`]: guided sampling, collision check, finger contacts;
 //! * [`rank`]: force closure, epsilon and Q_gsp of the found grasps, diagnosis of empty plans;
 //! * [`settings`]: the thesis parameters.
@@ -30,6 +31,7 @@
 //! assert_eq!((s.eps0, s.delta), (0.02, 1e-5));
 //! ```
 
+pub mod close;
 pub mod fit;
 pub mod hand;
 pub mod ipfo;

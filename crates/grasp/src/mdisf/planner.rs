@@ -15,6 +15,7 @@ use rand::RngExt;
 
 use crate::error::{GraspError, Result};
 use crate::grasp::{ContactPatch, Grasp};
+use crate::mdisf::close::close_fingers;
 use crate::mdisf::fit::{FitContext, FitWorkspace, MdisfRun};
 use crate::mdisf::hand::MdisfHand;
 use crate::mdisf::settings::MdisfSettings;
@@ -211,10 +212,14 @@ impl MdisfPlanner {
         })
     }
 
-    /// MDISF for sample `index` at centre `arm`, evaluated.
+    /// MDISF for sample `index` at centre `arm`, its fingers closed onto the object
+    /// ([`super::close`]), evaluated.
     pub fn sample(&self, index: u64, arm: usize, ws: &mut FitWorkspace) -> Result<MdisfSample> {
         let start = self.start_config(index, arm)?;
-        let run = self.context().run(&start, ws)?;
+        let mut run = self.context().run(&start, ws)?;
+        let s = &self.settings;
+        let tol = (s.contact_distance, s.collision_tolerance);
+        close_fingers(&self.hand, &self.scene, &self.centre, &mut run.config, tol, &mut ws.posed)?;
         let mut grasp = self.grasp_from(&run.config, ws)?;
         grasp.iterations = run.ipfo_calls;
         grasp.sample = Some(index as usize);
