@@ -7,11 +7,11 @@ use dexplan_geometry::robot::{HandConfig, HandModel};
 use dexplan_geometry::shapes::benchmark_objects;
 use dexplan_grasp::mdisf::fit::{FitContext, FitWorkspace};
 use dexplan_grasp::mdisf::ipfo::{IpfoParams, IpfoScratch, finger_step, ipfo, objective, palm_step};
-use dexplan_grasp::precision::solve::ppo_step;
 use dexplan_grasp::mdisf::rows::RowScratch;
 use dexplan_grasp::mdisf::{GraspMode, MdisfPlanner, MdisfSettings};
 use dexplan_grasp::precision::Ground;
 use dexplan_grasp::precision::ppo_jpo::apply_palm_step;
+use dexplan_grasp::precision::solve::ppo_step;
 use nalgebra::{DMatrix, DVector, Isometry3, Point3, Vector3, Vector6};
 
 fn object(name: &str, points: usize) -> PointCloud {
@@ -33,7 +33,8 @@ fn planner(hand: &str, obj: &str, s: &MdisfSettings) -> MdisfPlanner {
 /// A start that has correspondences, collisions and ground contacts: sample `index`'s start moved
 /// a few IPFO calls in, linearised at level 0.
 fn linearised(p: &MdisfPlanner, index: u64, w: f64) -> (HandConfig, FitWorkspace) {
-    let ctx = FitContext { hand: p.hand(), scene: p.scene(), pivot: p.object_centre(), settings: p.settings() };
+    let ctx =
+        FitContext { hand: p.hand(), scene: p.scene(), pivot: p.object_centre(), settings: p.settings() };
     let config = p.start_config(index, index as usize % p.centres().len()).unwrap();
     let mut ws = FitWorkspace::new(p.hand());
     ctx.linearise(&config, 0, w, &mut ws).unwrap();
@@ -67,9 +68,15 @@ fn palm_and_finger_jacobians_match_finite_differences() {
             for k in 0..6 {
                 let mut x = Vector6::zeros();
                 x[k] = h;
-                let plus = HandConfig { palm: apply_palm_step(&config.palm, &x, &p.object_centre()), ..config.clone() };
+                let plus = HandConfig {
+                    palm: apply_palm_step(&config.palm, &x, &p.object_centre()),
+                    ..config.clone()
+                };
                 x[k] = -h;
-                let minus = HandConfig { palm: apply_palm_step(&config.palm, &x, &p.object_centre()), ..config.clone() };
+                let minus = HandConfig {
+                    palm: apply_palm_step(&config.palm, &x, &p.object_centre()),
+                    ..config.clone()
+                };
                 let fd = (residuals(&p, &ws, &plus) - residuals(&p, &ws, &minus)) / (2.0 * h);
                 let err = (&fd - a.column(k)).amax();
                 assert!(err < 1e-5 * (1.0 + fd.amax()), "{hand} palm column {k}: error {err:e}");
@@ -119,11 +126,17 @@ fn palm_and_finger_steps_decrease_the_objective() {
             let mut moved = config.clone();
             moved.q += dq;
             for d in 0..moved.q.len() {
-                assert!(moved.q[d] >= lo[d] - 1e-12 && moved.q[d] <= hi[d] + 1e-12, "{hand}: DOF {d} left its box");
+                assert!(
+                    moved.q[d] >= lo[d] - 1e-12 && moved.q[d] <= hi[d] + 1e-12,
+                    "{hand}: DOF {d} left its box"
+                );
             }
             let e1 = objective(p.hand(), sys, &moved, &mut scratch).unwrap();
             // Linearisation error is second order in dq; the steps here are small.
-            assert!(e1 <= e0 * (1.0 + 1e-6) + 1e-12, "{hand} {obj} sample {index}: finger step {e0:e} -> {e1:e}");
+            assert!(
+                e1 <= e0 * (1.0 + 1e-6) + 1e-12,
+                "{hand} {obj} sample {index}: finger step {e0:e} -> {e1:e}"
+            );
             // The palm step (6.8) is a descent direction: a short step along it lowers the objective.
             let mut poses = vec![Isometry3::identity(); p.hand().hand().robot().num_links()];
             p.hand().hand().link_poses(&config, &mut poses).unwrap();
@@ -132,12 +145,21 @@ fn palm_and_finger_steps_decrease_the_objective() {
             let x = ppo_step(&a, &r0, 1e-6);
             let palm = apply_palm_step(&config.palm, &(x * 1e-3), &p.object_centre());
             let e2 = objective(p.hand(), sys, &HandConfig { palm, ..config.clone() }, &mut scratch).unwrap();
-            assert!(e2 < e0 || x.norm() < 1e-9, "{hand} {obj} sample {index}: palm direction {e0:e} -> {e2:e}");
+            assert!(
+                e2 < e0 || x.norm() < 1e-9,
+                "{hand} {obj} sample {index}: palm direction {e0:e} -> {e2:e}"
+            );
             // A full IPFO call (Alg. 8) never ends above its start.
             let mut run = config.clone();
-            let out = ipfo(p.hand(), sys, &mut run, &IpfoParams { t_max: 20, delta: 1e-9, ..params }, &mut scratch)
-                .unwrap();
-            assert!(out.error <= out.start, "{hand} {obj} sample {index}: IPFO {} -> {}", out.start, out.error);
+            let out =
+                ipfo(p.hand(), sys, &mut run, &IpfoParams { t_max: 20, delta: 1e-9, ..params }, &mut scratch)
+                    .unwrap();
+            assert!(
+                out.error <= out.start,
+                "{hand} {obj} sample {index}: IPFO {} -> {}",
+                out.start,
+                out.error
+            );
             let _ = palm_step(p.hand(), sys, &config, &params, &mut scratch).unwrap();
             checked += 1;
         }
@@ -156,7 +178,11 @@ fn check_plan(p: &MdisfPlanner, what: &str) -> usize {
     let mut free = 0;
     for g in &plan.grasps {
         for d in 0..g.config.q.len() {
-            assert!(g.config.q[d] >= lo[d] && g.config.q[d] <= hi[d], "{what}: DOF {d} = {} outside its limits", g.config.q[d]);
+            assert!(
+                g.config.q[d] >= lo[d] && g.config.q[d] <= hi[d],
+                "{what}: DOF {d} = {} outside its limits",
+                g.config.q[d]
+            );
         }
         points.pose(&g.config, &mut posed).unwrap();
         let depth = p.scene().penetration(&posed);
@@ -191,7 +217,9 @@ fn collision_free_grasps_do_not_penetrate_and_respect_joint_limits() {
 fn a_sixteen_joint_urdf_hand_plans_end_to_end() {
     let dir = std::env::temp_dir().join(format!("dexplan-mdisf-16dof-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut urdf = String::from(r#"<?xml version="1.0"?><robot name="test-16dof"><link name="palm"><collision><origin xyz="0 0 -0.01"/><geometry><box size="0.09 0.09 0.02"/></geometry></collision></link>"#);
+    let mut urdf = String::from(
+        r#"<?xml version="1.0"?><robot name="test-16dof"><link name="palm"><collision><origin xyz="0 0 -0.01"/><geometry><box size="0.09 0.09 0.02"/></geometry></collision></link>"#,
+    );
     let bases = [(0.035, 0.02, 0.0), (0.035, -0.02, 0.0), (-0.035, 0.02, 3.14159), (-0.035, -0.02, 3.14159)];
     let mut toml = String::from("palm = \"palm\"\napproach = [0.0, 0.0, 1.0]\n");
     for (f, (x, y, yaw)) in bases.iter().enumerate() {
@@ -217,7 +245,9 @@ fn a_sixteen_joint_urdf_hand_plans_end_to_end() {
     let path = dir.join("test-16dof.urdf");
     let hand = HandModel::load(path.to_str().unwrap()).unwrap();
     assert_eq!((hand.num_dofs(), hand.fingers().len()), (16, 4));
-    let p = MdisfPlanner::new(&hand, &object("soup_can", 1500), None, Some(ground()), &MdisfSettings::default()).unwrap();
+    let p =
+        MdisfPlanner::new(&hand, &object("soup_can", 1500), None, Some(ground()), &MdisfSettings::default())
+            .unwrap();
     assert_eq!(p.hand().spread().iter().filter(|&&s| s).count(), 4, "the abduction joints spread");
     check_plan(&p, "16-DOF hand");
     std::fs::remove_dir_all(&dir).unwrap();
@@ -227,10 +257,15 @@ fn a_sixteen_joint_urdf_hand_plans_end_to_end() {
 fn plans_are_the_same_at_one_and_two_threads() {
     let s = MdisfSettings { mode: GraspMode::Precision, ..Default::default() };
     let p = planner("barrett-bh8-282", "mug", &s);
-    let at = |n: usize| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(|| p.plan().unwrap());
+    let at = |n: usize| {
+        rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(|| p.plan().unwrap())
+    };
     let (one, two) = (at(1), at(2));
     assert_eq!(one.grasps.len(), two.grasps.len());
     for (a, b) in one.grasps.iter().zip(&two.grasps) {
-        assert_eq!((a.config.palm, &a.config.q, a.collision, a.fitting_error), (b.config.palm, &b.config.q, b.collision, b.fitting_error));
+        assert_eq!(
+            (a.config.palm, &a.config.q, a.collision, a.fitting_error),
+            (b.config.palm, &b.config.q, b.collision, b.fitting_error)
+        );
     }
 }

@@ -323,7 +323,9 @@ pub(crate) fn plan(
         return Err(invalid(format!("explorer= works with method=\"isf\", not {method:?}")));
     }
     if !["isf", "precision", "split", "mdisf"].contains(&method) {
-        return Err(invalid(format!("method {method:?} is not available; available: isf, precision, split, mdisf")));
+        return Err(invalid(format!(
+            "method {method:?} is not available; available: isf, precision, split, mdisf"
+        )));
     }
     let hand_model = match hand.cast::<PyHand>() {
         Ok(h) => h.get().inner.clone(),
@@ -531,13 +533,22 @@ fn plan_mdisf(
             let evaluator =
                 GraspEvaluator::new(&hand_model, object.points(), normals, &EvaluatorSettings::default())?;
             let ranks = rank(&evaluator, &mut result.grasps, &RankSettings::default())?;
-            let diagnosis = if !ranks.iter().any(|r| r.force_closure) { Some(diagnose(&planner, &result.grasps)?) } else { None };
+            let diagnosis = if !ranks.iter().any(|r| r.force_closure) {
+                Some(diagnose(&planner, &result.grasps)?)
+            } else {
+                None
+            };
             let st = &result.stats;
             let stats =
                 (st.samples, st.collision_free, st.total_seconds, st.mean_error_before, st.mean_error_after);
             let isf =
                 IsfSettings { seed: s.seed, samples: s.samples, clusters: s.clusters, ..Default::default() };
-            let file = GraspFile { hand: hand_name, object: "<python>".into(), settings: isf, grasps: result.grasps };
+            let file = GraspFile {
+                hand: hand_name,
+                object: "<python>".into(),
+                settings: isf,
+                grasps: result.grasps,
+            };
             Ok::<_, dexplan_grasp::GraspError>((file, stats, diagnosis))
         })
         .map_err(grasp_err)

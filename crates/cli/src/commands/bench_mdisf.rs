@@ -143,18 +143,23 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
             let rank_seconds = t1.elapsed().as_secs_f64();
             if mode == modes[0] {
                 profiles.extend(plan.runs.iter().map(|r| {
-                    std::iter::once(&r.before).chain(&r.profile).map(|p| (p.fitting, p.collision)).collect::<Vec<_>>()
+                    std::iter::once(&r.before)
+                        .chain(&r.profile)
+                        .map(|p| (p.fitting, p.collision))
+                        .collect::<Vec<_>>()
                 }));
             }
             let free = grasps.iter().filter(|g| !g.collision).count();
             let valid = grasps.iter().filter(|g| g.is_valid()).count();
             let fc = ranks.iter().filter(|r| r.force_closure).count();
             let q_gsp = ranks.iter().map(|r| r.q_gsp).sum::<f64>() / ranks.len().max(1) as f64;
-            let before: f64 = plan.runs.iter().map(|r| r.before.fitting).sum::<f64>() / plan.runs.len().max(1) as f64;
+            let before: f64 =
+                plan.runs.iter().map(|r| r.before.fitting).sum::<f64>() / plan.runs.len().max(1) as f64;
             let col_before: f64 =
                 plan.runs.iter().map(|r| r.before.collision).sum::<f64>() / plan.runs.len().max(1) as f64;
             let last = |f: fn(&dexplan_grasp::mdisf::ProfilePoint) -> f64| {
-                plan.runs.iter().filter_map(|r| r.profile.last().map(f)).sum::<f64>() / plan.runs.len().max(1) as f64
+                plan.runs.iter().filter_map(|r| r.profile.last().map(f)).sum::<f64>()
+                    / plan.runs.len().max(1) as f64
             };
             mode_rows.push(json!({
                 "object": name,
@@ -180,8 +185,13 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
         }
         let total = |k: &str| mode_rows.iter().map(|r| r[k].as_f64().unwrap_or(0.0)).sum::<f64>();
         let n = mode_rows.len().max(1) as f64;
-        let (free, valid, fc, seconds, rank_s) =
-            (total("collision_free"), total("valid"), total("force_closure"), total("seconds"), total("rank_seconds"));
+        let (free, valid, fc, seconds, rank_s) = (
+            total("collision_free"),
+            total("valid"),
+            total("force_closure"),
+            total("seconds"),
+            total("rank_seconds"),
+        );
         let gsp: Vec<f64> = mode_rows.iter().filter_map(|r| r["mean_q_gsp"].as_f64()).collect();
         summaries.push(json!({
             "mode": mode_name(mode),
@@ -242,7 +252,16 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
     println!("{protocol}");
     println!(
         "{:<14} {:>9} {:>14} {:>6} {:>5} {:>8} {:>9} {:>12} {:>8} {:>16}",
-        "object", "mode", "collision-free", "valid", "FC", "Q_gsp", "time ms", "ms/col-free", "rank ms", "fit mm"
+        "object",
+        "mode",
+        "collision-free",
+        "valid",
+        "FC",
+        "Q_gsp",
+        "time ms",
+        "ms/col-free",
+        "rank ms",
+        "fit mm"
     );
     for r in &rows {
         println!(
@@ -255,7 +274,9 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
             r["force_closure"].as_u64().unwrap_or(0),
             r["mean_q_gsp"].as_f64().map_or_else(|| "-".into(), |q| format!("{q:.2}")),
             r["seconds"].as_f64().unwrap_or(0.0) * 1e3,
-            r["seconds_per_collision_free"].as_f64().map_or_else(|| "-".into(), |t| format!("{:.2}", t * 1e3)),
+            r["seconds_per_collision_free"]
+                .as_f64()
+                .map_or_else(|| "-".into(), |t| format!("{:.2}", t * 1e3)),
             r["rank_seconds"].as_f64().unwrap_or(0.0) * 1e3,
             r["fitting_before_m"].as_f64().unwrap_or(0.0) * 1e3,
             r["fitting_after_m"].as_f64().unwrap_or(0.0) * 1e3,
@@ -271,7 +292,9 @@ pub(crate) fn run_mdisf(a: MdisfBenchArgs) -> anyhow::Result<()> {
             a.samples,
             s["valid_per_object"].as_f64().unwrap_or(0.0),
             a.samples,
-            s["force_closure_fraction"].as_f64().map_or_else(|| "-".into(), |f| format!("{:.1} %", 100.0 * f)),
+            s["force_closure_fraction"]
+                .as_f64()
+                .map_or_else(|| "-".into(), |f| format!("{:.1} %", 100.0 * f)),
             s["mean_q_gsp"].as_f64().map_or_else(|| "-".into(), |q| format!("{q:.2}")),
             s["ms_per_collision_free"].as_f64().map_or_else(|| "-".into(), |t| format!("{t:.2}")),
             s["rank_seconds"].as_f64().unwrap_or(0.0) * 1e3,

@@ -8,7 +8,9 @@ use dexplan_grasp::mdisf::{MdisfPlanner, MdisfSettings, RankSettings, diagnose, 
 use dexplan_grasp::precision::Ground;
 use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
 
-use super::{DEFAULT_SEED, PlanArgs, check_outputs, grasp_error, grasps_doc, load, load_scene, move_support_planes};
+use super::{
+    DEFAULT_SEED, PlanArgs, check_outputs, grasp_error, grasps_doc, load, load_scene, move_support_planes,
+};
 use crate::failure::{NothingValid, input_error};
 
 pub(super) fn run_mdisf(a: PlanArgs) -> anyhow::Result<()> {
@@ -42,8 +44,10 @@ pub(super) fn run_mdisf(a: PlanArgs) -> anyhow::Result<()> {
     let (cloud, scene, notes) = move_support_planes(&a, cloud, scene, &a.cloud)?;
     notes.iter().for_each(|n| eprintln!("{n}"));
     let lowest = cloud.points().iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
-    let ground = (!a.no_ground)
-        .then(|| Ground { point: nalgebra::Point3::new(0.0, 0.0, lowest), normal: nalgebra::Vector3::z_axis() });
+    let ground = (!a.no_ground).then(|| Ground {
+        point: nalgebra::Point3::new(0.0, 0.0, lowest),
+        normal: nalgebra::Vector3::z_axis(),
+    });
     let planner = MdisfPlanner::new(&hand, &cloud, scene.as_ref(), ground, &s)
         .map_err(|e| input_error(format!("{}: {e}", a.cloud.display())))?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
@@ -53,7 +57,8 @@ pub(super) fn run_mdisf(a: PlanArgs) -> anyhow::Result<()> {
     let normals = cloud.normals().unwrap_or_default();
     let evaluator = GraspEvaluator::new(&hand, cloud.points(), normals, &EvaluatorSettings::default())
         .map_err(grasp_error)?;
-    let ranks = pool.install(|| rank(&evaluator, &mut grasps, &RankSettings::default())).map_err(grasp_error)?;
+    let ranks =
+        pool.install(|| rank(&evaluator, &mut grasps, &RankSettings::default())).map_err(grasp_error)?;
     let rank_seconds = t_rank.elapsed().as_secs_f64();
     let fc = ranks.iter().filter(|r| r.force_closure).count();
     let diagnosis = if fc == 0 { Some(diagnose(&planner, &grasps).map_err(grasp_error)?) } else { None };

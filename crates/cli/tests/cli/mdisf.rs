@@ -1,25 +1,52 @@
 //! `dexplan plan --method mdisf` and `dexplan bench mdisf` (thesis ch. 6).
 
-use crate::common::{assert_input_error, assert_ok, dexplan, stderr};
+use std::process::Output;
+
+use crate::common::{assert_ok, dexplan, stderr};
+
+/// Exit 2 with a one-line message containing `needle`.
+fn assert_input_error(out: &Output, needle: &str) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "stderr: {err}");
+    assert!(
+        err.lines().last().unwrap_or("").starts_with("error: ") && err.contains(needle),
+        "{needle:?} not in {err:?}"
+    );
+}
 
 #[test]
 fn plan_mdisf_writes_ranked_grasps_with_force_closure_and_q_gsp() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let make = ["object", "gen", "cylinder", "--param", "radius=0.034", "--param", "height=0.102", "--out", "c.stl"];
+    let make =
+        ["object", "gen", "cylinder", "--param", "radius=0.034", "--param", "height=0.102", "--out", "c.stl"];
     assert_ok(&dexplan(&make, d));
     assert_ok(&dexplan(&["cloud", "sample", "c.stl", "-n", "2000", "--out", "c.ply"], d));
     for mode in ["power", "precision"] {
         let out_file = format!("{mode}.json");
         let plan = [
-            "plan", "--hand", "barrett-bh8-282", "--cloud", "c.ply", "--method", "mdisf", "--mode", mode, "--out",
-            &out_file, "--threads", "1",
+            "plan",
+            "--hand",
+            "barrett-bh8-282",
+            "--cloud",
+            "c.ply",
+            "--method",
+            "mdisf",
+            "--mode",
+            mode,
+            "--out",
+            &out_file,
+            "--threads",
+            "1",
         ];
         let out = dexplan(&plan, d);
         assert!(matches!(out.status.code(), Some(0 | 3)), "{}", stderr(&out));
         let doc: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join(&out_file)).unwrap()).unwrap();
-        assert_eq!((doc["schema"].as_str(), doc["method"].as_str()), (Some("dexplan.grasps/1"), Some("mdisf")));
+        assert_eq!(
+            (doc["schema"].as_str(), doc["method"].as_str()),
+            (Some("dexplan.grasps/1"), Some("mdisf"))
+        );
         assert_eq!(doc["mdisf_settings"]["mode"], mode);
         let grasps = doc["grasps"].as_array().unwrap();
         assert_eq!(grasps.len(), 10);
@@ -46,7 +73,8 @@ fn plan_mdisf_writes_ranked_grasps_with_force_closure_and_q_gsp() {
         assert_input_error(&dexplan(&plan, d), &out_file);
     }
     // A gripper is refused with a one-line message naming the cloud.
-    let gripper = ["plan", "--hand", "parallel-jaw", "--cloud", "c.ply", "--method", "mdisf", "--out", "x.json"];
+    let gripper =
+        ["plan", "--hand", "parallel-jaw", "--cloud", "c.ply", "--method", "mdisf", "--out", "x.json"];
     assert_input_error(&dexplan(&gripper, d), "c.ply");
 }
 
@@ -57,7 +85,17 @@ fn plan_mdisf_writes_ranked_grasps_with_force_closure_and_q_gsp() {
 fn bench_mdisf_reports_table_6_1_and_does_not_regress() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let args = ["bench", "mdisf", "--json", "--objects", "soup_can,mug,screwdriver", "--mode", "power", "--plot", "p.png"];
+    let args = [
+        "bench",
+        "mdisf",
+        "--json",
+        "--objects",
+        "soup_can,mug,screwdriver",
+        "--mode",
+        "power",
+        "--plot",
+        "p.png",
+    ];
     let out = dexplan(&args, d);
     assert_ok(&out);
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

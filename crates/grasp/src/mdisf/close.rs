@@ -1,9 +1,9 @@
 //! Finger closing after MDISF (an extension; thesis Fig. 6.11: "extra amount of finger motion was
-//! executed in order to provide necessary force to clamp the object"): each finger not yet
-//! touching the object closes its own DOFs in steps of 1/[`CLOSE_STEPS`] of their range, in the
-//! direction that moves its pad towards the object centre (from the pad's Jacobian), until it has
-//! [`MIN_FINGER_CONTACTS`] object points within the contact distance, and never into a
-//! penetration beyond the collision tolerance (the step that would penetrate is not taken).
+//! executed in order to provide necessary force to clamp the object"): each finger closes its own
+//! DOFs in steps of 1/[`CLOSE_STEPS`] of their range, in the direction that moves its pad towards
+//! the object centre (from the pad's Jacobian), until the next step would penetrate beyond the
+//! collision tolerance (that step is not taken) or the finger would lose the contact it made
+//! ([`MIN_FINGER_CONTACTS`] object points within the contact distance).
 
 use dexplan_geometry::robot::{HandConfig, PosedSurface};
 use nalgebra::{Matrix6xX, Point3};
@@ -39,7 +39,9 @@ fn finger_state(
         }
         let radius = b.half_extents.norm();
         for tree in std::iter::once(&scene.object).chain(scene.obstacles.as_ref()) {
-            tree.for_each_within(&b.center(), radius, |j| deep |= -b.signed_distance(&tree.points()[j]) > tolerance);
+            tree.for_each_within(&b.center(), radius, |j| {
+                deep |= -b.signed_distance(&tree.points()[j]) > tolerance
+            });
         }
         if let Some(g) = &scene.ground {
             deep |= b.corners().iter().any(|c| (c - g.point).dot(&g.normal) < -tolerance);
@@ -68,8 +70,8 @@ pub fn close_fingers(
             continue;
         }
         points.pose(config, posed)?;
-        let (touching, deep) = finger_state(hand, scene, posed, f, distance, tolerance);
-        if touching >= MIN_FINGER_CONTACTS || deep {
+        let (_, deep) = finger_state(hand, scene, posed, f, distance, tolerance);
+        if deep {
             continue;
         }
         let p = posed.link_poses[pad.link] * pad.centre_in_link;
@@ -82,6 +84,7 @@ pub fn close_fingers(
                 v.signum() * (hi[d] - lo[d]) / CLOSE_STEPS as f64
             })
             .collect();
+        let mut contact = false;
         for _ in 0..CLOSE_STEPS {
             let before = config.q.clone();
             for (k, &d) in dofs.iter().enumerate() {
@@ -97,6 +100,10 @@ pub fn close_fingers(
                 break;
             }
             if touching >= MIN_FINGER_CONTACTS {
+                contact = true;
+            } else if contact {
+                // Slid off: the last touching step is the grasp.
+                config.q = before;
                 break;
             }
         }

@@ -195,7 +195,12 @@ impl FitContext<'_> {
         Ok(())
     }
 
-    fn profile_point(&self, config: &HandConfig, level: usize, ws: &mut FitWorkspace) -> Result<ProfilePoint> {
+    fn profile_point(
+        &self,
+        config: &HandConfig,
+        level: usize,
+        ws: &mut FitWorkspace,
+    ) -> Result<ProfilePoint> {
         self.hand.hand().link_poses(config, &mut ws.ipfo.poses)?;
         let parts = ws.system.parts(self.hand, &ws.ipfo.poses, config.q.as_slice(), &mut ws.r);
         Ok(ProfilePoint {

@@ -105,7 +105,8 @@ fn fingertip_share(hand: &HandModel, total: usize) -> usize {
         g.iter().map(|e| e.shape.area()).sum::<f64>()
     };
     let all: f64 = (0..robot.num_links()).map(area).sum();
-    let tips: f64 = hand.fingers().iter().map(|f| area(f.tip)).sum::<f64>() / hand.fingers().len().max(1) as f64;
+    let tips: f64 =
+        hand.fingers().iter().map(|f| area(f.tip)).sum::<f64>() / hand.fingers().len().max(1) as f64;
     if all <= 0.0 { 1 } else { ((total as f64 * tips / all).round() as usize).max(1) }
 }
 
@@ -118,7 +119,10 @@ fn front_surface(points: &HandPoints, posed: &dexplan_geometry::robot::PosedSurf
     let tips: Vec<usize> = hand.fingertip_links();
     let flagged_tip = |l: usize| (0..s.len()).any(|i| s.links()[i] == l && s.contact_flags()[i]);
     let flagged: Vec<bool> = tips.iter().map(|&t| flagged_tip(t)).collect();
-    let centre = points.pads().iter().fold(Vector3::zeros(), |acc, p| acc + (posed.link_poses[p.link] * p.centre_in_link).coords)
+    let centre = points
+        .pads()
+        .iter()
+        .fold(Vector3::zeros(), |acc, p| acc + (posed.link_poses[p.link] * p.centre_in_link).coords)
         / points.pads().len().max(1) as f64;
     (0..s.len())
         .map(|i| {
@@ -168,7 +172,8 @@ fn shape_weights(points: &HandPoints, front: &[bool], mode: GraspMode) -> Vec<f6
             let b = &lb.in_link;
             let local = b.pose.inverse_transform_point(&s.points_in_link()[i]);
             let n_local = b.pose.inverse_transform_vector(&s.normals_in_link()[i]);
-            let normal_axis = (0..3).max_by(|&x, &y| n_local[x].abs().total_cmp(&n_local[y].abs())).unwrap_or(2);
+            let normal_axis =
+                (0..3).max_by(|&x, &y| n_local[x].abs().total_cmp(&n_local[y].abs())).unwrap_or(2);
             let mut axes: Vec<usize> = (0..3).filter(|&k| k != normal_axis).collect();
             axes.sort_by(|&x, &y| b.half_extents[y].total_cmp(&b.half_extents[x]));
             let (len, wid) = (axes[0], axes[1]);

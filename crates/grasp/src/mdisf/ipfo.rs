@@ -155,7 +155,8 @@ fn box_least_squares(
 /// An upper bound of the largest eigenvalue of the PSD matrix `m` (power iteration, then the
 /// Gershgorin bound if smaller): the cap of the gradient step.
 fn largest_eigenvalue(m: &DMatrix<f64>, v: &mut DVector<f64>) -> f64 {
-    let gershgorin = (0..m.nrows()).map(|i| m.row(i).iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
+    let gershgorin =
+        (0..m.nrows()).map(|i| m.row(i).iter().map(|x| x.abs()).sum::<f64>()).fold(0.0, f64::max);
     v.fill(1.0);
     let mut lambda = 0.0;
     for _ in 0..30 {

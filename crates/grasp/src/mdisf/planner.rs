@@ -80,7 +80,8 @@ impl MdisfPlanner {
             .iter()
             .map(|c| {
                 let n = tree.k_nearest_vec(c, 10).iter().fold(Vector3::zeros(), |a, &(j, _)| a + normals[j]);
-                Unit::try_new(n, 1e-9).unwrap_or_else(|| Unit::new_normalize(c - centre + Vector3::z() * 1e-9))
+                Unit::try_new(n, 1e-9)
+                    .unwrap_or_else(|| Unit::new_normalize(c - centre + Vector3::z() * 1e-9))
             })
             .collect();
         let step = (object.len() / 200).max(1);
@@ -238,7 +239,8 @@ impl MdisfPlanner {
         self.hand.hand().link_poses(config, &mut ws.ipfo.poses)?;
         let mut r = nalgebra::DVector::zeros(0);
         let parts = ws.system().parts(&self.hand, &ws.ipfo.poses, config.q.as_slice(), &mut r);
-        let fitting_error = if ws.system().fit.is_empty() { ctx.outlier_distance() } else { parts.mean_distance };
+        let fitting_error =
+            if ws.system().fit.is_empty() { ctx.outlier_distance() } else { parts.mean_distance };
         let depth = self.scene.penetration(&ws.posed);
         let contacts = self.finger_contacts(ws);
         let points = self.hand.points();
@@ -286,7 +288,10 @@ impl MdisfPlanner {
                 ContactPatch {
                     finger: f,
                     points: idx.iter().map(|&j| tree.points()[j].coords.into()).collect(),
-                    normals: idx.iter().map(|&j| normals.get(j).copied().unwrap_or_default().into()).collect(),
+                    normals: idx
+                        .iter()
+                        .map(|&j| normals.get(j).copied().unwrap_or_default().into())
+                        .collect(),
                 }
             })
             .collect()

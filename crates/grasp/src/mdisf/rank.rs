@@ -44,7 +44,11 @@ pub struct GraspRank {
 }
 
 /// Quality of one configuration: summary and rank (no robust part).
-fn evaluate(evaluator: &GraspEvaluator, config: &HandConfig, posed: &mut dexplan_geometry::robot::PosedSurface) -> Result<(QualitySummary, GraspRank)> {
+fn evaluate(
+    evaluator: &GraspEvaluator,
+    config: &HandConfig,
+    posed: &mut dexplan_geometry::robot::PosedSurface,
+) -> Result<(QualitySummary, GraspRank)> {
     let contacts = evaluator.contacts(config, posed)?;
     let zero = QualitySummary {
         contacts: contacts.len(),
@@ -81,7 +85,11 @@ fn evaluate(evaluator: &GraspEvaluator, config: &HandConfig, posed: &mut dexplan
 /// its [`QualitySummary`] and re-orders `grasps`: collision-free ones by epsilon with the top
 /// `robust_top` by robust `Q_gsp`, then the colliding ones in their order. Returns the rank of
 /// every collision-free grasp, in the new order.
-pub fn rank(evaluator: &GraspEvaluator, grasps: &mut Vec<Grasp>, settings: &RankSettings) -> Result<Vec<GraspRank>> {
+pub fn rank(
+    evaluator: &GraspEvaluator,
+    grasps: &mut Vec<Grasp>,
+    settings: &RankSettings,
+) -> Result<Vec<GraspRank>> {
     let valid: Vec<usize> = (0..grasps.len()).filter(|&i| !grasps[i].collision).collect();
     let evaluated: Vec<Result<(QualitySummary, GraspRank)>> = valid
         .par_iter()

@@ -122,7 +122,13 @@ impl System {
     }
 
     /// The objective split into its parts at `poses`, `q` (`r` is scratch).
-    pub fn parts(&self, hand: &MdisfHand, poses: &[Isometry3<f64>], q: &[f64], r: &mut DVector<f64>) -> Parts {
+    pub fn parts(
+        &self,
+        hand: &MdisfHand,
+        poses: &[Isometry3<f64>],
+        q: &[f64],
+        r: &mut DVector<f64>,
+    ) -> Parts {
         self.residuals(hand, poses, q, r);
         let nf = 2 * self.fit.len();
         let nc = self.collision.rows();

@@ -143,7 +143,10 @@ impl MdisfSettings {
             return bad("samples, clusters, hand_points and t_max must be at least 1");
         }
         if self.levels == 0 || self.levels > 8 || self.i0 == 0 {
-            return bad(&format!("levels must be in 1..=8 and i0 at least 1, got {} and {}", self.levels, self.i0));
+            return bad(&format!(
+                "levels must be in 1..=8 and i0 at least 1, got {} and {}",
+                self.levels, self.i0
+            ));
         }
         Ok(())
     }
