@@ -220,7 +220,12 @@ fn a_sixteen_joint_urdf_hand_plans_end_to_end() {
     let mut urdf = String::from(
         r#"<?xml version="1.0"?><robot name="test-16dof"><link name="palm"><collision><origin xyz="0 0 -0.01"/><geometry><box size="0.09 0.09 0.02"/></geometry></collision></link>"#,
     );
-    let bases = [(0.035, 0.02, 0.0), (0.035, -0.02, 0.0), (-0.035, 0.02, 3.14159), (-0.035, -0.02, 3.14159)];
+    let bases = [
+        (0.035, 0.02, 0.0),
+        (0.035, -0.02, 0.0),
+        (-0.035, 0.02, std::f64::consts::PI),
+        (-0.035, -0.02, std::f64::consts::PI),
+    ];
     let mut toml = String::from("palm = \"palm\"\napproach = [0.0, 0.0, 1.0]\n");
     for (f, (x, y, yaw)) in bases.iter().enumerate() {
         let n = f + 1;

@@ -127,7 +127,7 @@ fn box_least_squares(
     c.tr_mul_to(r0, ctb);
     ctb.neg_mut();
     let trace = ctc.trace();
-    if !(trace > 1e-18) {
+    if trace.is_nan() || trace <= 1e-18 {
         return DVector::zeros(n);
     }
     let mut damped = ctc.clone();

@@ -157,7 +157,7 @@ pub fn diagnose(planner: &MdisfPlanner, grasps: &[Grasp]) -> Result<String> {
             radius * 1e3,
             reach * 1e3
         );
-    } else if grasps.len() > 0 && on_ground == grasps.len() {
+    } else if !grasps.is_empty() && on_ground == grasps.len() {
         why += "; every sample collides with the support: the object may be too flat for this hand";
     } else if idle > colliding {
         why += "; too few object points near the fingers: the cloud may be sparse or partial";

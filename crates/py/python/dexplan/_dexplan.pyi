@@ -141,6 +141,7 @@ class PlanResult:
     def __iter__(self) -> Iterator[Grasp]: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
+# method: "isf", "precision", "split" or "mdisf"; with "mdisf", settings take mode="power" or "precision".
 def plan(
     cloud: Union[PointCloud, _ArrayLike],
     hand: Union[Hand, str],
