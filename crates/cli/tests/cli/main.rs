@@ -11,6 +11,7 @@ mod gait;
 mod general;
 mod hand_zoo;
 mod manip_cylinder;
+mod mdisf;
 mod nn;
 mod plan;
 mod render;
