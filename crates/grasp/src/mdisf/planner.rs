@@ -262,6 +262,7 @@ impl MdisfPlanner {
             fitting_error,
             collision: depth > s.collision_tolerance,
             width_feasible,
+            closed_at_limit: false,
             contacts,
             iterations: 0,
             sample: None,
