@@ -16,18 +16,16 @@
 //! Tactile readings carry the seeded errors of thesis 9.4: a constant offset of every
 //! contact point plus Gaussian noise (`tactile_offset`, `tactile_sigma`; default zero).
 
-use dexplan_geometry::robot::{HandConfig, HandModel, Shape};
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3xX, Point3, Vector3};
+use dexplan_geometry::robot::HandModel;
+use nalgebra::{Isometry3, Point3, Vector3};
 use rand::{Rng, RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rapier3d_f64::prelude::*;
 
-use crate::JointCommand;
+use super::fingertip_hand::{Fingertip, FingertipHand, fingertip_spheres, reach_targets};
 use crate::convert::iso_to;
 use crate::error::{Result, SimError};
-use crate::hand::{HandSimSettings, SimHand};
-use crate::scenarios::planar::{Fingertip, PlanarReadings};
-use crate::sensors::{Contactee, tactile_contacts};
+use crate::scenarios::planar::PlanarReadings;
 use crate::world::{ObjectId, World, WorldSettings};
 
 /// Sensor readings of one control tick (the same fields as the planar scenario's).
@@ -144,49 +142,22 @@ impl CylinderScenario {
     pub fn build(&self) -> Result<CylinderEnv> {
         self.validate()?;
         let model = HandModel::load(&self.hand)?;
-        let fingertips = fingertip_spheres(&model)?;
+        let fingertips = fingertip_spheres(&model, "cylinder")?;
+        if fingertips.len() < 3 {
+            return Err(SimError::Robot {
+                robot: model.robot().name().into(),
+                message: format!(
+                    "the cylinder scenario needs at least three fingers, the hand has {}",
+                    fingertips.len()
+                ),
+            });
+        }
         let q0 = start_configuration(&model, &fingertips, self)?;
-        let mut env = CylinderEnv {
-            scenario: self.clone(),
-            model,
-            fingertips,
-            q0,
-            state: None,
-            rng: ChaCha8Rng::seed_from_u64(0),
-        };
+        let hand = FingertipHand::new(model, fingertips, q0, "CylinderEnv");
+        let mut env = CylinderEnv { scenario: self.clone(), hand, rng: ChaCha8Rng::seed_from_u64(0) };
         env.reset(0)?;
         Ok(env)
     }
-}
-
-fn fingertip_spheres(model: &HandModel) -> Result<Vec<Fingertip>> {
-    let robot = model.robot();
-    let mut out = Vec::new();
-    for f in model.fingers() {
-        let link = &robot.links()[f.tip];
-        let sphere = link.collisions.iter().find_map(|g| match g.shape {
-            Shape::Sphere { radius } => Some((g.link_from_geometry.translation.vector.into(), radius)),
-            _ => None,
-        });
-        let (centre, radius) = sphere.ok_or_else(|| SimError::Robot {
-            robot: robot.name().into(),
-            message: format!(
-                "fingertip link '{}' has no sphere collision (the cylinder scenario needs one)",
-                link.name
-            ),
-        })?;
-        out.push(Fingertip { link: f.tip, centre, radius });
-    }
-    if out.len() < 3 {
-        return Err(SimError::Robot {
-            robot: robot.name().into(),
-            message: format!(
-                "the cylinder scenario needs at least three fingers, the hand has {}",
-                out.len()
-            ),
-        });
-    }
-    Ok(out)
 }
 
 /// Damped Gauss-Newton IK of the fingertip sphere centres onto the pinwheel targets.
@@ -196,7 +167,7 @@ fn start_configuration(model: &HandModel, tips: &[Fingertip], s: &CylinderScenar
     let mut poses = vec![Isometry3::identity(); robot.num_links()];
     let (lo, hi) = robot.dof_limits();
     // Start from the middle of the lower quarter of every joint range (fingers slightly bent).
-    let mut q: Vec<f64> = (0..n).map(|d| mid_low(lo[d], hi[d])).collect();
+    let q: Vec<f64> = (0..n).map(|d| mid_low(lo[d], hi[d])).collect();
     robot.link_poses(&Isometry3::identity(), &vec![0.0; n], &mut poses)?;
     let axis = s.start.rotation * Vector3::z();
     let axis_point = s.start.translation.vector + axis * (s.rim - s.length / 2.0);
@@ -212,35 +183,17 @@ fn start_configuration(model: &HandModel, tips: &[Fingertip], s: &CylinderScenar
             Point3::from(axis_point + turned * (reach + t.radius))
         })
         .collect();
-    let m = 3 * tips.len();
-    let mut jac = Matrix3xX::zeros(n);
-    let mut jall = DMatrix::zeros(m, n);
-    let mut err = DVector::zeros(m);
-    for _ in 0..200 {
-        robot.link_poses(&Isometry3::identity(), &q, &mut poses)?;
-        for (i, t) in tips.iter().enumerate() {
-            robot.point_jacobian_translational(&poses, t.link, &t.centre, &mut jac)?;
-            jall.rows_mut(3 * i, 3).copy_from(&jac);
-            err.rows_mut(3 * i, 3).copy_from(&(targets[i] - poses[t.link] * t.centre));
+    if let Some(q) = reach_targets(model, tips, &targets, q, 200, 0.2)? {
+        if let Some(d) = (0..n).find(|&d| q[d] < lo[d] - 1e-9 || q[d] > hi[d] + 1e-9) {
+            return Err(SimError::Robot {
+                robot: robot.name().into(),
+                message: format!(
+                    "the fingertips reach the cylinder only outside the limits of DOF {d} ({} rad); change pinwheel or the start height",
+                    q[d]
+                ),
+            });
         }
-        if err.norm() < 1e-10 {
-            if let Some(d) = (0..n).find(|&d| q[d] < lo[d] - 1e-9 || q[d] > hi[d] + 1e-9) {
-                return Err(SimError::Robot {
-                    robot: robot.name().into(),
-                    message: format!(
-                        "the fingertips reach the cylinder only outside the limits of DOF {d} ({} rad); change pinwheel or the start height",
-                        q[d]
-                    ),
-                });
-            }
-            return Ok(q);
-        }
-        let jjt = &jall * jall.transpose() + DMatrix::identity(m, m) * 1e-8;
-        let step = jall.transpose() * jjt.lu().solve(&err).unwrap_or_else(|| err.clone());
-        let scale = (0.2 / step.amax().max(1e-300)).min(1.0);
-        for (qi, d) in q.iter_mut().zip(step.iter()) {
-            *qi += scale * d;
-        }
+        return Ok(q);
     }
     Err(SimError::Robot {
         robot: robot.name().into(),
@@ -258,10 +211,7 @@ fn mid_low(lo: f64, hi: f64) -> f64 {
 /// The cylinder scenario as a torque-driven [`Env`].
 pub struct CylinderEnv {
     scenario: CylinderScenario,
-    model: HandModel,
-    fingertips: Vec<Fingertip>,
-    q0: Vec<f64>,
-    state: Option<(World, SimHand, ObjectId)>,
+    hand: FingertipHand,
     rng: ChaCha8Rng,
 }
 
@@ -273,44 +223,33 @@ impl CylinderEnv {
 
     /// The hand model.
     pub fn hand(&self) -> &HandModel {
-        &self.model
+        &self.hand.model
     }
 
     /// The fingertip spheres, one per finger.
     pub fn fingertips(&self) -> &[Fingertip] {
-        &self.fingertips
+        &self.hand.fingertips
     }
 
     /// The start configuration (fingertips on the cylinder's side).
     pub fn initial_q(&self) -> &[f64] {
-        &self.q0
+        &self.hand.q0
     }
 
     /// The world (after [`Env::reset`]).
     pub fn world(&self) -> Option<&World> {
-        self.state.as_ref().map(|s| &s.0)
-    }
-
-    fn parts(&mut self) -> Result<&mut (World, SimHand, ObjectId)> {
-        self.state.as_mut().ok_or_else(|| SimError::invalid("CylinderEnv: call reset first"))
+        self.hand.world()
     }
 
     /// Sets every DOF's torque (N m), held until the next call.
     pub fn apply_torques(&mut self, tau: &[f64]) -> Result<()> {
-        let (world, hand, _) = self.parts()?;
-        if tau.len() != hand.num_dofs() {
-            return Err(SimError::invalid(format!("{} torques for {} DOFs", tau.len(), hand.num_dofs())));
-        }
-        for (d, &t) in tau.iter().enumerate() {
-            hand.set_command(world, d, JointCommand::Torque(t))?;
-        }
-        Ok(())
+        self.hand.apply_torques(tau)
     }
 
     /// Applies an external force (N) and torque (N m) at the object's centre of mass for the
     /// next control period (world frame), e.g. the disturbances of thesis 9.4.
     pub fn push_object(&mut self, force: &Vector3<f64>, torque: &Vector3<f64>) -> Result<()> {
-        let (world, _, obj) = self.parts()?;
+        let (world, _, obj) = self.hand.parts_mut()?;
         let b = world.physics.bodies.get_mut(obj.0).ok_or_else(|| SimError::invalid("object vanished"))?;
         b.reset_forces(true);
         b.reset_torques(true);
@@ -321,31 +260,12 @@ impl CylinderEnv {
 
     /// Steps the physics for one control period.
     pub fn advance(&mut self) -> Result<()> {
-        let period = self.scenario.control_period;
-        let (world, _, _) = self.parts()?;
-        let n = ((period / world.settings().dt).round() as usize).max(1);
-        for _ in 0..n {
-            world.step();
-        }
-        Ok(())
+        self.hand.advance(self.scenario.control_period)
     }
 
     /// Fills `out` with the current readings (tactile errors drawn from the seeded stream).
     pub fn read(&mut self, out: &mut CylinderReadings) -> Result<()> {
-        let (world, hand, obj) =
-            self.state.as_ref().ok_or_else(|| SimError::invalid("CylinderEnv: call reset first"))?;
-        let n = hand.num_dofs();
-        if out.q.len() != n {
-            out.q.resize(n, 0.0);
-            out.qd.resize(n, 0.0);
-            out.efforts.resize(n, 0.0);
-        }
-        out.time = world.time();
-        hand.dof_state(world, &mut out.q, &mut out.qd)?;
-        hand.dof_efforts(world, &mut out.efforts)?;
-        out.object_pose = world.object_pose(*obj).ok_or_else(|| SimError::invalid("object vanished"))?;
-        tactile_contacts(world, hand, &mut out.contacts);
-        out.contacts.retain(|c| c.other == Contactee::Object(*obj));
+        self.hand.read(out)?;
         let (offset, sigma) = (self.scenario.tactile_offset, self.scenario.tactile_sigma);
         if sigma > 0.0 || offset != Vector3::zeros() {
             for c in &mut out.contacts {
@@ -358,14 +278,12 @@ impl CylinderEnv {
 
     /// Object linear and angular velocity (world frame; ground truth, for logs).
     pub fn object_velocity(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
-        self.state.as_ref().and_then(|(w, _, o)| w.object_velocity(*o))
+        self.hand.object_velocity()
     }
 
     /// `world_from_link` of every URDF link of the simulated hand.
     pub fn link_poses(&self, out: &mut [Isometry3<f64>]) -> Result<()> {
-        let (world, hand, _) =
-            self.state.as_ref().ok_or_else(|| SimError::invalid("CylinderEnv: call reset first"))?;
-        hand.link_poses(world, out)
+        self.hand.link_poses(out)
     }
 
     /// Rebuilds the world at the start pose; `seed` drives the tactile noise.
@@ -386,17 +304,7 @@ impl CylinderEnv {
         world.physics.colliders.insert_with_parent(col, body, &mut world.physics.bodies);
         world.objects.push(("cylinder".into(), body));
         let obj = ObjectId(body);
-        let config = HandConfig { palm: Isometry3::identity(), q: DVector::from_column_slice(&self.q0) };
-        let mut hand = SimHand::build_fixed(&mut world, &self.model, &config, &HandSimSettings::default())?;
-        for d in 0..hand.num_dofs() {
-            hand.set_command(&mut world, d, JointCommand::Torque(0.0))?;
-        }
-        for j in &hand.joints {
-            if let Some((mb, _)) = world.physics.multibody_joints.get_mut(j.handle) {
-                mb.damping_mut().fill(s.joint_damping);
-            }
-        }
-        self.state = Some((world, hand, obj));
+        self.hand.start(world, obj, s.joint_damping)?;
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         Ok(())
     }

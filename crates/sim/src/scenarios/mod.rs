@@ -12,6 +12,7 @@
 //!   (thesis ch. 10.4: Lego 2x2 brick and its variants).
 
 pub mod cylinder;
+mod fingertip_hand;
 pub mod insertion;
 pub mod planar;
 

@@ -12,18 +12,18 @@
 //! palm). The start configuration comes from inverse kinematics of the
 //! fingertip spheres onto the box's sides, derived from the hand model.
 
-use dexplan_geometry::robot::{HandConfig, HandModel, Shape};
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3xX, Point3, Translation3, UnitQuaternion, Vector3};
+use dexplan_geometry::robot::HandModel;
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::JointCommand;
+pub use super::fingertip_hand::Fingertip;
+use super::fingertip_hand::{FingertipHand, fingertip_spheres, reach_targets};
 use crate::env::{Env, Step};
 use crate::error::{Result, SimError};
-use crate::hand::{HandSimSettings, SimHand};
 use crate::object::ObjectShape;
-use crate::sensors::{Contactee, TactileContact, tactile_contacts};
-use crate::world::{Material, ObjectId, World, WorldSettings};
+use crate::sensors::TactileContact;
+use crate::world::{Material, World, WorldSettings};
 
 /// A pose in the world x-z plane: position (m) and rotation about world +y (rad).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -151,50 +151,19 @@ impl PlanarScenario {
     pub fn build(&self) -> Result<PlanarEnv> {
         self.validate()?;
         let model = HandModel::load(&self.hand)?;
-        let fingertips = fingertip_spheres(&model)?;
+        let fingertips = fingertip_spheres(&model, "planar")?;
+        if fingertips.len() != 2 {
+            return Err(SimError::Robot {
+                robot: model.robot().name().into(),
+                message: format!("the planar scenario needs two fingers, the hand has {}", fingertips.len()),
+            });
+        }
         let q0 = start_configuration(&model, &fingertips, self)?;
-        let mut env = PlanarEnv { scenario: self.clone(), model, fingertips, q0, state: None };
+        let hand = FingertipHand::new(model, fingertips, q0, "PlanarEnv");
+        let mut env = PlanarEnv { scenario: self.clone(), hand };
         env.reset(0)?;
         Ok(env)
     }
-}
-
-/// A fingertip sphere: link, centre in the link frame, radius.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Fingertip {
-    /// URDF link index.
-    pub link: usize,
-    /// Sphere centre (link frame).
-    pub centre: Point3<f64>,
-    /// Sphere radius (m).
-    pub radius: f64,
-}
-
-fn fingertip_spheres(model: &HandModel) -> Result<Vec<Fingertip>> {
-    let robot = model.robot();
-    let mut out = Vec::new();
-    for f in model.fingers() {
-        let link = &robot.links()[f.tip];
-        let sphere = link.collisions.iter().find_map(|g| match g.shape {
-            Shape::Sphere { radius } => Some((g.link_from_geometry.translation.vector.into(), radius)),
-            _ => None,
-        });
-        let (centre, radius) = sphere.ok_or_else(|| SimError::Robot {
-            robot: robot.name().into(),
-            message: format!(
-                "fingertip link '{}' has no sphere collision (the planar scenario needs one)",
-                link.name
-            ),
-        })?;
-        out.push(Fingertip { link: f.tip, centre, radius });
-    }
-    if out.len() != 2 {
-        return Err(SimError::Robot {
-            robot: robot.name().into(),
-            message: format!("the planar scenario needs two fingers, the hand has {}", out.len()),
-        });
-    }
-    Ok(out)
 }
 
 /// Damped Gauss-Newton IK: fingertip sphere centres onto the box sides.
@@ -204,7 +173,7 @@ fn start_configuration(model: &HandModel, tips: &[Fingertip], s: &PlanarScenario
     let world_from_object = s.start.to_isometry();
     let mut poses = vec![Isometry3::identity(); robot.num_links()];
     // Elbows out: proximal joints tilt outwards, distal joints bend back in.
-    let mut q: Vec<f64> = (0..n).map(|d| if d % 2 == 0 { -0.5 } else { 1.2 }).collect();
+    let q: Vec<f64> = (0..n).map(|d| if d % 2 == 0 { -0.5 } else { 1.2 }).collect();
     robot.link_poses(&Isometry3::identity(), &q, &mut poses)?;
     let targets: Vec<Point3<f64>> = tips
         .iter()
@@ -214,24 +183,8 @@ fn start_configuration(model: &HandModel, tips: &[Fingertip], s: &PlanarScenario
             world_from_object * Point3::new(dx, 0.0, 0.0)
         })
         .collect();
-    let mut jac = Matrix3xX::zeros(n);
-    let mut jall = DMatrix::zeros(3 * tips.len(), n);
-    let mut err = DVector::zeros(3 * tips.len());
-    for _ in 0..100 {
-        robot.link_poses(&Isometry3::identity(), &q, &mut poses)?;
-        for (i, t) in tips.iter().enumerate() {
-            robot.point_jacobian_translational(&poses, t.link, &t.centre, &mut jac)?;
-            jall.rows_mut(3 * i, 3).copy_from(&jac);
-            err.rows_mut(3 * i, 3).copy_from(&(targets[i] - poses[t.link] * t.centre));
-        }
-        if err.norm() < 1e-10 {
-            return Ok(q);
-        }
-        let jjt = &jall * jall.transpose() + DMatrix::identity(3 * tips.len(), 3 * tips.len()) * 1e-8;
-        let step = jall.transpose() * jjt.lu().solve(&err).unwrap_or_else(|| err.clone());
-        for (qi, d) in q.iter_mut().zip(step.iter()) {
-            *qi += d;
-        }
+    if let Some(q) = reach_targets(model, tips, &targets, q, 100, f64::INFINITY)? {
+        return Ok(q);
     }
     Err(SimError::Robot {
         robot: robot.name().into(),
@@ -273,10 +226,7 @@ impl PlanarReadings {
 /// The planar scenario as a torque-driven [`Env`].
 pub struct PlanarEnv {
     scenario: PlanarScenario,
-    model: HandModel,
-    fingertips: Vec<Fingertip>,
-    q0: Vec<f64>,
-    state: Option<(World, SimHand, ObjectId)>,
+    hand: FingertipHand,
 }
 
 impl PlanarEnv {
@@ -287,81 +237,48 @@ impl PlanarEnv {
 
     /// The hand model.
     pub fn hand(&self) -> &HandModel {
-        &self.model
+        &self.hand.model
     }
 
     /// The fingertip spheres, one per finger.
     pub fn fingertips(&self) -> &[Fingertip] {
-        &self.fingertips
+        &self.hand.fingertips
     }
 
     /// The start configuration (fingertips on the box sides).
     pub fn initial_q(&self) -> &[f64] {
-        &self.q0
+        &self.hand.q0
     }
 
     /// The world (after [`Env::reset`]).
     pub fn world(&self) -> Option<&World> {
-        self.state.as_ref().map(|s| &s.0)
-    }
-
-    fn parts(&mut self) -> Result<&mut (World, SimHand, ObjectId)> {
-        self.state.as_mut().ok_or_else(|| SimError::invalid("PlanarEnv: call reset first"))
+        self.hand.world()
     }
 
     /// Sets every DOF's torque (N m), held until the next call.
     pub fn apply_torques(&mut self, tau: &[f64]) -> Result<()> {
-        let (world, hand, _) = self.parts()?;
-        if tau.len() != hand.num_dofs() {
-            return Err(SimError::invalid(format!("{} torques for {} DOFs", tau.len(), hand.num_dofs())));
-        }
-        for (d, &t) in tau.iter().enumerate() {
-            hand.set_command(world, d, JointCommand::Torque(t))?;
-        }
-        Ok(())
+        self.hand.apply_torques(tau)
     }
 
     /// Steps the physics for one control period.
     pub fn advance(&mut self) -> Result<()> {
-        let period = self.scenario.control_period;
-        let (world, _, _) = self.parts()?;
-        let n = ((period / world.settings().dt).round() as usize).max(1);
-        for _ in 0..n {
-            world.step();
-        }
-        Ok(())
+        self.hand.advance(self.scenario.control_period)
     }
 
     /// Fills `out` with the current readings (no allocation once `out` has
     /// the right sizes and enough contact capacity).
     pub fn read(&self, out: &mut PlanarReadings) -> Result<()> {
-        let (world, hand, obj) =
-            self.state.as_ref().ok_or_else(|| SimError::invalid("PlanarEnv: call reset first"))?;
-        let n = hand.num_dofs();
-        if out.q.len() != n {
-            out.q.resize(n, 0.0);
-            out.qd.resize(n, 0.0);
-            out.efforts.resize(n, 0.0);
-        }
-        out.time = world.time();
-        hand.dof_state(world, &mut out.q, &mut out.qd)?;
-        hand.dof_efforts(world, &mut out.efforts)?;
-        out.object_pose = world.object_pose(*obj).ok_or_else(|| SimError::invalid("object vanished"))?;
-        tactile_contacts(world, hand, &mut out.contacts);
-        out.contacts.retain(|c| c.other == Contactee::Object(*obj));
-        Ok(())
+        self.hand.read(out)
     }
 
     /// Object linear and angular velocity (world frame; ground truth, for logs).
     pub fn object_velocity(&self) -> Option<(Vector3<f64>, Vector3<f64>)> {
-        self.state.as_ref().and_then(|(w, _, o)| w.object_velocity(*o))
+        self.hand.object_velocity()
     }
 
     /// `world_from_link` of every URDF link of the simulated hand.
     pub fn link_poses(&self, out: &mut [Isometry3<f64>]) -> Result<()> {
-        let (world, hand, _) =
-            self.state.as_ref().ok_or_else(|| SimError::invalid("PlanarEnv: call reset first"))?;
-        hand.link_poses(world, out)
+        self.hand.link_poses(out)
     }
 }
 
@@ -385,17 +302,7 @@ impl Env for PlanarEnv {
                 true,
             );
         }
-        let config = HandConfig { palm: Isometry3::identity(), q: DVector::from_column_slice(&self.q0) };
-        let mut hand = SimHand::build_fixed(&mut world, &self.model, &config, &HandSimSettings::default())?;
-        for d in 0..hand.num_dofs() {
-            hand.set_command(&mut world, d, JointCommand::Torque(0.0))?;
-        }
-        for j in &hand.joints {
-            if let Some((mb, _)) = world.physics.multibody_joints.get_mut(j.handle) {
-                mb.damping_mut().fill(s.joint_damping);
-            }
-        }
-        self.state = Some((world, hand, obj));
+        self.hand.start(world, obj, s.joint_damping)?;
         self.observation()
     }
 
@@ -408,7 +315,7 @@ impl Env for PlanarEnv {
     }
 
     fn observation(&self) -> Result<PlanarReadings> {
-        let mut r = PlanarReadings::new(self.q0.len());
+        let mut r = PlanarReadings::new(self.hand.q0.len());
         self.read(&mut r)?;
         Ok(r)
     }
