@@ -545,7 +545,7 @@ pub(crate) fn grasps_doc(
 
 /// `--method precision`: PPO-JPO (thesis ch. 5) on one cloud.
 fn run_precision(a: PlanArgs) -> anyhow::Result<()> {
-    use dexplan_grasp::precision::{Ground, PrecisionPlanner, PrecisionSettings};
+    use dexplan_grasp::precision::{PrecisionPlanner, PrecisionSettings};
     if a.cloud.is_dir() || a.mcap.is_some() || a.thesis_exact {
         return Err(input_error(format!(
             "{}: --method precision plans one cloud and takes neither a folder, --mcap nor --thesis-exact",
@@ -568,17 +568,7 @@ fn run_precision(a: PlanArgs) -> anyhow::Result<()> {
     s.clusters = a.clusters.unwrap_or(s.clusters);
     s.seed = a.seed.unwrap_or(s.seed);
     s.validate().map_err(grasp_error)?;
-    let hand = a.hand.load()?;
-    let (cloud, notes) = load(&a.cloud, "cloud")?;
-    notes.iter().for_each(|n| eprintln!("{n}"));
-    let scene = load_scene(&a)?;
-    let (cloud, scene, notes) = move_support_planes(&a, cloud, scene, &a.cloud)?;
-    notes.iter().for_each(|n| eprintln!("{n}"));
-    let lowest = cloud.points().iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
-    let ground = (!a.no_ground).then(|| Ground {
-        point: nalgebra::Point3::new(0.0, 0.0, lowest),
-        normal: nalgebra::Vector3::z_axis(),
-    });
+    let (hand, cloud, scene, ground) = multi_finger_inputs(&a)?;
     let planner = PrecisionPlanner::new(&hand, &cloud, scene.as_ref(), ground, &s)
         .map_err(|e| input_error(format!("{}: {e}", a.cloud.display())))?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
@@ -649,4 +639,24 @@ pub(crate) fn load_scene(a: &PlanArgs) -> anyhow::Result<Option<PointCloud>> {
     let (scene, notes) = load(path, "scene")?;
     notes.iter().for_each(|n| eprintln!("{n}"));
     Ok(Some(scene))
+}
+
+/// The inputs of the multi-fingered planners (precision, MDISF): the hand, the cloud with any
+/// support planes moved into the collision-only scene, and the ground at the cloud's lowest
+/// point unless `--no-ground`.
+pub(super) fn multi_finger_inputs(
+    a: &PlanArgs,
+) -> anyhow::Result<(HandModel, PointCloud, Option<PointCloud>, Option<dexplan_grasp::precision::Ground>)> {
+    let hand = a.hand.load()?;
+    let (cloud, notes) = load(&a.cloud, "cloud")?;
+    notes.iter().for_each(|n| eprintln!("{n}"));
+    let scene = load_scene(a)?;
+    let (cloud, scene, notes) = move_support_planes(a, cloud, scene, &a.cloud)?;
+    notes.iter().for_each(|n| eprintln!("{n}"));
+    let lowest = cloud.points().iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    let ground = (!a.no_ground).then(|| dexplan_grasp::precision::Ground {
+        point: nalgebra::Point3::new(0.0, 0.0, lowest),
+        normal: nalgebra::Vector3::z_axis(),
+    });
+    Ok((hand, cloud, scene, ground))
 }

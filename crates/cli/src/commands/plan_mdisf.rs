@@ -5,12 +5,9 @@
 
 use dexplan_grasp::isf::IsfSettings;
 use dexplan_grasp::mdisf::{MdisfPlanner, MdisfSettings, RankSettings, diagnose, rank};
-use dexplan_grasp::precision::Ground;
 use dexplan_grasp::quality::{EvaluatorSettings, GraspEvaluator};
 
-use super::{
-    DEFAULT_SEED, PlanArgs, check_outputs, grasp_error, grasps_doc, load, load_scene, move_support_planes,
-};
+use super::{DEFAULT_SEED, PlanArgs, check_outputs, grasp_error, grasps_doc, multi_finger_inputs};
 use crate::failure::{NothingValid, input_error};
 
 pub(super) fn run_mdisf(a: PlanArgs) -> anyhow::Result<()> {
@@ -37,17 +34,7 @@ pub(super) fn run_mdisf(a: PlanArgs) -> anyhow::Result<()> {
     s.clusters = a.clusters.unwrap_or(s.clusters);
     s.seed = a.seed.unwrap_or(s.seed);
     s.validate().map_err(grasp_error)?;
-    let hand = a.hand.load()?;
-    let (cloud, notes) = load(&a.cloud, "cloud")?;
-    notes.iter().for_each(|n| eprintln!("{n}"));
-    let scene = load_scene(&a)?;
-    let (cloud, scene, notes) = move_support_planes(&a, cloud, scene, &a.cloud)?;
-    notes.iter().for_each(|n| eprintln!("{n}"));
-    let lowest = cloud.points().iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
-    let ground = (!a.no_ground).then(|| Ground {
-        point: nalgebra::Point3::new(0.0, 0.0, lowest),
-        normal: nalgebra::Vector3::z_axis(),
-    });
+    let (hand, cloud, scene, ground) = multi_finger_inputs(&a)?;
     let planner = MdisfPlanner::new(&hand, &cloud, scene.as_ref(), ground, &s)
         .map_err(|e| input_error(format!("{}: {e}", a.cloud.display())))?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
